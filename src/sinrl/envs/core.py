@@ -1,0 +1,181 @@
+"""``CrowdNavCore``: simulator + observation + reward for ``E`` environments.
+
+The one place where a normalized action becomes a robot command, the reward is computed and
+``info`` is assembled; both the batched :class:`~sinrl.envs.vec_env.CrowdNavVecEnv` and the
+single :class:`~sinrl.envs.gym_env.CrowdNavEnv` are thin shells around it, so they step
+identically.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sinrl.envs.observation import (
+    ObservationConfig,
+    build_observation,
+    current_frames,
+    fresh_history,
+    push_frames,
+)
+from sinrl.envs.reward import TERMS, RewardConfig, reward_terms
+from sinrl.sim import EVENT_NAMES, CrowdSim, SimConfig
+
+
+@dataclass
+class StepResult:
+    """Batched result of one step.
+
+    Attributes:
+        obs: ``(E, D)`` float32 observations after the step (before any reset).
+        reward: ``(E,)`` float32 rewards.
+        events: ``(E,)`` int8 event codes.
+        terms: ``(E, len(TERMS))`` reward terms (columns in :data:`TERMS` order).
+    """
+
+    obs: np.ndarray
+    reward: np.ndarray
+    events: np.ndarray
+    terms: np.ndarray
+
+    def term(self, name: str) -> np.ndarray:
+        """``(E,)`` values of the reward term ``name``."""
+        return self.terms[:, TERMS.index(name)]
+
+
+def to_command(action: np.ndarray, v_pref: np.ndarray, max_dtheta: float) -> np.ndarray:
+    """Map normalized actions ``(E, 2)`` in ``[-1, 1]`` to ``(v, dtheta)`` commands.
+
+    ``v = v_pref (a0 + 1) / 2`` and ``dtheta = max_dtheta a1`` after clipping to ``[-1, 1]``.
+
+    Raises:
+        ValueError: on a wrong shape or a NaN/inf entry.
+    """
+    action = np.asarray(action, dtype=np.float64)
+    if action.ndim == 1:
+        action = action[None]
+    if action.shape != (v_pref.shape[0], 2):
+        raise ValueError(f"action must have shape ({v_pref.shape[0]}, 2) (or (2,) for one env), "
+                         f"got {action.shape}")
+    if not np.all(np.isfinite(action)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(action))[0])
+        raise ValueError(f"action must be finite values in [-1, 1], got {action[bad]} at {bad}")
+    a = np.clip(action, -1.0, 1.0)
+    return np.stack([v_pref * (a[:, 0] + 1.0) / 2.0, max_dtheta * a[:, 1]], axis=1)
+
+
+class CrowdNavCore:
+    """Simulator, observation history and reward of ``n_envs`` environments."""
+
+    def __init__(self, sim_config: SimConfig, n_envs: int,
+                 obs_config: ObservationConfig | None = None,
+                 reward_config: RewardConfig | None = None) -> None:
+        self.sim = CrowdSim(sim_config, n_envs)
+        self.sim_config = sim_config
+        self.obs_config = obs_config or ObservationConfig()
+        self.reward_config = reward_config or RewardConfig()
+        self.n_envs = self.sim.n_envs
+        self.history = fresh_history(current_frames(self.sim.state), self.obs_config.history)
+
+    def seed(self, seeds: Sequence[int | None]) -> None:
+        self.sim.seed(seeds)
+
+    def reset(self, envs: Sequence[int] | np.ndarray | None = None) -> None:
+        """New episodes in ``envs`` (all when ``None``); their frame history restarts."""
+        envs = np.arange(self.n_envs) if envs is None else np.asarray(envs, dtype=np.int64)
+        self.sim.reset(envs)
+        frames = current_frames(self.sim.state)[envs]
+        self.history[envs] = fresh_history(frames, self.obs_config.history)
+
+    def observe(self) -> np.ndarray:
+        """``(E, D)`` float32 observations of the current state."""
+        return build_observation(self.sim.state, self.history, self.obs_config)
+
+    def step(self, action: np.ndarray) -> StepResult:
+        """One step of every environment with normalized actions ``(E, 2)``; no reset."""
+        state = self.sim.state
+        command = to_command(action, state.v_pref[:, 0], self.sim_config.max_dtheta)
+        prev_dist = state.goal_distance()
+        events = self.sim.step(command)
+        self.history = push_frames(self.history, current_frames(self.sim.state))
+        terms = reward_terms(prev_dist, self.sim.state, events, self.reward_config)
+        reward = terms.sum(axis=1).astype(np.float32)
+        return StepResult(self.observe(), reward, events, terms)
+
+    def episode_metrics(self, env: int, event: int) -> dict[str, Any]:
+        """End-of-episode metrics of environment ``env`` (SPEC §7).
+
+        ``distance_ratio`` is the path length over the shortest path that ends the episode,
+        ``start-goal distance - goal_tolerance`` (PD: a straight drive scores 1.0);
+        ``min_distance`` is the smallest body-edge gap to any human (swept over each step);
+        ``human_speed_deviation`` the mean ``| |v_i| - v_pref_i |`` of humans within
+        ``interaction_radius`` that have not reached their goal.
+        """
+        s = self.sim.state
+        n_dev = int(s.speed_dev_n[env])
+        ideal = max(float(s.start_dist[env]) - self.sim_config.goal_tolerance, 1e-9)
+        return {
+            "outcome": EVENT_NAMES[event],
+            "steps": int(s.steps[env]),
+            "path_length": float(s.path_length[env]),
+            "distance_ratio": float(s.path_length[env] / ideal),
+            "proxemic_violations": int(s.pv_count[env]),
+            "min_distance": float(s.min_gap[env]),
+            "human_speed_deviation": float(s.speed_dev_sum[env] / n_dev) if n_dev else 0.0,
+            "human_overlaps": int(s.human_overlaps[env]),
+        }
+
+    def infos(self, result: StepResult | None) -> list[dict[str, Any]]:
+        """Per-env ``info`` dicts of the current state (``result`` is ``None`` after a reset).
+
+        Keys: ``event``, ``reward_terms`` (:data:`TERMS`), ``robot`` (``position``,
+        ``velocity``, ``heading``, ``goal``, ``v_pref``, ``radius``) and ``humans``
+        (``position`` (n, 2), ``velocity`` (n, 2), ``radius`` (n,), ``proxemic_radius`` (n,),
+        ``goal`` (n, 2)). The three nested entries are read-only :class:`RowView` mappings of
+        this step's arrays, which the simulator never modifies afterwards (it replaces them).
+        """
+        s = self.sim.state
+        n = self.n_envs
+        terms = np.zeros((n, len(TERMS))) if result is None else result.terms
+        events = ["running"] * n if result is None else [EVENT_NAMES[c] for c in
+                                                         result.events.tolist()]
+        robot = {"position": s.pos[:, 0], "velocity": s.vel[:, 0], "heading": s.heading,
+                 "goal": s.goal[:, 0], "v_pref": s.v_pref[:, 0], "radius": s.radius[:, 0]}
+        humans = {"position": s.pos[:, 1:], "velocity": s.vel[:, 1:], "radius": s.radius[:, 1:],
+                  "proxemic_radius": s.proxemic[:, 1:], "goal": s.goal[:, 1:]}
+        columns = {name: terms[:, k] for k, name in enumerate(TERMS)}
+        for arr in (*robot.values(), *humans.values(), *columns.values()):
+            arr.flags.writeable = False
+        return [{"event": events[e], "reward_terms": RowView(columns, e),
+                 "robot": RowView(robot, e), "humans": RowView(humans, e)} for e in range(n)]
+
+
+def plain_info(info: dict[str, Any]) -> dict[str, Any]:
+    """``info`` with every :class:`RowView` turned into a plain ``dict``."""
+    return {k: dict(v) if isinstance(v, RowView) else v for k, v in info.items()}
+
+
+class RowView(Mapping):
+    """Read-only mapping ``key -> columns[key][row]``: one environment's slice of batched
+    arrays, built without copying (``dict(view)`` gives a plain dict)."""
+
+    __slots__ = ("_columns", "_row")
+
+    def __init__(self, columns: dict[str, np.ndarray], row: int) -> None:
+        self._columns = columns
+        self._row = row
+
+    def __getitem__(self, key: str) -> Any:
+        return self._columns[key][self._row]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._columns)
+
+    def __len__(self) -> int:
+        return len(self._columns)
+
+    def __repr__(self) -> str:
+        return repr(dict(self))

@@ -1,0 +1,76 @@
+"""``CrowdNavEnv``: one crowd-navigation environment with the Gymnasium API.
+
+It runs the same :class:`~sinrl.envs.core.CrowdNavCore` as the batched VecEnv with ``E = 1``,
+and draws every random number from ``self.np_random``: ``reset(seed=s)`` replays the episodes
+of environment ``e`` of a ``CrowdNavVecEnv`` seeded with ``s - e``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sinrl.envs.core import CrowdNavCore, plain_info
+from sinrl.envs.observation import ObservationConfig
+from sinrl.envs.render import render_frame
+from sinrl.envs.reward import RewardConfig
+from sinrl.envs.vec_env import ACTION_SPACE, observation_space
+from sinrl.sim import RUNNING, TIMEOUT, SimConfig
+
+
+class CrowdNavEnv(gym.Env):
+    """Socially integrated robot navigation among humans (SPEC §1-4).
+
+    Args:
+        scenario: ``circle_interaction``, ``circle_crossing`` or ``random``.
+        human_model: ``orca`` or ``sfm``.
+        max_humans: observation slots (padding is masked).
+        n_agents: robot + humans; ``None`` for the scenario's default.
+        render_mode: ``None`` or ``"rgb_array"``.
+        sim_config, obs_config, reward_config: full configurations (override the above).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, scenario: str = "circle_crossing", human_model: str = "orca",
+                 max_humans: int = 9, n_agents: int | None = None,
+                 render_mode: str | None = None, sim_config: SimConfig | None = None,
+                 obs_config: ObservationConfig | None = None,
+                 reward_config: RewardConfig | None = None) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        sim_config = sim_config or SimConfig(scenario=scenario, human_model=human_model,
+                                             n_agents=n_agents)
+        obs_config = obs_config or ObservationConfig(max_humans=max_humans)
+        self.core = CrowdNavCore(sim_config, 1, obs_config, reward_config)
+        self.observation_space = observation_space(obs_config)
+        self.action_space = ACTION_SPACE
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / sim_config.dt)}
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.core.sim.rngs = [self.np_random]
+        self.core.reset()
+        return self.core.observe()[0], plain_info(self.core.infos(None)[0])
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        result = self.core.step(np.asarray(action).reshape(1, 2))
+        event = int(result.events[0])
+        info = plain_info(self.core.infos(result)[0])
+        if event != RUNNING:
+            info["episode_metrics"] = self.core.episode_metrics(0, event)
+        terminated = event not in (RUNNING, TIMEOUT)
+        truncated = event == TIMEOUT
+        return result.obs[0], float(result.reward[0]), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode == "rgb_array":
+            return render_frame(self.core.sim.state, 0)
+        return None
+
+
+__all__ = ["CrowdNavEnv"]

@@ -1,0 +1,158 @@
+"""The robot's observation (paper Appendix A, SPEC §3) as one flat float32 vector.
+
+Layout of one observation, ``D = 6 + H * F + H`` values, ``H = max_humans``,
+``F = 2 + 5 (k + 1)``:
+
+===========  ======  ==================================================================
+slice        size    content
+===========  ======  ==================================================================
+robot        6       ``[d_g, dp_g_x, dp_g_y, theta, v_pref, r_0]``
+humans       H * F   per human, closest first: ``[r_i, r_i + r_0]`` then ``k + 1`` frames
+                     ``[d, dp_x, dp_y, dv_x, dv_y]`` (current first), ``dp = p_0 - p_i``,
+                     ``dv = v_0 - v_i``; zeros for padding slots
+mask         H       1 for a real human, 0 for padding
+===========  ======  ==================================================================
+
+Normalization (fixed, so every value lies in the sigma-delta input range ``[-4, 4)`` where
+lava-dl's input block quantizes to steps of 1/32): metres and m/s are kept unscaled (full
+1/32 resolution where it matters, near the robot); relative position vectors (``dp_g``,
+``dp``) are clipped by norm to ``CLIP = 4 - 1/32`` keeping their direction, distances are
+the norms of the clipped vectors, velocities are clipped per coordinate to ``±CLIP`` and
+the heading is wrapped to ``[-pi, pi)``. Before an episode has ``k`` past steps the first
+frame is repeated.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from sinrl.sim.config import check_range
+from sinrl.sim.state import CrowdState
+
+ROBOT_FEATURES = 6
+FRAME_FEATURES = 5
+CLIP = 4.0 - 1.0 / 32.0
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    """``max_humans`` slots (padding with a mask) and ``history`` past frames ``k``."""
+
+    max_humans: int = 9
+    history: int = 2
+
+    def __post_init__(self) -> None:
+        check_range("max_humans", self.max_humans, 1)
+        check_range("history", self.history, 0)
+
+    @property
+    def human_features(self) -> int:
+        """``F = 2 + 5 (k + 1)`` values per human."""
+        return 2 + FRAME_FEATURES * (self.history + 1)
+
+    @property
+    def size(self) -> int:
+        """Length ``D`` of the flat observation."""
+        return ROBOT_FEATURES + self.max_humans * (self.human_features + 1)
+
+
+def split_observation(obs, config: ObservationConfig):
+    """Split ``(B, D)`` observations into robot ``(B, 6)``, humans ``(B, H, F)``, mask ``(B, H)``.
+
+    Works on numpy arrays and torch tensors alike.
+    """
+    h, f = config.max_humans, config.human_features
+    robot = obs[:, :ROBOT_FEATURES]
+    humans = obs[:, ROBOT_FEATURES:ROBOT_FEATURES + h * f].reshape(obs.shape[0], h, f)
+    mask = obs[:, ROBOT_FEATURES + h * f:]
+    return robot, humans, mask
+
+
+@njit(cache=True)
+def _frames(pos, vel, out):
+    """Raw current frames ``(E, N-1, 5)`` of every human relative to the robot."""
+    for e in range(pos.shape[0]):
+        for j in range(1, pos.shape[1]):
+            dx, dy = pos[e, 0, 0] - pos[e, j, 0], pos[e, 0, 1] - pos[e, j, 1]
+            out[e, j - 1, 0] = math.sqrt(dx * dx + dy * dy)
+            out[e, j - 1, 1] = dx
+            out[e, j - 1, 2] = dy
+            out[e, j - 1, 3] = vel[e, 0, 0] - vel[e, j, 0]
+            out[e, j - 1, 4] = vel[e, 0, 1] - vel[e, j, 1]
+
+
+def current_frames(state: CrowdState) -> np.ndarray:
+    """``(E, N-1, 5)`` raw ``[d, dp_x, dp_y, dv_x, dv_y]`` of every human (no clipping)."""
+    out = np.empty((state.n_envs, state.n_agents - 1, FRAME_FEATURES))
+    _frames(state.pos, state.vel, out)
+    return out
+
+
+@njit(cache=True, inline="always")
+def _clip_vec(x, y):
+    n = math.sqrt(x * x + y * y)
+    if n > CLIP:
+        return CLIP, x * CLIP / n, y * CLIP / n
+    return n, x, y
+
+
+@njit(cache=True, inline="always")
+def _clip(x):
+    return min(max(x, -CLIP), CLIP)
+
+
+@njit(cache=True, parallel=True)
+def _build(pos, goal, heading, v_pref, radius, hist, max_humans, out):
+    n_env, n_hum, n_frames = hist.shape[0], hist.shape[2], hist.shape[1]
+    f = 2 + FRAME_FEATURES * n_frames
+    mask0 = ROBOT_FEATURES + max_humans * f
+    for e in prange(n_env):
+        row = out[e]
+        row[:] = 0.0
+        d, gx, gy = _clip_vec(goal[e, 0, 0] - pos[e, 0, 0], goal[e, 0, 1] - pos[e, 0, 1])
+        row[0], row[1], row[2] = d, gx, gy
+        row[3] = (heading[e] + math.pi) % (2.0 * math.pi) - math.pi
+        row[4], row[5] = v_pref[e, 0], radius[e, 0]
+        order = np.argsort(hist[e, 0, :, 0], kind="mergesort")
+        for slot in range(min(max_humans, n_hum)):
+            j = order[slot]
+            base = ROBOT_FEATURES + slot * f
+            row[base] = radius[e, j + 1]
+            row[base + 1] = radius[e, j + 1] + radius[e, 0]
+            for k in range(n_frames):
+                o = base + 2 + FRAME_FEATURES * k
+                d, px, py = _clip_vec(hist[e, k, j, 1], hist[e, k, j, 2])
+                row[o], row[o + 1], row[o + 2] = d, px, py
+                row[o + 3] = _clip(hist[e, k, j, 3])
+                row[o + 4] = _clip(hist[e, k, j, 4])
+            row[mask0 + slot] = 1.0
+
+
+def build_observation(state: CrowdState, history: np.ndarray,
+                      config: ObservationConfig) -> np.ndarray:
+    """``(E, D)`` float32 observations from the state and its frame history.
+
+    Args:
+        history: ``(E, k + 1, N - 1, 5)`` raw frames, current first (see :func:`push_frames`).
+    """
+    out = np.empty((state.n_envs, config.size), np.float32)
+    _build(state.pos, state.goal, state.heading, state.v_pref, state.radius, history,
+           config.max_humans, out)
+    return out
+
+
+def push_frames(history: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """New history with ``frames`` ``(E, N-1, 5)`` in front and the oldest frame dropped."""
+    new = np.empty_like(history)
+    new[:, 1:] = history[:, :-1]
+    new[:, 0] = frames
+    return new
+
+
+def fresh_history(frames: np.ndarray, history: int) -> np.ndarray:
+    """``(E, k + 1, N - 1, 5)`` history repeating the first ``frames`` (episode start)."""
+    return np.repeat(frames[:, None], history + 1, axis=1)

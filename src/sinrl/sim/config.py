@@ -1,0 +1,146 @@
+"""Configuration of the crowd simulator (SPEC §1–2).
+
+Every project decision (PD) of the specification is a field here with its default, so a run's
+saved config records it. Configs are validated when built: a bad value raises ``ValueError``
+naming the field, the value and the valid range or choices.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+HUMAN_MODELS = ("orca", "sfm")
+SCENARIOS = ("circle_interaction", "circle_crossing", "random")
+#: Default agent count ``N`` (robot + humans) per scenario (paper §"Experimental Setup").
+DEFAULT_AGENTS = {"circle_interaction": 8, "circle_crossing": 8, "random": 10}
+
+
+def check_choice(name: str, value: str, choices: tuple[str, ...]) -> None:
+    """Raise ``ValueError`` if ``value`` is not one of ``choices``."""
+    if value not in choices:
+        raise ValueError(f"unknown {name} {value!r}; valid choices: {', '.join(choices)}")
+
+
+def check_range(name: str, value: float, low: float, high: float = math.inf,
+                low_open: bool = False) -> None:
+    """Raise ``ValueError`` unless ``value`` is a finite number in ``[low, high]``.
+
+    ``low_open`` makes the lower bound exclusive (``value > low``).
+    """
+    ok = isinstance(value, int | float) and math.isfinite(value)
+    ok = ok and (value > low if low_open else value >= low) and value <= high
+    if not ok:
+        bracket = "(" if low_open else "["
+        raise ValueError(f"{name} must be in {bracket}{low}, {high}], got {value!r}")
+
+
+def check_interval(name: str, interval: tuple[float, float], low: float = 0.0) -> None:
+    """Raise ``ValueError`` unless ``interval`` is ``(a, b)`` with ``low <= a <= b``."""
+    a, b = interval
+    check_range(f"{name}[0]", a, low)
+    check_range(f"{name}[1]", b, low)
+    if a > b:
+        raise ValueError(f"{name} must be (low, high) with low <= high, got {interval!r}")
+
+
+@dataclass(frozen=True)
+class OrcaConfig:
+    """ORCA parameters (CrowdNav's values, SPEC §1)."""
+
+    neighbor_dist: float = 10.0
+    max_neighbors: int = 10
+    time_horizon: float = 5.0
+
+    def __post_init__(self) -> None:
+        check_range("orca.neighbor_dist", self.neighbor_dist, 0.0, low_open=True)
+        check_range("orca.max_neighbors", self.max_neighbors, 1)
+        check_range("orca.time_horizon", self.time_horizon, 0.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class SfmConfig:
+    """Social force model parameters (Helbing & Molnár; circular form, PD).
+
+    ``F_i = (v_pref_i e_i - v_i) / tau + sum_j A exp((r_ij - d_ij) / B) w_ij n_ij`` with
+    ``r_ij = r_i + r_prox_i + r_j`` and anisotropy ``w_ij = lam + (1 - lam)(1 + cos phi_ij) / 2``.
+    """
+
+    tau: float = 0.5
+    strength: float = 4.0
+    range: float = 0.3
+    anisotropy: float = 0.35
+    neighbor_dist: float = 10.0
+
+    def __post_init__(self) -> None:
+        check_range("sfm.tau", self.tau, 0.0, low_open=True)
+        check_range("sfm.strength", self.strength, 0.0)
+        check_range("sfm.range", self.range, 0.0, low_open=True)
+        check_range("sfm.anisotropy", self.anisotropy, 0.0, 1.0)
+        check_range("sfm.neighbor_dist", self.neighbor_dist, 0.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Simulator configuration; ``n_agents`` counts the robot and the humans.
+
+    Lengths in metres, speeds in m/s, angles in radians, ``time_limit`` in steps of ``dt``.
+    """
+
+    scenario: str = "circle_crossing"
+    n_agents: int | None = None
+    human_model: str = "orca"
+    dt: float = 0.25
+    time_limit: int = 200
+    radius: float = 0.3
+    v_pref_range: tuple[float, float] = (0.5, 1.0)
+    proxemic_range: tuple[float, float] = (0.3, 0.7)
+    goal_tolerance: float = 0.3
+    max_dtheta: float = math.pi / 4
+    respawn: bool = False
+    circle_radius: float = 4.0
+    square_size: float = 10.0
+    min_spacing: float = 1.0
+    interaction_radius: float = 2.0
+    orca: OrcaConfig = field(default_factory=OrcaConfig)
+    sfm: SfmConfig = field(default_factory=SfmConfig)
+
+    def __post_init__(self) -> None:
+        check_choice("scenario", self.scenario, SCENARIOS)
+        check_choice("human_model", self.human_model, HUMAN_MODELS)
+        if self.n_agents is not None:
+            check_range("n_agents", self.n_agents, 2)
+        check_range("dt", self.dt, 0.0, low_open=True)
+        check_range("time_limit", self.time_limit, 1)
+        check_range("radius", self.radius, 0.0, low_open=True)
+        check_interval("v_pref_range", self.v_pref_range)
+        if self.v_pref_range[0] <= 0:
+            raise ValueError(f"v_pref_range must be positive speeds, got {self.v_pref_range!r}")
+        check_interval("proxemic_range", self.proxemic_range)
+        check_range("goal_tolerance", self.goal_tolerance, 0.0, low_open=True)
+        check_range("max_dtheta", self.max_dtheta, 0.0, math.pi, low_open=True)
+        check_range("circle_radius", self.circle_radius, 0.0, low_open=True)
+        check_range("square_size", self.square_size, 0.0, low_open=True)
+        check_range("min_spacing", self.min_spacing, 0.0)
+        check_range("interaction_radius", self.interaction_radius, 0.0)
+
+    @property
+    def agents(self) -> int:
+        """Number of agents ``N`` (robot + humans) actually simulated."""
+        return self.n_agents if self.n_agents is not None else DEFAULT_AGENTS[self.scenario]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict of every field (nested configs included)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SimConfig:
+        """Inverse of :meth:`to_dict`."""
+        data = dict(data)
+        data["orca"] = OrcaConfig(**data.get("orca", {}))
+        data["sfm"] = SfmConfig(**data.get("sfm", {}))
+        for key in ("v_pref_range", "proxemic_range"):
+            if key in data:
+                data[key] = tuple(data[key])
+        return cls(**data)

@@ -1,0 +1,171 @@
+"""One batched simulation step: ``step(state, command, config) -> (state, events)``.
+
+Order inside a step (all envs at once, SPEC §1):
+
+1. every human picks a new velocity with its motion model (``orca`` or ``sfm``) from the
+   current state, the robot's current velocity included (simultaneous decisions);
+2. the robot turns by ``dtheta`` then drives ``v`` along its new heading (unicycle);
+3. robot-human collisions are checked along the straight motion of the step (swept);
+4. positions advance by ``velocity * dt``; episode statistics are updated;
+5. the event is ``collision`` > ``goal`` > ``timeout`` > ``running``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from sinrl.sim.config import SimConfig
+from sinrl.sim.orca import orca_velocities
+from sinrl.sim.sfm import sfm_velocities
+from sinrl.sim.state import CrowdState
+
+RUNNING, GOAL, COLLISION, TIMEOUT = 0, 1, 2, 3
+EVENT_NAMES = ("running", "goal", "collision", "timeout")
+
+
+@njit(cache=True)
+def unicycle(x, y, heading, v, dtheta, dt):
+    """Unicycle update: turn by ``dtheta``, then move ``v * dt`` along the new heading.
+
+    Returns ``(x, y, heading, vx, vy)`` with the heading wrapped to ``[-pi, pi)``.
+    """
+    th = heading + dtheta
+    th = (th + math.pi) % (2.0 * math.pi) - math.pi
+    vx, vy = v * math.cos(th), v * math.sin(th)
+    return x + vx * dt, y + vy * dt, th, vx, vy
+
+
+@njit(cache=True)
+def swept_distance(rx, ry, qx, qy, dt):
+    """Smallest distance over ``s in [0, dt]`` of the relative motion ``(rx, ry) + s (qx, qy)``."""
+    qq = qx * qx + qy * qy
+    s = 0.0
+    if qq > 0.0:
+        s = min(max(-(rx * qx + ry * qy) / qq, 0.0), dt)
+    dx, dy = rx + s * qx, ry + s * qy
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@njit(cache=True)
+def preferred_velocities(pos, goal, v_pref, dt, out):
+    """``(E, N, 2)`` velocity toward the goal at ``v_pref``, slowed so as not to overshoot."""
+    for e in range(pos.shape[0]):
+        for i in range(pos.shape[1]):
+            dx, dy = goal[e, i, 0] - pos[e, i, 0], goal[e, i, 1] - pos[e, i, 1]
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < 1e-9:
+                out[e, i, 0] = 0.0
+                out[e, i, 1] = 0.0
+            else:
+                s = min(v_pref[e, i], d / dt) / d
+                out[e, i, 0] = dx * s
+                out[e, i, 1] = dy * s
+
+
+@njit(cache=True, parallel=True)
+def _advance(pos, vel, goal, radius, proxemic, v_pref, heading, steps, path_length, min_gap,
+             pv_count, inside, speed_dev_sum, speed_dev_n, human_overlaps, command, dt,
+             goal_tolerance, time_limit, interaction_radius, events):
+    """Steps 2-5 of the module docstring, in place; ``vel[:, 1:]`` already holds the new
+    human velocities."""
+    n_env, n = pos.shape[0], pos.shape[1]
+    for e in prange(n_env):
+        x, y, th, vx, vy = unicycle(pos[e, 0, 0], pos[e, 0, 1], heading[e],
+                                    command[e, 0], command[e, 1], dt)
+        heading[e] = th
+        vel[e, 0, 0], vel[e, 0, 1] = vx, vy
+        collided = False
+        for j in range(1, n):
+            d = swept_distance(pos[e, j, 0] - pos[e, 0, 0], pos[e, j, 1] - pos[e, 0, 1],
+                               vel[e, j, 0] - vx, vel[e, j, 1] - vy, dt)
+            gap = d - radius[e, 0] - radius[e, j]
+            min_gap[e] = min(min_gap[e], gap)
+            if gap <= 0.0:
+                collided = True
+        for j in range(n):
+            pos[e, j, 0] += vel[e, j, 0] * dt
+            pos[e, j, 1] += vel[e, j, 1] * dt
+        steps[e] += 1
+        path_length[e] += command[e, 0] * dt
+        for j in range(1, n):
+            dx, dy = pos[e, j, 0] - x, pos[e, j, 1] - y
+            d = math.sqrt(dx * dx + dy * dy)
+            now_inside = d - radius[e, 0] - radius[e, j] < proxemic[e, j]
+            if now_inside and not inside[e, j]:
+                pv_count[e] += 1
+            inside[e, j] = now_inside
+            at_goal = ((goal[e, j, 0] - pos[e, j, 0]) ** 2 + (goal[e, j, 1] - pos[e, j, 1]) ** 2
+                       <= goal_tolerance * goal_tolerance)
+            if d < interaction_radius and not at_goal:
+                speed = math.sqrt(vel[e, j, 0] ** 2 + vel[e, j, 1] ** 2)
+                speed_dev_sum[e] += abs(speed - v_pref[e, j])
+                speed_dev_n[e] += 1
+            for k in range(j + 1, n):
+                hx, hy = pos[e, j, 0] - pos[e, k, 0], pos[e, j, 1] - pos[e, k, 1]
+                if hx * hx + hy * hy <= (radius[e, j] + radius[e, k]) ** 2:
+                    human_overlaps[e] += 1
+        gx, gy = goal[e, 0, 0] - x, goal[e, 0, 1] - y
+        if collided:
+            events[e] = COLLISION
+        elif gx * gx + gy * gy <= goal_tolerance * goal_tolerance:
+            events[e] = GOAL
+        elif steps[e] >= time_limit:
+            events[e] = TIMEOUT
+        else:
+            events[e] = RUNNING
+
+
+def check_command(command: np.ndarray, n_envs: int) -> np.ndarray:
+    """Validate a ``(E, 2)`` command array; raise ``ValueError`` on a bad shape or NaN/inf."""
+    command = np.asarray(command, dtype=np.float64)
+    if command.shape != (n_envs, 2):
+        raise ValueError(f"command must have shape ({n_envs}, 2), got {command.shape}")
+    if not np.all(np.isfinite(command)):
+        bad = np.argwhere(~np.isfinite(command))[0]
+        raise ValueError(f"command must be finite, got {command[tuple(bad)]} at index "
+                         f"{tuple(int(b) for b in bad)}")
+    return command
+
+
+def human_velocities(state: CrowdState, config: SimConfig) -> np.ndarray:
+    """``(E, N, 2)`` new human velocities (row 0, the robot, left at its current value)."""
+    pref = np.empty_like(state.pos)
+    preferred_velocities(state.pos, state.goal, state.v_pref, config.dt, pref)
+    out = state.vel.copy()
+    args = (state.pos, state.vel, state.radius, state.proxemic, pref, state.v_pref, 1)
+    if config.human_model == "orca":
+        o = config.orca
+        orca_velocities(*args, o.neighbor_dist, o.max_neighbors, o.time_horizon, config.dt, out)
+    else:
+        s = config.sfm
+        sfm_velocities(*args, s.tau, s.strength, s.range, s.anisotropy, s.neighbor_dist,
+                       config.dt, out)
+    return out
+
+
+def step(state: CrowdState, command: np.ndarray,
+         config: SimConfig) -> tuple[CrowdState, np.ndarray]:
+    """Advance every environment by one step of ``config.dt``.
+
+    Args:
+        state: current state (not modified).
+        command: ``(E, 2)`` robot commands ``(v, dtheta)``; ``v`` is clipped to
+            ``[0, v_pref]`` and ``dtheta`` to ``[-max_dtheta, max_dtheta]``.
+
+    Returns:
+        The new state and ``(E,)`` int8 events (indices into :data:`EVENT_NAMES`).
+    """
+    command = check_command(command, state.n_envs).copy()
+    np.clip(command[:, 0], 0.0, state.v_pref[:, 0], out=command[:, 0])
+    np.clip(command[:, 1], -config.max_dtheta, config.max_dtheta, out=command[:, 1])
+    new = state.copy()
+    new.vel = human_velocities(state, config)
+    events = np.empty(state.n_envs, np.int8)
+    _advance(new.pos, new.vel, new.goal, new.radius, new.proxemic, new.v_pref, new.heading,
+             new.steps, new.path_length, new.min_gap, new.pv_count, new.inside,
+             new.speed_dev_sum, new.speed_dev_n, new.human_overlaps, command, config.dt,
+             config.goal_tolerance, config.time_limit, config.interaction_radius, events)
+    return new, events

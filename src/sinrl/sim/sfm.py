@@ -1,0 +1,56 @@
+"""Batched social force model (Helbing & Molnár 1995, circular repulsion; SPEC §1).
+
+Hand-written in numba for the same reason as :mod:`sinrl.sim.orca`: the maintained
+implementations (e.g. PySocialForce) step one scene at a time in Python. Each human ``i`` is
+driven toward its preferred velocity and repelled by every agent ``j`` within
+``neighbor_dist`` with ``A exp((r_ij - d_ij) / B)``, ``r_ij = r_i + r_prox_i + r_j``, weighted
+by an anisotropy factor that favours agents ahead. The force is integrated with explicit Euler
+over ``dt`` and the speed clipped to ``v_pref``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True)
+def sfm_velocities(pos, vel, radius, proxemic, pref_vel, max_speed, first, tau, strength,
+                   force_range, anisotropy, neighbor_dist, dt, out):
+    """New social-force velocities of agents ``first..N-1``, written to ``out`` ``(E, N, 2)``.
+
+    Shapes as in :func:`sinrl.sim.orca.orca_velocities`.
+    """
+    n_env, n_agents = pos.shape[0], pos.shape[1]
+    for e in prange(n_env):
+        for i in range(first, n_agents):
+            fx = (pref_vel[e, i, 0] - vel[e, i, 0]) / tau
+            fy = (pref_vel[e, i, 1] - vel[e, i, 1]) / tau
+            hx, hy = pref_vel[e, i, 0], pref_vel[e, i, 1]
+            h_norm = math.sqrt(hx * hx + hy * hy)
+            reach = radius[e, i] + proxemic[e, i]
+            for j in range(n_agents):
+                if j == i:
+                    continue
+                ddx = pos[e, i, 0] - pos[e, j, 0]
+                ddy = pos[e, i, 1] - pos[e, j, 1]
+                dist = math.sqrt(ddx * ddx + ddy * ddy)
+                if dist >= neighbor_dist or dist < 1e-9:
+                    continue
+                nx, ny = ddx / dist, ddy / dist
+                weight = 1.0
+                if h_norm > 1e-9:
+                    cos_phi = -(nx * hx + ny * hy) / h_norm
+                    weight = anisotropy + (1.0 - anisotropy) * 0.5 * (1.0 + cos_phi)
+                mag = strength * math.exp((reach + radius[e, j] - dist) / force_range) * weight
+                fx += mag * nx
+                fy += mag * ny
+            vx = vel[e, i, 0] + fx * dt
+            vy = vel[e, i, 1] + fy * dt
+            speed = math.sqrt(vx * vx + vy * vy)
+            if speed > max_speed[e, i]:
+                vx *= max_speed[e, i] / speed
+                vy *= max_speed[e, i] / speed
+            out[e, i, 0] = vx
+            out[e, i, 1] = vy

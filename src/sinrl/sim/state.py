@@ -1,0 +1,98 @@
+"""The batched simulator state: a struct of arrays over ``(env, agent)``.
+
+``E`` environments, ``N`` agents each; agent 0 is the robot, agents ``1..N-1`` are humans.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from sinrl.sim.scenarios import Layout
+
+
+@dataclass
+class CrowdState:
+    """State of ``E`` environments with ``N`` agents (robot at index 0).
+
+    Attributes:
+        pos, vel, goal: ``(E, N, 2)`` positions, velocities (m/s) and goals.
+        radius, proxemic, v_pref: ``(E, N)`` body radius, proxemic radius (0 for the robot),
+            preferred speed.
+        heading: ``(E,)`` robot heading in ``[-pi, pi)``.
+        steps: ``(E,)`` steps taken in the current episode.
+        start_dist: ``(E,)`` straight-line start-goal distance of the robot.
+        path_length: ``(E,)`` distance the robot travelled.
+        min_gap: ``(E,)`` smallest body-edge distance robot-human seen (swept).
+        pv_count: ``(E,)`` proxemic-violation entries (SPEC §7).
+        inside: ``(E, N)`` whether the robot is inside human ``i``'s proxemic zone.
+        speed_dev_sum, speed_dev_n: ``(E,)`` sum and count of ``| |v_i| - v_pref_i |`` over
+            humans within the interaction radius (not yet at their goal), per step.
+        human_overlaps: ``(E,)`` human-human body overlaps (pair-steps).
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    goal: np.ndarray
+    radius: np.ndarray
+    proxemic: np.ndarray
+    v_pref: np.ndarray
+    heading: np.ndarray
+    steps: np.ndarray
+    start_dist: np.ndarray
+    path_length: np.ndarray
+    min_gap: np.ndarray
+    pv_count: np.ndarray
+    inside: np.ndarray
+    speed_dev_sum: np.ndarray
+    speed_dev_n: np.ndarray
+    human_overlaps: np.ndarray
+
+    @classmethod
+    def zeros(cls, n_envs: int, n_agents: int) -> CrowdState:
+        """An all-zero state of ``n_envs`` environments with ``n_agents`` agents."""
+        e, n = n_envs, n_agents
+        return cls(
+            pos=np.zeros((e, n, 2)), vel=np.zeros((e, n, 2)), goal=np.zeros((e, n, 2)),
+            radius=np.zeros((e, n)), proxemic=np.zeros((e, n)), v_pref=np.ones((e, n)),
+            heading=np.zeros(e), steps=np.zeros(e, np.int64), start_dist=np.ones(e),
+            path_length=np.zeros(e), min_gap=np.full(e, np.inf),
+            pv_count=np.zeros(e, np.int64), inside=np.zeros((e, n), np.bool_),
+            speed_dev_sum=np.zeros(e), speed_dev_n=np.zeros(e, np.int64),
+            human_overlaps=np.zeros(e, np.int64))
+
+    @property
+    def n_envs(self) -> int:
+        return self.pos.shape[0]
+
+    @property
+    def n_agents(self) -> int:
+        return self.pos.shape[1]
+
+    def copy(self) -> CrowdState:
+        """A deep copy (every array copied)."""
+        return CrowdState(**{f.name: getattr(self, f.name).copy() for f in fields(self)})
+
+    def place(self, envs: np.ndarray, layouts: list[Layout], radius: float) -> None:
+        """Start new episodes in environments ``envs`` from ``layouts`` (in place)."""
+        start = np.stack([lay.start for lay in layouts])
+        goal = np.stack([lay.goal for lay in layouts])
+        self.pos[envs] = start
+        self.vel[envs] = 0.0
+        self.goal[envs] = goal
+        self.radius[envs] = radius
+        self.proxemic[envs] = np.stack([lay.proxemic for lay in layouts])
+        self.v_pref[envs] = np.stack([lay.v_pref for lay in layouts])
+        to_goal = goal[:, 0] - start[:, 0]
+        self.heading[envs] = np.arctan2(to_goal[:, 1], to_goal[:, 0])
+        self.start_dist[envs] = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
+        self.min_gap[envs] = np.inf
+        for arr in (self.steps, self.path_length, self.pv_count, self.inside,
+                    self.speed_dev_sum, self.speed_dev_n, self.human_overlaps):
+            arr[envs] = 0
+
+    def goal_distance(self) -> np.ndarray:
+        """``(E,)`` robot-goal distance."""
+        d = self.goal[:, 0] - self.pos[:, 0]
+        return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)

@@ -1,0 +1,63 @@
+"""Bad input gets a ValueError that names the value and the valid choices or range."""
+
+import numpy as np
+import pytest
+
+from sinrl.envs import CrowdNavEnv, make_vec_env
+from sinrl.sim import SimConfig
+
+
+def test_unknown_scenario():
+    with pytest.raises(ValueError, match=r"unknown scenario 'corridor'.*circle_crossing"):
+        make_vec_env("corridor", 2)
+
+
+def test_unknown_human_model():
+    with pytest.raises(ValueError, match=r"unknown human_model 'boids'.*orca, sfm"):
+        CrowdNavEnv("random", human_model="boids")
+
+
+@pytest.mark.parametrize("n", [0, -3])
+def test_bad_n_envs(n):
+    with pytest.raises(ValueError, match=r"n_envs must be an integer >= 1"):
+        make_vec_env("random", n)
+
+
+@pytest.mark.parametrize(("field", "value", "message"), [
+    ("radius", -0.3, r"radius must be in \(0.0"),
+    ("v_pref_range", (-1.0, 1.0), r"v_pref_range\[0\] must be in \[0.0"),
+    ("proxemic_range", (0.3, -0.7), r"proxemic_range\[1\] must be in"),
+    ("v_pref_range", (1.0, 0.5), r"low <= high"),
+    ("n_agents", 1, r"n_agents must be in \[2"),
+    ("dt", float("nan"), r"dt must be in"),
+])
+def test_bad_sim_config(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        SimConfig(**{field: value})
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_action_in_vec_env(bad):
+    vec = make_vec_env("random", 2, seed=0)
+    vec.reset()
+    with pytest.raises(ValueError, match=r"action must be finite.*\[-1, 1\]"):
+        vec.step(np.array([[0.0, 0.0], [bad, 0.0]], np.float32))
+
+
+def test_non_finite_action_in_gym_env():
+    env = CrowdNavEnv("random")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.step(np.array([np.nan, 0.0]))
+
+
+def test_wrong_action_shape():
+    vec = make_vec_env("random", 2, seed=0)
+    vec.reset()
+    with pytest.raises(ValueError, match=r"shape \(2, 2\)"):
+        vec.step(np.zeros((3, 2), np.float32))
+
+
+def test_unknown_render_mode():
+    with pytest.raises(ValueError, match="render_mode"):
+        CrowdNavEnv("random", render_mode="human")

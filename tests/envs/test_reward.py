@@ -1,0 +1,76 @@
+"""Reward terms on hand-built states (SPEC §4)."""
+
+import numpy as np
+import pytest
+
+from sinrl.envs import TERMS, RewardConfig, reward_terms
+from sinrl.sim import COLLISION, GOAL, RUNNING, TIMEOUT
+
+CFG = RewardConfig()
+
+
+def terms(state, prev_dist, event):
+    out = reward_terms(np.array([prev_dist]), state, np.array([event], np.int8), CFG)
+    assert out.shape == (1, len(TERMS))
+    return dict(zip(TERMS, out[0], strict=True))
+
+
+def far_state(factory, **kw):
+    return factory((0.0, 0.0), [(8.0, 8.0)], goal=(5.0, 0.0), **kw)
+
+
+def test_progress_rewarded(state_factory):
+    t = terms(far_state(state_factory), 5.25, RUNNING)
+    assert t["progress"] == pytest.approx(0.1 * 0.25)
+    assert t["retreat"] == 0.0
+    assert sum(t.values()) == pytest.approx(0.025)
+
+
+def test_retreat_penalized_twice_as_much(state_factory):
+    t = terms(far_state(state_factory), 4.75, RUNNING)
+    assert t["retreat"] == pytest.approx(-0.2 * 0.25)
+    assert t["progress"] == 0.0
+
+
+@pytest.mark.parametrize(("event", "name", "value"), [
+    (GOAL, "goal", 4.0), (COLLISION, "collision", -4.0), (TIMEOUT, "timeout", -4.0)])
+def test_terminal_terms_replace_progress(state_factory, event, name, value):
+    t = terms(far_state(state_factory), 6.0, event)
+    assert t[name] == value
+    assert t["progress"] == t["retreat"] == 0.0
+    assert sum(t.values()) == pytest.approx(value)
+
+
+def test_no_human_within_r_si_gives_zero_social_reward(state_factory):
+    t = terms(far_state(state_factory, robot_vel=(1.0, 0.0)), 5.0, RUNNING)
+    assert t["social_velocity"] == 0.0 and t["social_proxemic"] == 0.0
+
+
+def test_velocity_term_averages_over_humans_within_r_si(state_factory):
+    # two humans inside r_SI = 2 m, one outside; the robot moves at (1, 0)
+    s = state_factory((0.0, 0.0), [(1.5, 0.0), (0.0, -1.9), (3.0, 0.0)], goal=(5.0, 0.0),
+                      robot_vel=(1.0, 0.0),
+                      human_vel=[(0.0, 0.0), (1.0, 1.0), (-1.0, 0.0)])
+    t = terms(s, 5.0, RUNNING)
+    # ||v_i - v_0||: 1.0 and 1.0 ; mean 1.0
+    assert t["social_velocity"] == pytest.approx(-0.058 * 1.0)
+    assert t["social_proxemic"] == 0.0
+
+
+def test_proxemic_term_counts_violated_zones(state_factory):
+    # gaps (edge to edge): 1.5 - 0.6 = 0.9 and 0.9 - 0.6 = 0.3 ; zones 0.5 -> second violated
+    s = state_factory((0.0, 0.0), [(1.5, 0.0), (0.0, 0.9)], goal=(5.0, 0.0), proxemic=0.5)
+    t = terms(s, 5.0, RUNNING)
+    assert t["social_proxemic"] == pytest.approx(-1.1 * 1 / 2)
+
+
+def test_social_terms_also_on_terminal_steps(state_factory):
+    s = state_factory((0.0, 0.0), [(0.5, 0.0)], goal=(5.0, 0.0), proxemic=0.5)
+    t = terms(s, 5.0, COLLISION)
+    assert t["collision"] == -4.0
+    assert t["social_proxemic"] == pytest.approx(-1.1)
+
+
+def test_negative_constant_rejected():
+    with pytest.raises(ValueError, match="reward.goal"):
+        RewardConfig(goal=-1.0)

@@ -1,0 +1,41 @@
+import numpy as np
+
+from sinrl.sim import CrowdSim, SimConfig
+from sinrl.sim.sfm import sfm_velocities
+
+
+def test_free_human_relaxes_to_preferred_velocity():
+    pos = np.array([[[0.0, 0.0], [20.0, 20.0]]])
+    vel = np.zeros((1, 2, 2))
+    pref = np.array([[[0.0, 0.0], [0.8, 0.0]]])
+    out = vel.copy()
+    sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.zeros((1, 2)), pref, np.ones((1, 2)), 1,
+                   0.5, 4.0, 0.3, 0.35, 10.0, 0.25, out)
+    # beyond neighbor_dist there is no repulsion: v = 0 + (0.8 - 0) / 0.5 * 0.25 = 0.4
+    np.testing.assert_allclose(out[0, 1], [0.4, 0.0])
+
+
+def test_repulsion_points_away_and_grows_with_proxemic_radius():
+    pos = np.array([[[0.0, 0.0], [1.0, 0.0]]])
+    vel = np.zeros((1, 2, 2))
+    pref = np.zeros((1, 2, 2))
+
+    def push(proxemic):
+        out = vel.copy()
+        sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.array([[0.0, proxemic]]), pref,
+                       np.full((1, 2), 5.0), 1, 0.5, 4.0, 0.3, 0.35, 10.0, 0.25, out)
+        return out[0, 1]
+
+    small, large = push(0.0), push(0.6)
+    assert small[0] > 0 and abs(small[1]) < 1e-12
+    assert large[0] > small[0]
+
+
+def test_sfm_humans_never_exceed_v_pref():
+    sim = CrowdSim(SimConfig(scenario="circle_interaction", human_model="sfm"), 16)
+    sim.seed(list(range(16)))
+    sim.reset()
+    for _ in range(80):
+        sim.step(np.zeros((16, 2)))
+        speed = np.linalg.norm(sim.state.vel[:, 1:], axis=-1)
+        assert np.all(speed <= sim.state.v_pref[:, 1:] + 1e-9)
