@@ -128,8 +128,10 @@ class CrowdNavCore:
             "human_overlaps": int(s.human_overlaps[env]),
         }
 
-    def infos(self, result: StepResult | None) -> list[dict[str, Any]]:
-        """Per-env ``info`` dicts of the current state (``result`` is ``None`` after a reset).
+    def infos(self, result: StepResult | None,
+              envs: Sequence[int] | None = None) -> list[dict[str, Any]]:
+        """Per-env ``info`` dicts of the current state (``result`` is ``None`` after a reset),
+        for the environments ``envs`` (all when ``None``).
 
         Keys: ``event``, ``reward_terms`` (:data:`TERMS`), ``robot`` (``position``,
         ``velocity``, ``heading``, ``goal``, ``v_pref``, ``radius``) and ``humans``
@@ -149,8 +151,9 @@ class CrowdNavCore:
         columns = {name: terms[:, k] for k, name in enumerate(TERMS)}
         for arr in (*robot.values(), *humans.values(), *columns.values()):
             arr.flags.writeable = False
+        envs = range(n) if envs is None else envs
         return [{"event": events[e], "reward_terms": RowView(columns, e),
-                 "robot": RowView(robot, e), "humans": RowView(humans, e)} for e in range(n)]
+                 "robot": RowView(robot, e), "humans": RowView(humans, e)} for e in envs]
 
 
 def plain_info(info: dict[str, Any]) -> dict[str, Any]:

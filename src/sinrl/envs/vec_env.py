@@ -3,7 +3,8 @@
 One call of :meth:`step_wait` steps all environments with compiled kernels; finished
 environments are reset at once, as SB3 expects: their last observation goes to
 ``info["terminal_observation"]``, ``info["TimeLimit.truncated"]`` is ``True`` on a timeout, and
-``info["episode_metrics"]`` holds the episode's metrics.
+``info["episode_metrics"]`` holds the episode's metrics; ``reset_infos[e]`` holds the info of
+the state each environment was last reset to.
 """
 
 from __future__ import annotations
@@ -79,6 +80,8 @@ class CrowdNavVecEnv(VecEnv):
                 infos[e]["TimeLimit.truncated"] = bool(result.events[e] == TIMEOUT)
                 infos[e]["episode_metrics"] = self.core.episode_metrics(e, int(result.events[e]))
             self.core.reset(ended)
+            for e, info in zip(ended, self.core.infos(None, ended), strict=True):
+                self.reset_infos[e] = info
             obs = self.core.observe()
         return obs, result.reward, done, infos
 

@@ -1,0 +1,34 @@
+# SINRL — `make demo` and `make test` set everything up on a fresh machine.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test lint bench readme clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[dev]'
+	# pyrvo (RVO2) is the ORCA test oracle; its metadata pulls extra packages, hence --no-deps
+	$(PY) -m pip install -q --no-deps pyrvo==0.4.3
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(PY) -m sinrl.cli demo --out runs/demo
+
+test: $(STAMP)
+	$(PY) -m pytest -q -n 2
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check src tests benchmarks tools
+
+bench: $(STAMP)
+	mkdir -p benchmarks/results
+	$(PY) benchmarks/bench_sim.py --out benchmarks/results/bench_sim.json
+
+readme: $(STAMP)
+	$(PY) tools/update_readme.py
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache

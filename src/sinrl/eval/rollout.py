@@ -1,0 +1,102 @@
+"""Run ``n`` episodes of any policy in the batched VecEnv and keep every trajectory.
+
+Episode ``k`` runs in environment ``k % E`` (the ``k // E``-th episode of that env), so the
+episodes of a seed do not depend on the policy's speed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from sinrl.envs.vec_env import CrowdNavVecEnv
+
+
+class Policy(Protocol):
+    def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+@dataclass
+class Episodes:
+    """Trajectories of ``K`` episodes, ``S`` = time limit in steps, ``n`` humans.
+
+    Attributes:
+        robot_pos, robot_vel: ``(K, S+1, 2)`` from the reset state on, NaN after the end.
+        human_pos, human_vel: ``(K, S+1, n, 2)`` likewise.
+        length: ``(K,)`` steps taken.  outcome: ``(K,)`` ``goal|collision|timeout``.
+        goal: ``(K, 2)`` robot goal.  robot_radius: ``(K,)``.
+        human_radius, proxemic_radius, human_goal: ``(K, n)``, ``(K, n)``, ``(K, n, 2)``.
+        metrics: the env's ``episode_metrics`` of each episode.
+    """
+
+    robot_pos: np.ndarray
+    robot_vel: np.ndarray
+    human_pos: np.ndarray
+    human_vel: np.ndarray
+    length: np.ndarray
+    outcome: np.ndarray
+    goal: np.ndarray
+    robot_radius: np.ndarray
+    human_radius: np.ndarray
+    proxemic_radius: np.ndarray
+    human_goal: np.ndarray
+    metrics: list[dict[str, Any]]
+
+    def save(self, path: str | Path) -> None:
+        """Write every array to an ``.npz`` file (metrics go to JSON elsewhere)."""
+        arrays = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "metrics"}
+        np.savez_compressed(path, **arrays)
+
+
+def collect_episodes(env: CrowdNavVecEnv, policy: Policy, n_episodes: int,
+                     deterministic: bool = True, progress: bool = False) -> Episodes:
+    """Run ``n_episodes`` episodes (env already seeded, not yet reset) and record them."""
+    if n_episodes < 1:
+        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
+    n_env, s = env.num_envs, env.core.sim_config.time_limit
+    n_hum = env.core.sim_config.agents - 1
+    rp = np.full((n_episodes, s + 1, 2), np.nan)
+    rv, hp = rp.copy(), np.full((n_episodes, s + 1, n_hum, 2), np.nan)
+    hv = hp.copy()
+    length = np.zeros(n_episodes, np.int64)
+    outcome = np.empty(n_episodes, dtype="<U9")
+    goal, r_rad = np.zeros((n_episodes, 2)), np.zeros(n_episodes)
+    h_rad, prox = np.zeros((n_episodes, n_hum)), np.zeros((n_episodes, n_hum))
+    h_goal = np.zeros((n_episodes, n_hum, 2))
+    metrics: list[dict[str, Any]] = [{} for _ in range(n_episodes)]
+    current = np.arange(n_env)  # episode index each env is running (>= n: idle)
+    obs = env.reset()
+    infos = env.reset_infos
+
+    def record(k: int, t: int, info: dict) -> None:
+        rp[k, t], rv[k, t] = info["robot"]["position"], info["robot"]["velocity"]
+        hp[k, t], hv[k, t] = info["humans"]["position"], info["humans"]["velocity"]
+        if t == 0:
+            goal[k], r_rad[k] = info["robot"]["goal"], info["robot"]["radius"]
+            h_rad[k], prox[k] = info["humans"]["radius"], info["humans"]["proxemic_radius"]
+            h_goal[k] = info["humans"]["goal"]
+
+    for e in range(min(n_env, n_episodes)):
+        record(e, 0, infos[e])
+    bar = tqdm(total=n_episodes, desc="episodes", disable=not progress)
+    while np.any(current < n_episodes):
+        action, _ = policy.predict(obs, deterministic=deterministic)
+        obs, _, done, infos = env.step(action)
+        for e in np.flatnonzero(current < n_episodes).tolist():
+            k, info = int(current[e]), infos[e]
+            t = length[k] = length[k] + 1
+            record(k, t, info)
+            if done[e]:
+                outcome[k] = info["event"]
+                metrics[k] = info["episode_metrics"]
+                bar.update(1)
+                current[e] += n_env
+                if current[e] < n_episodes:
+                    record(int(current[e]), 0, env.reset_infos[e])
+    bar.close()
+    return Episodes(rp, rv, hp, hv, length, outcome, goal, r_rad, h_rad, prox, h_goal, metrics)
