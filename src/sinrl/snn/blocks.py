@@ -1,0 +1,132 @@
+"""The spiking blocks the networks are made of (lava-dl ``sigma_delta`` / ``cuba`` blocks).
+
+All take and return ``(batch, features, time)``; dense weights are quantized to 8 bits
+(:func:`~sinrl.snn.quantize.quantize_8bit`) in every forward pass.
+
+* :class:`SDInput`: 8-bit quantize, then delta-encode (no weights).
+* :class:`SDDense`: synapse, then a sigma-delta ReLU neuron: events in, events out.
+* :class:`SDOutput`: synapse, then sigma (the accumulated linear output).
+* :class:`CubaDense`: synapse, CUBA neuron, then lava-dl's one-step delay (``delay_shift``).
+* :class:`CubaReadout`: synapse, then a CUBA neuron without threshold or reset (lava-dl's
+  ``Affine``); returns its voltage.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from sinrl.snn.neurons import CubaNeuron, SigmaDeltaNeuron, delta_encode, leaky_voltage
+from sinrl.snn.quantize import quantize_8bit, quantize_decay
+
+
+class Synapse(nn.Module):
+    """Dense synapse ``W_q x[t]`` for every time bin; ``weight`` is ``(out, in)``."""
+
+    def __init__(self, in_features: int, out_features: int) -> None:
+        super().__init__()
+        self.in_features, self.out_features = in_features, out_features
+        self.weight = nn.Parameter(torch.empty(out_features, in_features))
+        nn.init.kaiming_uniform_(self.weight, nonlinearity="relu")  # He init (PD)
+
+    def quantized_weight(self) -> torch.Tensor:
+        return quantize_8bit(self.weight)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.matmul(self.quantized_weight(), x)
+
+
+class SDInput(nn.Module):
+    """Sigma-delta input block: ``delta(quantize_8bit(x))``."""
+
+    def __init__(self, threshold: float, tau_grad: float = 1.0, scale_grad: float = 1.0,
+                 quantized: bool = True) -> None:
+        super().__init__()
+        self.neuron = SigmaDeltaNeuron(threshold, tau_grad, scale_grad, quantized=quantized)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        n = self.neuron
+        return delta_encode(quantize_8bit(x), n.threshold, n.tau_grad, n.scale_grad, n.quantized)
+
+
+class SDDense(nn.Module):
+    """Sigma-delta dense block: events ``(B, in, T)`` to events ``(B, out, T)``."""
+
+    def __init__(self, in_features: int, out_features: int, threshold: float,
+                 tau_grad: float = 1.0, scale_grad: float = 1.0, bias: bool = True,
+                 quantized: bool = True) -> None:
+        super().__init__()
+        self.synapse = Synapse(in_features, out_features)
+        self.neuron = SigmaDeltaNeuron(threshold, tau_grad, scale_grad, quantized=quantized)
+        self.bias = nn.Parameter(torch.zeros(out_features)) if bias else None
+
+    @property
+    def weight(self) -> nn.Parameter:
+        return self.synapse.weight
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.neuron(self.synapse(x), self.bias)
+
+
+class SDOutput(nn.Module):
+    """Sigma output block: ``cumsum_t(W_q e) (+ bias)``, a float value per time bin."""
+
+    def __init__(self, in_features: int, out_features: int, bias: bool = False) -> None:
+        super().__init__()
+        self.synapse = Synapse(in_features, out_features)
+        self.bias = nn.Parameter(torch.zeros(out_features)) if bias else None
+
+    @property
+    def weight(self) -> nn.Parameter:
+        return self.synapse.weight
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        sigma = torch.cumsum(self.synapse(x), dim=-1)
+        return sigma if self.bias is None else sigma + self.bias[:, None]
+
+
+class CubaDense(nn.Module):
+    """CUBA dense block with lava-dl's one-step output delay (``delay_shift=True``)."""
+
+    def __init__(self, in_features: int, out_features: int, threshold: float,
+                 current_decay: float, voltage_decay: float, tau_grad: float = 1.0,
+                 scale_grad: float = 1.0, graded_spike: bool = False, delay_shift: bool = True,
+                 quantized: bool = True) -> None:
+        super().__init__()
+        self.synapse = Synapse(in_features, out_features)
+        self.neuron = CubaNeuron(threshold, current_decay, voltage_decay, tau_grad, scale_grad,
+                                 graded_spike, quantized)
+        self.delay_shift = delay_shift
+
+    @property
+    def weight(self) -> nn.Parameter:
+        return self.synapse.weight
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        spikes = self.neuron(self.synapse(x))
+        return F.pad(spikes[..., :-1], (1, 0)) if self.delay_shift else spikes
+
+
+class CubaReadout(nn.Module):
+    """Non-spiking leaky readout (lava-dl ``cuba.Affine``): the voltage of CUBA neurons with
+    no threshold and no reset."""
+
+    def __init__(self, in_features: int, out_features: int, current_decay: float,
+                 voltage_decay: float, quantized: bool = True) -> None:
+        super().__init__()
+        self.synapse = Synapse(in_features, out_features)
+        self.current_decay = quantize_decay(current_decay)
+        self.voltage_decay = quantize_decay(voltage_decay)
+        self.quantized = quantized
+
+    @property
+    def weight(self) -> nn.Parameter:
+        return self.synapse.weight
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return leaky_voltage(self.synapse(x), self.current_decay, self.voltage_decay,
+                             self.quantized)
+
+
+__all__ = ["CubaDense", "CubaReadout", "SDDense", "SDInput", "SDOutput", "Synapse"]

@@ -1,0 +1,83 @@
+"""Configuration of the spiking networks, with the paper's neuron parameters (SPEC §5-6)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from sinrl.sim.config import check_choice
+
+NEURON_TYPES = ("sd", "cuba")
+
+
+@dataclass(frozen=True)
+class NeuronParams:
+    """One network's neuron parameters (lava-dl names); decays only for CUBA."""
+
+    threshold: float
+    tau_grad: float = 1.0
+    scale_grad: float = 1.0
+    current_decay: float = 0.0
+    voltage_decay: float = 0.0
+
+
+PAPER_PARAMS = {
+    "sd": {"sfe": NeuronParams(0.14, 0.82, 0.16), "san": NeuronParams(0.26, 0.44, 0.58)},
+    "cuba": {"sfe": NeuronParams(0.31, 0.55, 2.34, 0.77, 0.49),
+             "san": NeuronParams(0.93, 0.21, 3.47, 0.16, 0.78)},
+}
+
+
+@dataclass(frozen=True)
+class SNNConfig:
+    """The spiking feature extractor (SFE) and actor (SAN) of one neuron type.
+
+    ``sfe``/``san`` default to the paper's parameters for ``neuron``; widths are PD.
+    The CUBA actor's non-spiking readout uses the SAN's decays (PD).
+    """
+
+    neuron: str = "sd"
+    sfe: NeuronParams | None = None
+    san: NeuronParams | None = None
+    sfe_layers: tuple[int, ...] = (128, 128)
+    san_layers: tuple[int, ...] = (128, 128)
+    action_dim: int = 2
+    graded_spike: bool = False
+    quantized: bool = True
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_choice("neuron", self.neuron, NEURON_TYPES)
+        if self.sfe is None:
+            object.__setattr__(self, "sfe", PAPER_PARAMS[self.neuron]["sfe"])
+        if self.san is None:
+            object.__setattr__(self, "san", PAPER_PARAMS[self.neuron]["san"])
+        if not self.sfe_layers or not self.san_layers:
+            raise ValueError("sfe_layers and san_layers need at least one layer each")
+        if any(w < 1 for w in (*self.sfe_layers, *self.san_layers)):
+            raise ValueError(f"layer widths must be >= 1, got {self.sfe_layers}, "
+                             f"{self.san_layers}")
+
+    @property
+    def delay(self) -> int:
+        """Time bins the input needs to reach the actor's output (lava-dl CUBA delays)."""
+        return len(self.sfe_layers) + len(self.san_layers) if self.neuron == "cuba" else 0
+
+    @property
+    def sfe_delay(self) -> int:
+        """Time bins the input needs to reach the SFE's output."""
+        return len(self.sfe_layers) if self.neuron == "cuba" else 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SNNConfig:
+        data = dict(data)
+        for key in ("sfe", "san"):
+            if isinstance(data.get(key), dict):
+                data[key] = NeuronParams(**data[key])
+        for key in ("sfe_layers", "san_layers"):
+            if key in data:
+                data[key] = tuple(data[key])
+        return cls(**data)

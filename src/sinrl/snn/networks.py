@@ -1,0 +1,159 @@
+"""The spiking feature extractor (SFE), the spiking actor (SAN) and the critic's decoder.
+
+The SFE puts the humans on the SNN's time axis (paper §"Neuromorphic Encoding"): time bin
+``t`` carries the robot's observation stacked on the ``t``-th closest human's, ``(B, H_in, T)``
+with ``H_in = 6 + F``. Padding slots come last (the observation sorts humans closest first), so
+causal spiking layers leave the valid bins untouched by padding; every decoder averages over
+valid bins only.
+
+CUBA delay (SPEC §6, PD): each :class:`~sinrl.snn.blocks.CubaDense` shifts its output by one
+bin, so with ``L`` such blocks in the path the actor's output for the first human appears at
+bin ``L``. ``stack_agents`` appends ``L`` empty bins after the last human and the decoders
+average over bins ``[L, L + n_valid)``, the bins whose values carry every valid human's input.
+SD blocks have no delay (``L = 0``).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from sinrl.snn.blocks import CubaDense, CubaReadout, SDDense, SDInput, SDOutput
+from sinrl.snn.config import SNNConfig
+from sinrl.snn.counting import EventCounts, count_events
+
+
+def stack_agents(robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor,
+                 extra_bins: int = 0) -> torch.Tensor:
+    """The SFE input ``(B, 6 + F, H + extra_bins)``.
+
+    Args:
+        robot: ``(B, 6)``; humans: ``(B, H, F)`` closest first; mask: ``(B, H)`` 1 for a real
+            human. Padded and extra bins are all zeros.
+    """
+    b, h, _ = humans.shape
+    cols = torch.cat([robot[:, None, :].expand(b, h, robot.shape[1]), humans], dim=2)
+    cols = cols * mask[:, :, None]
+    x = cols.transpose(1, 2)
+    if extra_bins:
+        x = nn.functional.pad(x, (0, extra_bins))
+    return x
+
+
+def valid_window(mask: torch.Tensor, delay: int, bins: int) -> torch.Tensor:
+    """``(B, bins)`` float weights: 1 on bins ``[delay, delay + n_valid)``, ``n_valid >= 1``."""
+    n_valid = mask.sum(dim=1, keepdim=True).clamp(min=1)
+    t = torch.arange(bins, device=mask.device, dtype=mask.dtype)[None]
+    return ((t >= delay) & (t < delay + n_valid)).to(mask.dtype)
+
+
+def window_mean(x: torch.Tensor, window: torch.Tensor) -> torch.Tensor:
+    """Mean of ``x`` ``(B, C, T)`` over the bins where ``window`` ``(B, T)`` is 1: ``(B, C)``."""
+    return (x * window[:, None]).sum(-1) / window.sum(-1, keepdim=True)
+
+
+class SpikingFeatureExtractor(nn.Module):
+    """SFE: ``(B, H_in, T)`` input to ``(B, width, T)`` events (SD) or spikes (CUBA)."""
+
+    def __init__(self, in_features: int, config: SNNConfig) -> None:
+        super().__init__()
+        p, q = config.sfe, config.quantized
+        blocks: list[nn.Module] = []
+        width = in_features
+        if config.neuron == "sd":
+            blocks.append(SDInput(p.threshold, p.tau_grad, p.scale_grad, quantized=q))
+            for w in config.sfe_layers:
+                blocks.append(SDDense(width, w, p.threshold, p.tau_grad, p.scale_grad,
+                                      quantized=q))
+                width = w
+        else:
+            for w in config.sfe_layers:
+                blocks.append(CubaDense(width, w, p.threshold, p.current_decay, p.voltage_decay,
+                                        p.tau_grad, p.scale_grad, config.graded_spike,
+                                        quantized=q))
+                width = w
+        self.blocks = nn.Sequential(*blocks)
+        self.in_features, self.out_features = in_features, width
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.blocks(x)
+
+
+class SpikingActorNetwork(nn.Module):
+    """SAN: the SFE's temporal features to ``(B, action_dim, T)`` output values per bin.
+
+    SD ends in a sigma output block, CUBA in a non-spiking leaky readout; :meth:`decode`
+    averages the output over the valid window to give the action mean.
+    """
+
+    def __init__(self, in_features: int, config: SNNConfig) -> None:
+        super().__init__()
+        p, q = config.san, config.quantized
+        blocks: list[nn.Module] = []
+        width = in_features
+        for w in config.san_layers:
+            if config.neuron == "sd":
+                blocks.append(SDDense(width, w, p.threshold, p.tau_grad, p.scale_grad,
+                                      quantized=q))
+            else:
+                blocks.append(CubaDense(width, w, p.threshold, p.current_decay, p.voltage_decay,
+                                        p.tau_grad, p.scale_grad, config.graded_spike,
+                                        quantized=q))
+            width = w
+        if config.neuron == "sd":
+            blocks.append(SDOutput(width, config.action_dim, bias=True))
+        else:
+            blocks.append(CubaReadout(width, config.action_dim, p.current_decay,
+                                      p.voltage_decay, quantized=q))
+        self.blocks = nn.Sequential(*blocks)
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        return self.blocks(features)
+
+
+def decode_features(features: torch.Tensor, window: torch.Tensor, neuron: str) -> torch.Tensor:
+    """The critic's decoder: ``(B, width)`` floats from the SFE output ``(B, width, T)``.
+
+    SD: mean over the window of the reconstructed activation (``cumsum`` of the delta
+    events); CUBA: mean firing rate over the window.
+    """
+    values = torch.cumsum(features, dim=-1) if neuron == "sd" else features
+    return window_mean(values, window)
+
+
+class SpikingActor(nn.Module):
+    """The deployed spiking path SFE -> SAN: observation parts in, action mean out.
+
+    Args:
+        robot_features, human_features: sizes of the robot part (6) and of one human (F).
+        config: neuron type, parameters and widths.
+    """
+
+    def __init__(self, robot_features: int, human_features: int, config: SNNConfig) -> None:
+        super().__init__()
+        self.config = config
+        self.sfe = SpikingFeatureExtractor(robot_features + human_features, config)
+        self.san = SpikingActorNetwork(self.sfe.out_features, config)
+
+    def features(self, robot: torch.Tensor, humans: torch.Tensor,
+                 mask: torch.Tensor) -> torch.Tensor:
+        """SFE output ``(B, width, H + delay)``."""
+        return self.sfe(stack_agents(robot, humans, mask, self.config.delay))
+
+    def forward(self, robot: torch.Tensor, humans: torch.Tensor,
+                mask: torch.Tensor) -> torch.Tensor:
+        """Action mean ``(B, action_dim)``."""
+        features = self.features(robot, humans, mask)
+        window = valid_window(mask, self.config.delay, features.shape[-1])
+        return window_mean(self.san(features), window)
+
+    def count(self, robot: torch.Tensor, humans: torch.Tensor,
+              mask: torch.Tensor) -> EventCounts:
+        """Event counts of one inference per sample; ``n_valid + delay`` bins are processed."""
+        bins = mask.sum(1).clamp(min=1).long() + self.config.delay
+        return count_events(self.path(), lambda: self(robot, humans, mask), bins)
+
+    def path(self) -> list[tuple[str, nn.Module]]:
+        """The blocks of SFE then SAN, in the order events flow (for event counting)."""
+        sfe = [(f"sfe.{i}", m) for i, m in enumerate(self.sfe.blocks)]
+        return sfe + [(f"san.{i}", m) for i, m in enumerate(self.san.blocks)]

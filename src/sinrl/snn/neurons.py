@@ -1,0 +1,233 @@
+"""CUBA and sigma-delta neurons with lava-dl SLAYER semantics (SPEC §5), in plain PyTorch.
+
+lava-dl, whose conventions the paper's neuron parameters use, is archived and does not install
+on Python 3.11, so the neurons are implemented here and checked against golden vectors made
+with lava-dl 0.6.0 (``tests/snn/test_golden.py``). Tensors are ``(batch, features, time)``.
+
+Fixed-point forward (the default, ``quantized=True``): states are integers in units of 1/4096,
+``U[t] = trunc0(U[t-1] (4096 - D_I) / 4096) + trunc(4096 x[t])``, likewise ``V`` from ``U``;
+the voltage is returned before its reset. ``quantized=False`` runs the same equations in
+floating point. Gradients: surrogate spike derivatives, reverse-time leaky filters through the
+integrators (reset ignored), straight-through for quantization and delta encoding.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+from sinrl.snn.quantize import STATE_SCALE, quantize_decay, quantize_threshold
+
+THRESHOLD_EPS = 0.01 / STATE_SCALE
+
+
+def check_neuron_params(threshold: float, tau_grad: float, scale_grad: float,
+                        **decays: float) -> None:
+    """``ValueError`` unless threshold > 0, tau/scale > 0 and every decay is in [0, 1]."""
+    for name, value, ok, rule in (
+        ("threshold", threshold, threshold > 0, "> 0"),
+        ("tau_grad", tau_grad, tau_grad > 0, "> 0"),
+        ("scale_grad", scale_grad, scale_grad > 0, "> 0"),
+        *((k, v, 0.0 <= v <= 1.0, "in [0, 1]") for k, v in decays.items()),
+    ):
+        if not (isinstance(value, int | float) and math.isfinite(value) and ok):
+            raise ValueError(f"{name} must be {rule}, got {value!r}")
+    if quantize_threshold(threshold) <= 0:
+        raise ValueError(f"threshold must be >= 1/64 (lava-dl floors it to steps of 1/64), "
+                         f"got {threshold!r}")
+
+
+class _LeakyIntegrator(torch.autograd.Function):
+    """lava-dl's fixed-point leaky integrator with optional reset at ``threshold``."""
+
+    @staticmethod
+    def forward(ctx, x, decay: int, threshold: float | None, quantized: bool):  # noqa: D102
+        keep = STATE_SCALE - decay
+        steps = x.shape[-1]
+        if quantized:
+            xi = torch.trunc(x * STATE_SCALE).to(torch.int64)
+            limit = None if threshold is None else threshold * STATE_SCALE
+            state = torch.zeros_like(xi[..., 0])
+            out = torch.empty_like(xi)
+            for t in range(steps):
+                new = torch.div(state * keep, STATE_SCALE, rounding_mode="trunc") + xi[..., t]
+                out[..., t] = new
+                state = new if limit is None else new.masked_fill(new >= limit, 0)
+            result = out.to(x.dtype) / STATE_SCALE
+        else:
+            factor = keep / STATE_SCALE
+            state = torch.zeros_like(x[..., 0])
+            result = torch.empty_like(x)
+            for t in range(steps):
+                new = state * factor + x[..., t]
+                result[..., t] = new
+                state = new if threshold is None else new.masked_fill(new >= threshold, 0.0)
+        ctx.keep = 1.0 - decay / STATE_SCALE
+        return result
+
+    @staticmethod
+    def backward(ctx, grad):  # noqa: D102
+        keep = torch.tensor(ctx.keep, dtype=grad.dtype, device=grad.device)
+        out = torch.empty_like(grad)
+        acc = torch.zeros_like(grad[..., 0])
+        for t in range(grad.shape[-1] - 1, -1, -1):
+            acc = keep * acc + grad[..., t]
+            out[..., t] = acc
+        return out, None, None, None
+
+
+class _Spike(torch.autograd.Function):
+    """Binary or graded spike with lava-dl's surrogate derivative."""
+
+    @staticmethod
+    def forward(ctx, voltage, threshold: float, tau: float, scale: float, graded: bool):  # noqa: D102
+        fired = voltage >= threshold
+        ctx.save_for_backward(voltage)
+        ctx.params = (threshold, tau, scale, graded)
+        return voltage * fired if graded else fired.to(voltage.dtype)
+
+    @staticmethod
+    def backward(ctx, grad):  # noqa: D102
+        (voltage,) = ctx.saved_tensors
+        threshold, tau, scale, graded = ctx.params
+        if graded:
+            ds = scale * torch.exp(torch.clamp(voltage - threshold, max=0.0) / tau)
+        else:
+            ds = scale / (2 * tau) * torch.exp(-torch.abs(voltage - threshold) / tau)
+        return grad * ds, None, None, None, None
+
+
+class CubaNeuron(nn.Module):
+    """Current-based leaky integrate-and-fire neuron (lava-dl ``cuba.Neuron``).
+
+    Args:
+        threshold: firing threshold (floored to steps of 1/64).
+        current_decay, voltage_decay: ``alpha_I``, ``alpha_V`` in ``[0, 1]`` (fixed, as
+            lava-dl's decay gradient is wrong by a factor of -4096).
+        tau_grad, scale_grad: surrogate width ``tau = 100 tau_grad theta`` and scale
+            ``0.1 scale_grad``.
+        graded_spike: emit the voltage instead of 1 where the neuron fires.
+        quantized: lava-dl's fixed-point forward (default) or floating point.
+    """
+
+    def __init__(self, threshold: float, current_decay: float, voltage_decay: float,
+                 tau_grad: float = 1.0, scale_grad: float = 1.0, graded_spike: bool = False,
+                 quantized: bool = True) -> None:
+        super().__init__()
+        check_neuron_params(threshold, tau_grad, scale_grad, current_decay=current_decay,
+                            voltage_decay=voltage_decay)
+        self.threshold = quantize_threshold(threshold)
+        self.current_decay = quantize_decay(current_decay)
+        self.voltage_decay = quantize_decay(voltage_decay)
+        self.tau_grad, self.scale_grad = tau_grad, scale_grad
+        self.graded_spike = graded_spike
+        self.quantized = quantized
+
+    def dynamics(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(current, voltage)`` of input ``x`` ``(B, F, T)``; voltage before reset."""
+        current = _LeakyIntegrator.apply(x, self.current_decay, None, self.quantized)
+        voltage = _LeakyIntegrator.apply(current, self.voltage_decay,
+                                         self.threshold + THRESHOLD_EPS, self.quantized)
+        return current, voltage
+
+    def spike(self, voltage: torch.Tensor) -> torch.Tensor:
+        """Spikes (binary, or graded voltages) where ``voltage >= threshold + 0.01/4096``."""
+        tau = 100.0 * self.tau_grad * self.threshold
+        return _Spike.apply(voltage, self.threshold + THRESHOLD_EPS, tau, 0.1 * self.scale_grad,
+                            self.graded_spike)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.spike(self.dynamics(x)[1])
+
+
+def leaky_voltage(x: torch.Tensor, current_decay: int, voltage_decay: int,
+                  quantized: bool = True) -> torch.Tensor:
+    """Voltage of a CUBA neuron without threshold or reset (lava-dl's ``Affine`` readout)."""
+    current = _LeakyIntegrator.apply(x, current_decay, None, quantized)
+    return _LeakyIntegrator.apply(current, voltage_decay, None, quantized)
+
+
+class _Delta(torch.autograd.Function):
+    """Delta encoding with residual: events where the change since the last event >= theta."""
+
+    @staticmethod
+    def forward(ctx, a, threshold, tau_grad: float, scale_grad: float, quantized: bool):  # noqa: D102
+        theta = float(threshold)
+        prev = torch.zeros_like(a[..., 0])
+        residual = torch.zeros_like(prev)
+        events = torch.empty_like(a)
+        deltas = torch.empty_like(a) if ctx.needs_input_grad[1] else None
+        for t in range(a.shape[-1]):
+            d = a[..., t] - prev + residual
+            y = d.masked_fill(d.abs() < theta, 0.0)
+            residual = d - y
+            prev = a[..., t]
+            events[..., t] = y
+            if deltas is not None:
+                deltas[..., t] = d
+        if quantized:
+            events = torch.floor(events * STATE_SCALE) / STATE_SCALE
+        ctx.save_for_backward(deltas if deltas is not None else a[..., :0])
+        ctx.params = (theta, tau_grad, scale_grad, deltas is not None)
+        return events
+
+    @staticmethod
+    def backward(ctx, grad):  # noqa: D102
+        (deltas,) = ctx.saved_tensors
+        theta, tau_grad, scale_grad, learn = ctx.params
+        grad_a = grad.clone()
+        grad_a[..., :-1] -= grad[..., 1:]
+        grad_theta = None
+        if learn:
+            above = deltas.abs() > theta
+            surrogate = -deltas * scale_grad * torch.exp(-(deltas.abs() - theta) / tau_grad)
+            local = torch.where(above, surrogate / theta, -torch.sign(deltas))
+            grad_theta = (grad * local).sum().reshape(1)
+        return grad_a, grad_theta, None, None, None
+
+
+def delta_encode(a: torch.Tensor, threshold: float | torch.Tensor, tau_grad: float = 1.0,
+                 scale_grad: float = 1.0, quantized: bool = True) -> torch.Tensor:
+    """Sigma-delta events of ``a`` ``(B, F, T)`` (lava-dl ``Delta``, residual kept).
+
+    ``d = a[t] - a[t-1] + r``; event ``y = d`` where ``|d| >= theta`` else 0; ``r = d - y``;
+    events floored to steps of 1/4096 in the quantized mode. Backward is straight-through
+    (``g[t] - g[t+1]``); a learnable ``threshold`` tensor gets lava-dl's threshold gradient.
+    """
+    if not torch.is_tensor(threshold):
+        threshold = torch.tensor([float(threshold)])
+    return _Delta.apply(a, threshold, tau_grad, scale_grad, quantized)
+
+
+class SigmaDeltaNeuron(nn.Module):
+    """Sigma-delta ReLU neuron (lava-dl ``sigma_delta.Neuron``).
+
+    ``forward(x)`` returns the delta events of ``relu(cumsum_t(x) + bias)``.
+
+    Args:
+        threshold: delta threshold (floored to steps of 1/64).
+        tau_grad, scale_grad: shape the gradient of a learnable threshold only.
+        learn_threshold: make the threshold a parameter.
+        quantized: floor events to steps of 1/4096 (lava-dl) or keep them in float.
+    """
+
+    def __init__(self, threshold: float, tau_grad: float = 1.0, scale_grad: float = 1.0,
+                 learn_threshold: bool = False, quantized: bool = True) -> None:
+        super().__init__()
+        check_neuron_params(threshold, tau_grad, scale_grad)
+        value = torch.tensor([quantize_threshold(threshold)])
+        if learn_threshold:
+            self.threshold = nn.Parameter(value)
+        else:
+            self.register_buffer("threshold", value)
+        self.tau_grad, self.scale_grad = tau_grad, scale_grad
+        self.quantized = quantized
+
+    def forward(self, x: torch.Tensor, bias: torch.Tensor | None = None) -> torch.Tensor:
+        sigma = torch.cumsum(x, dim=-1)
+        if bias is not None:
+            sigma = sigma + bias[:, None]
+        return delta_encode(torch.relu(sigma), self.threshold, self.tau_grad, self.scale_grad,
+                            self.quantized)

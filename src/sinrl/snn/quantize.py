@@ -1,0 +1,42 @@
+"""lava-dl's fixed-point conventions, in plain PyTorch.
+
+* 8-bit weights (``quantize_8bit``): steps of ``2/64 = 1/32``, clamped to ``[-4, 254/64]``,
+  rounded half-to-even like ``torch.round``; the gradient passes straight through.
+* Neuron states are integers in units of ``1/4096`` (:data:`STATE_SCALE`); thresholds are
+  floored to steps of 1/64 (:data:`THRESHOLD_SCALE`); decays are ``round(4096 alpha)``.
+"""
+
+from __future__ import annotations
+
+import torch
+
+WEIGHT_SCALE = 64
+STATE_SCALE = 4096
+THRESHOLD_SCALE = 64
+WEIGHT_MIN, WEIGHT_MAX = -256 / WEIGHT_SCALE, 254 / WEIGHT_SCALE
+
+
+class _Quantize8(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, x: torch.Tensor) -> torch.Tensor:  # noqa: D102
+        step = 2.0 / WEIGHT_SCALE
+        return torch.clamp(torch.round(x / step) * step, WEIGHT_MIN, WEIGHT_MAX)
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor) -> torch.Tensor:  # noqa: D102
+        return grad
+
+
+def quantize_8bit(x: torch.Tensor) -> torch.Tensor:
+    """Round to steps of 1/32 and clamp to ``[-4, 254/64]``; straight-through gradient."""
+    return _Quantize8.apply(x)
+
+
+def quantize_threshold(threshold: float) -> float:
+    """lava-dl's threshold: ``floor(threshold * 64) / 64``."""
+    return int(threshold * THRESHOLD_SCALE) / THRESHOLD_SCALE
+
+
+def quantize_decay(alpha: float) -> int:
+    """A decay ``alpha`` in ``[0, 1]`` as an integer in units of ``1/4096``."""
+    return int(round(alpha * STATE_SCALE))

@@ -1,0 +1,100 @@
+"""SFE + SAN: gradients, padding invariance, the CUBA delay, the critic decoder."""
+
+import pytest
+import torch
+
+import sinrl
+from sinrl.envs import ObservationConfig, split_observation
+from sinrl.snn.config import PAPER_PARAMS, SNNConfig
+from sinrl.snn.networks import SpikingActor, decode_features, stack_agents, valid_window
+
+OBS = ObservationConfig()
+
+
+@pytest.fixture(scope="module")
+def batch():
+    env = sinrl.make_vec_env("random", 32, seed=0)
+    obs = env.reset()
+    for _ in range(5):
+        obs, *_ = env.step(env.action_space.sample()[None].repeat(32, 0))
+    return split_observation(torch.tensor(obs), OBS)
+
+
+def actor(neuron, seed=0):
+    torch.manual_seed(seed)
+    return SpikingActor(6, OBS.human_features, SNNConfig(neuron=neuron))
+
+
+@pytest.mark.parametrize("neuron", ["sd", "cuba"])
+def test_gradients_reach_every_weight(batch, neuron):
+    net = actor(neuron)
+    robot, humans, mask = batch
+    net(robot, humans, mask).pow(2).sum().backward()
+    for name, p in net.named_parameters():
+        assert p.grad is not None and p.grad.abs().sum() > 0, name
+
+
+@pytest.mark.parametrize("neuron", ["sd", "cuba"])
+def test_padding_changes_neither_outputs_nor_event_counts(batch, neuron):
+    net = actor(neuron)
+    robot, humans, mask = batch
+    humans, mask = humans[:, :5], mask[:, :5].clone()
+    mask[:8, 3:] = 0  # some samples with only 3 humans
+    humans = humans * mask[:, :, None]
+    padded_h = torch.cat([humans, torch.zeros(32, 4, humans.shape[2])], 1)
+    padded_m = torch.cat([mask, torch.zeros(32, 4)], 1)
+    with torch.no_grad():
+        a, b = net(robot, humans, mask), net(robot, padded_h, padded_m)
+    torch.testing.assert_close(a, b, atol=1e-6, rtol=0)
+    ca, cb = net.count(robot, humans, mask), net.count(robot, padded_h, padded_m)
+    torch.testing.assert_close(ca.synops_neuromorphic, cb.synops_neuromorphic)
+    torch.testing.assert_close(ca.neuron_updates, cb.neuron_updates)
+
+
+@pytest.mark.parametrize("neuron", ["sd", "cuba"])
+def test_the_farthest_human_can_change_the_action(batch, neuron):
+    net = actor(neuron)
+    robot, humans, mask = batch
+    last = int(mask[0].sum()) - 1
+    moved = humans.clone()
+    moved[:, last, 2:] += 1.5  # farther away, faster
+    with torch.no_grad():
+        a, b = net(robot, humans, mask), net(robot, moved, mask)
+    assert (a - b).abs().max() > 1e-3
+
+
+def test_cuba_delay_and_window():
+    cfg = SNNConfig(neuron="cuba")
+    assert cfg.delay == 4 and cfg.sfe_delay == 2
+    assert SNNConfig(neuron="sd").delay == 0
+    mask = torch.tensor([[1.0, 1, 1, 0], [1, 0, 0, 0]])
+    w = valid_window(mask, 4, 8)
+    assert w.tolist() == [[0, 0, 0, 0, 1, 1, 1, 0], [0, 0, 0, 0, 1, 0, 0, 0]]
+
+
+def test_stack_agents_layout():
+    robot = torch.arange(6.0)[None]
+    humans = torch.arange(2 * 3.0).reshape(1, 2, 3) + 10
+    mask = torch.tensor([[1.0, 0.0]])
+    x = stack_agents(robot, humans, mask, extra_bins=1)
+    assert x.shape == (1, 9, 3)
+    assert x[0, :, 0].tolist() == [0, 1, 2, 3, 4, 5, 10, 11, 12]
+    assert x[0, :, 1:].abs().sum() == 0
+
+
+def test_sd_decoder_is_the_mean_reconstructed_activation():
+    events = torch.tensor([[[0.5, 0.0, -0.25, 9.0]]])
+    window = torch.tensor([[1.0, 1.0, 1.0, 0.0]])
+    assert decode_features(events, window, "sd").item() == pytest.approx((0.5 + 0.5 + 0.25) / 3)
+    assert decode_features(events, window, "cuba").item() == pytest.approx(0.25 / 3)
+
+
+def test_paper_parameters_are_the_defaults():
+    cfg = SNNConfig(neuron="cuba")
+    assert cfg.sfe == PAPER_PARAMS["cuba"]["sfe"] and cfg.san.threshold == 0.93
+    assert SNNConfig.from_dict(cfg.to_dict()) == cfg
+
+
+def test_unknown_neuron_type():
+    with pytest.raises(ValueError, match=r"unknown neuron 'lif'.*sd, cuba"):
+        SNNConfig(neuron="lif")
