@@ -26,6 +26,7 @@ lint: $(STAMP)
 bench: $(STAMP)
 	mkdir -p benchmarks/results
 	$(PY) benchmarks/bench_sim.py --out benchmarks/results/bench_sim.json
+	$(PY) benchmarks/bench_snn.py --out benchmarks/results/bench_snn.json
 
 readme: $(STAMP)
 	$(PY) tools/update_readme.py

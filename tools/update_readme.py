@@ -4,6 +4,7 @@ Each section lives between ``<!-- NAME:start -->`` and ``<!-- NAME:end -->``; it
 made here from a result file, never typed in:
 
 * ``bench_sim``: the table of ``benchmarks/results/bench_sim.json`` (``make bench``).
+* ``bench_snn``: the table of ``benchmarks/results/bench_snn.json`` (``make bench``).
 * ``demo``: the trajectory figure of ``runs/demo`` (``make demo``), copied to ``docs/``.
 
     python tools/update_readme.py
@@ -33,6 +34,24 @@ def bench_sim() -> str | None:
     return "\n".join(rows) + (f"\n\nMeasured on {machine}." if machine else "")
 
 
+def bench_snn() -> str | None:
+    path = ROOT / "benchmarks/results/bench_snn.json"
+    if not path.exists():
+        return None
+    r = json.loads(path.read_text())
+    rows = ["| network | inference b=1 (ms) | inference b=16 (ms) | fwd+bwd b=256 (ms) |",
+            "|---|---:|---:|---:|"]
+    labels = {"sd": "SFE+SAN, sigma-delta", "cuba": "SFE+SAN, CUBA",
+              "mlp": "ReLU MLP per bin (same widths)"}
+    for key, label in labels.items():
+        v = r[key]
+        rows.append(f"| {label} | {v['infer_b1_ms']:.2f} | {v['infer_b16_ms']:.2f} | "
+                    f"{v['fwd_bwd_b256_ms']:.2f} |")
+    return "\n".join(rows) + (f"\n\nSD forward+backward / MLP = {r['sd_fwd_bwd_over_mlp']}x "
+                              f"(CUBA {r['cuba_fwd_bwd_over_mlp']}x), torch threads = "
+                              f"{r['threads']}.")
+
+
 def demo() -> str | None:
     src = ROOT / "runs/demo/trajectory.png"
     if not src.exists():
@@ -49,7 +68,7 @@ def replace(text: str, name: str, body: str) -> str:
 def main() -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
-    for name, make in {"bench_sim": bench_sim, "demo": demo}.items():
+    for name, make in {"bench_sim": bench_sim, "bench_snn": bench_snn, "demo": demo}.items():
         body = make()
         if body is not None:
             text = replace(text, name, body)

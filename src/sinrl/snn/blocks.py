@@ -14,10 +14,17 @@ All take and return ``(batch, features, time)``; dense weights are quantized to 
 from __future__ import annotations
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 
-from sinrl.snn.neurons import CubaNeuron, SigmaDeltaNeuron, delta_encode, leaky_voltage
+from sinrl.snn.neurons import (
+    CubaNeuron,
+    SigmaDeltaNeuron,
+    delta_encode,
+    leaky_voltage,
+    sigma,
+    time_first,
+    time_last,
+)
 from sinrl.snn.quantize import quantize_8bit, quantize_decay
 
 
@@ -34,7 +41,8 @@ class Synapse(nn.Module):
         return quantize_8bit(self.weight)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.matmul(self.quantized_weight(), x)
+        # one GEMM over all (time, batch) rows; time-first storage, (B, F, T) view out
+        return time_last(torch.matmul(time_first(x), self.quantized_weight().t()))
 
 
 class SDInput(nn.Module):
@@ -82,8 +90,8 @@ class SDOutput(nn.Module):
         return self.synapse.weight
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        sigma = torch.cumsum(self.synapse(x), dim=-1)
-        return sigma if self.bias is None else sigma + self.bias[:, None]
+        total = sigma(self.synapse(x))
+        return total if self.bias is None else time_last(time_first(total) + self.bias)
 
 
 class CubaDense(nn.Module):
@@ -105,7 +113,10 @@ class CubaDense(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         spikes = self.neuron(self.synapse(x))
-        return F.pad(spikes[..., :-1], (1, 0)) if self.delay_shift else spikes
+        if not self.delay_shift:
+            return spikes
+        st = time_first(spikes)
+        return time_last(torch.cat([torch.zeros_like(st[:1]), st[:-1]], dim=0))
 
 
 class CubaReadout(nn.Module):

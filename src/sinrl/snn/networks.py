@@ -21,6 +21,7 @@ from torch import nn
 from sinrl.snn.blocks import CubaDense, CubaReadout, SDDense, SDInput, SDOutput
 from sinrl.snn.config import SNNConfig
 from sinrl.snn.counting import EventCounts, count_events
+from sinrl.snn.neurons import sigma, time_last
 
 
 def stack_agents(robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor,
@@ -33,11 +34,10 @@ def stack_agents(robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor,
     """
     b, h, _ = humans.shape
     cols = torch.cat([robot[:, None, :].expand(b, h, robot.shape[1]), humans], dim=2)
-    cols = cols * mask[:, :, None]
-    x = cols.transpose(1, 2)
+    cols = (cols * mask[:, :, None]).transpose(0, 1)  # (H, B, 6 + F), time first
     if extra_bins:
-        x = nn.functional.pad(x, (0, extra_bins))
-    return x
+        cols = torch.cat([cols, cols.new_zeros(extra_bins, b, cols.shape[2])], dim=0)
+    return time_last(cols.contiguous())
 
 
 def valid_window(mask: torch.Tensor, delay: int, bins: int) -> torch.Tensor:
@@ -117,7 +117,7 @@ def decode_features(features: torch.Tensor, window: torch.Tensor, neuron: str) -
     SD: mean over the window of the reconstructed activation (``cumsum`` of the delta
     events); CUBA: mean firing rate over the window.
     """
-    values = torch.cumsum(features, dim=-1) if neuron == "sd" else features
+    values = sigma(features) if neuron == "sd" else features
     return window_mean(values, window)
 
 

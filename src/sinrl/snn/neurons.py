@@ -23,6 +23,17 @@ from sinrl.snn.quantize import STATE_SCALE, quantize_decay, quantize_threshold
 THRESHOLD_EPS = 0.01 / STATE_SCALE
 
 
+def time_first(x: torch.Tensor) -> torch.Tensor:
+    """``(..., T)`` to a contiguous ``(T, ...)`` tensor (free when ``x`` came from
+    :func:`time_last` of a contiguous tensor)."""
+    return x.movedim(-1, 0).contiguous()
+
+
+def time_last(x: torch.Tensor) -> torch.Tensor:
+    """``(T, ...)`` back to a ``(..., T)`` view (no copy)."""
+    return x.movedim(0, -1)
+
+
 def check_neuron_params(threshold: float, tau_grad: float, scale_grad: float,
                         **decays: float) -> None:
     """``ValueError`` unless threshold > 0, tau/scale > 0 and every decay is in [0, 1]."""
@@ -45,37 +56,35 @@ class _LeakyIntegrator(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x, decay: int, threshold: float | None, quantized: bool):  # noqa: D102
         keep = STATE_SCALE - decay
-        steps = x.shape[-1]
+        xt = time_first(x)
         if quantized:
-            xi = torch.trunc(x * STATE_SCALE).to(torch.int64)
+            xi = torch.trunc(xt * STATE_SCALE).to(torch.int64)
             limit = None if threshold is None else threshold * STATE_SCALE
-            state = torch.zeros_like(xi[..., 0])
+            state = torch.zeros_like(xi[0])
             out = torch.empty_like(xi)
-            for t in range(steps):
-                new = torch.div(state * keep, STATE_SCALE, rounding_mode="trunc") + xi[..., t]
-                out[..., t] = new
+            for t in range(xi.shape[0]):
+                new = torch.div(state * keep, STATE_SCALE, rounding_mode="trunc") + xi[t]
+                out[t] = new
                 state = new if limit is None else new.masked_fill(new >= limit, 0)
             result = out.to(x.dtype) / STATE_SCALE
         else:
             factor = keep / STATE_SCALE
-            state = torch.zeros_like(x[..., 0])
-            result = torch.empty_like(x)
-            for t in range(steps):
-                new = state * factor + x[..., t]
-                result[..., t] = new
+            state = torch.zeros_like(xt[0])
+            result = torch.empty_like(xt)
+            for t in range(xt.shape[0]):
+                new = state * factor + xt[t]
+                result[t] = new
                 state = new if threshold is None else new.masked_fill(new >= threshold, 0.0)
         ctx.keep = 1.0 - decay / STATE_SCALE
-        return result
+        return time_last(result)
 
     @staticmethod
     def backward(ctx, grad):  # noqa: D102
         keep = torch.tensor(ctx.keep, dtype=grad.dtype, device=grad.device)
-        out = torch.empty_like(grad)
-        acc = torch.zeros_like(grad[..., 0])
-        for t in range(grad.shape[-1] - 1, -1, -1):
-            acc = keep * acc + grad[..., t]
-            out[..., t] = acc
-        return out, None, None, None
+        out = time_first(grad).clone()
+        for t in range(out.shape[0] - 2, -1, -1):
+            out[t].add_(keep * out[t + 1])
+        return time_last(out), None, None, None
 
 
 class _Spike(torch.autograd.Function):
@@ -149,43 +158,69 @@ def leaky_voltage(x: torch.Tensor, current_decay: int, voltage_decay: int,
     return _LeakyIntegrator.apply(current, voltage_decay, None, quantized)
 
 
+class _Sigma(torch.autograd.Function):
+    """Accumulation over time (``cumsum_t``) with an in-place loop on time-first storage."""
+
+    @staticmethod
+    def forward(ctx, x):  # noqa: D102
+        out = time_first(x).clone()
+        for t in range(1, out.shape[0]):
+            out[t].add_(out[t - 1])
+        return time_last(out)
+
+    @staticmethod
+    def backward(ctx, grad):  # noqa: D102
+        out = time_first(grad).clone()
+        for t in range(out.shape[0] - 2, -1, -1):
+            out[t].add_(out[t + 1])
+        return time_last(out)
+
+
+def sigma(x: torch.Tensor) -> torch.Tensor:
+    """``cumsum`` over the last (time) axis of ``(..., T)``."""
+    return _Sigma.apply(x)
+
+
 class _Delta(torch.autograd.Function):
     """Delta encoding with residual: events where the change since the last event >= theta."""
 
     @staticmethod
     def forward(ctx, a, threshold, tau_grad: float, scale_grad: float, quantized: bool):  # noqa: D102
         theta = float(threshold)
-        prev = torch.zeros_like(a[..., 0])
-        residual = torch.zeros_like(prev)
-        events = torch.empty_like(a)
-        deltas = torch.empty_like(a) if ctx.needs_input_grad[1] else None
-        for t in range(a.shape[-1]):
-            d = a[..., t] - prev + residual
-            y = d.masked_fill(d.abs() < theta, 0.0)
-            residual = d - y
-            prev = a[..., t]
-            events[..., t] = y
-            if deltas is not None:
-                deltas[..., t] = d
+        at = time_first(a)
+        # d = a[t] - a[t-1] + r[t-1] = a[t] - (sum of the events so far)
+        recon = torch.zeros_like(at[0])
+        fired = torch.empty_like(at[0], dtype=torch.bool)
+        events = torch.empty_like(at)
+        learn = ctx.needs_input_grad[1]
+        deltas = torch.empty_like(at) if learn else None
+        for t in range(at.shape[0]):
+            d = torch.sub(at[t], recon, out=events[t])
+            if learn:
+                deltas[t] = d
+            torch.ge(d.abs(), theta, out=fired)
+            d.mul_(fired)
+            recon.add_(d)
         if quantized:
-            events = torch.floor(events * STATE_SCALE) / STATE_SCALE
-        ctx.save_for_backward(deltas if deltas is not None else a[..., :0])
-        ctx.params = (theta, tau_grad, scale_grad, deltas is not None)
-        return events
+            events.mul_(STATE_SCALE).floor_().div_(STATE_SCALE)
+        ctx.save_for_backward(deltas if learn else at[:0])
+        ctx.params = (theta, tau_grad, scale_grad, learn)
+        return time_last(events)
 
     @staticmethod
     def backward(ctx, grad):  # noqa: D102
         (deltas,) = ctx.saved_tensors
         theta, tau_grad, scale_grad, learn = ctx.params
-        grad_a = grad.clone()
-        grad_a[..., :-1] -= grad[..., 1:]
+        gt = time_first(grad)
+        grad_a = gt.clone()
+        grad_a[:-1] -= gt[1:]
         grad_theta = None
         if learn:
             above = deltas.abs() > theta
             surrogate = -deltas * scale_grad * torch.exp(-(deltas.abs() - theta) / tau_grad)
             local = torch.where(above, surrogate / theta, -torch.sign(deltas))
-            grad_theta = (grad * local).sum().reshape(1)
-        return grad_a, grad_theta, None, None, None
+            grad_theta = (gt * local).sum().reshape(1)
+        return time_last(grad_a), grad_theta, None, None, None
 
 
 def delta_encode(a: torch.Tensor, threshold: float | torch.Tensor, tau_grad: float = 1.0,
@@ -226,8 +261,8 @@ class SigmaDeltaNeuron(nn.Module):
         self.quantized = quantized
 
     def forward(self, x: torch.Tensor, bias: torch.Tensor | None = None) -> torch.Tensor:
-        sigma = torch.cumsum(x, dim=-1)
+        total = time_first(sigma(x))
         if bias is not None:
-            sigma = sigma + bias[:, None]
-        return delta_encode(torch.relu(sigma), self.threshold, self.tau_grad, self.scale_grad,
-                            self.quantized)
+            total = total + bias
+        return delta_encode(time_last(torch.relu(total)), self.threshold, self.tau_grad,
+                            self.scale_grad, self.quantized)
