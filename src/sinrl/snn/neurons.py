@@ -1,8 +1,10 @@
-"""CUBA and sigma-delta neurons with lava-dl SLAYER semantics (SPEC §5), in plain PyTorch.
+"""CUBA and sigma-delta neurons with lava-dl SLAYER semantics (SPEC §5), in PyTorch.
 
 lava-dl, whose conventions the paper's neuron parameters use, is archived and does not install
 on Python 3.11, so the neurons are implemented here and checked against golden vectors made
-with lava-dl 0.6.0 (``tests/snn/test_golden.py``). Tensors are ``(batch, features, time)``.
+with lava-dl 0.6.0 (``tests/snn/test_golden.py``). Tensors are ``(batch, features, time)``;
+internally they are stored time-first, and the time loops run in compiled kernels
+(:mod:`sinrl.snn.kernels`, CPU tensors).
 
 Fixed-point forward (the default, ``quantized=True``): states are integers in units of 1/4096,
 ``U[t] = trunc0(U[t-1] (4096 - D_I) / 4096) + trunc(4096 x[t])``, likewise ``V`` from ``U``;
@@ -15,9 +17,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 from torch import nn
 
+from sinrl.snn import kernels
 from sinrl.snn.quantize import STATE_SCALE, quantize_decay, quantize_threshold
 
 THRESHOLD_EPS = 0.01 / STATE_SCALE
@@ -32,6 +36,13 @@ def time_first(x: torch.Tensor) -> torch.Tensor:
 def time_last(x: torch.Tensor) -> torch.Tensor:
     """``(T, ...)`` back to a ``(..., T)`` view (no copy)."""
     return x.movedim(0, -1)
+
+
+def _rows(x: torch.Tensor) -> np.ndarray:
+    """A ``(T, N)`` float32 numpy view of a time-first tensor."""
+    if x.device.type != "cpu":
+        raise ValueError(f"the spiking neurons run on CPU tensors, got device {x.device}")
+    return x.detach().reshape(x.shape[0], math.prod(x.shape[1:])).numpy()
 
 
 def check_neuron_params(threshold: float, tau_grad: float, scale_grad: float,
@@ -55,35 +66,18 @@ class _LeakyIntegrator(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, x, decay: int, threshold: float | None, quantized: bool):  # noqa: D102
-        keep = STATE_SCALE - decay
-        xt = time_first(x)
-        if quantized:
-            xi = torch.trunc(xt * STATE_SCALE).to(torch.int64)
-            limit = None if threshold is None else threshold * STATE_SCALE
-            state = torch.zeros_like(xi[0])
-            out = torch.empty_like(xi)
-            for t in range(xi.shape[0]):
-                new = torch.div(state * keep, STATE_SCALE, rounding_mode="trunc") + xi[t]
-                out[t] = new
-                state = new if limit is None else new.masked_fill(new >= limit, 0)
-            result = out.to(x.dtype) / STATE_SCALE
-        else:
-            factor = keep / STATE_SCALE
-            state = torch.zeros_like(xt[0])
-            result = torch.empty_like(xt)
-            for t in range(xt.shape[0]):
-                new = state * factor + xt[t]
-                result[t] = new
-                state = new if threshold is None else new.masked_fill(new >= threshold, 0.0)
-        ctx.keep = 1.0 - decay / STATE_SCALE
-        return time_last(result)
+        xt = time_first(x.float())
+        out = torch.empty_like(xt)
+        limit = -1.0 if threshold is None else float(threshold)
+        kernels.leaky_forward(_rows(xt), STATE_SCALE - decay, limit, quantized, _rows(out))
+        ctx.keep = np.float32(1.0 - decay / STATE_SCALE)
+        return time_last(out)
 
     @staticmethod
     def backward(ctx, grad):  # noqa: D102
-        keep = torch.tensor(ctx.keep, dtype=grad.dtype, device=grad.device)
-        out = time_first(grad).clone()
-        for t in range(out.shape[0] - 2, -1, -1):
-            out[t].add_(keep * out[t + 1])
+        gt = time_first(grad.float())
+        out = torch.empty_like(gt)
+        kernels.leaky_backward(_rows(gt), ctx.keep, _rows(out))
         return time_last(out), None, None, None
 
 
@@ -112,7 +106,8 @@ class CubaNeuron(nn.Module):
     """Current-based leaky integrate-and-fire neuron (lava-dl ``cuba.Neuron``).
 
     Args:
-        threshold: firing threshold (floored to steps of 1/64).
+        threshold: firing threshold (floored to steps of 1/64); the neuron fires and resets
+            where ``V >= threshold + 0.01/4096``, as lava-dl.
         current_decay, voltage_decay: ``alpha_I``, ``alpha_V`` in ``[0, 1]`` (fixed, as
             lava-dl's decay gradient is wrong by a factor of -4096).
         tau_grad, scale_grad: surrogate width ``tau = 100 tau_grad theta`` and scale
@@ -181,46 +176,46 @@ def sigma(x: torch.Tensor) -> torch.Tensor:
     return _Sigma.apply(x)
 
 
-class _Delta(torch.autograd.Function):
-    """Delta encoding with residual: events where the change since the last event >= theta."""
+class _SigmaDelta(torch.autograd.Function):
+    """``delta(relu(cumsum_t(x) + bias))`` (or ``delta(x)``) in one compiled pass."""
 
     @staticmethod
-    def forward(ctx, a, threshold, tau_grad: float, scale_grad: float, quantized: bool):  # noqa: D102
+    def forward(ctx, x, bias, threshold, tau_grad: float, scale_grad: float,  # noqa: D102
+                accumulate: bool, quantized: bool):
+        xt = time_first(x.float())
+        n_feat = xt.shape[-1]
+        b = (torch.zeros(n_feat) if bias is None else bias.detach().float()).numpy()
         theta = float(threshold)
-        at = time_first(a)
-        # d = a[t] - a[t-1] + r[t-1] = a[t] - (sum of the events so far)
-        recon = torch.zeros_like(at[0])
-        fired = torch.empty_like(at[0], dtype=torch.bool)
-        events = torch.empty_like(at)
-        learn = ctx.needs_input_grad[1]
-        deltas = torch.empty_like(at) if learn else None
-        for t in range(at.shape[0]):
-            d = torch.sub(at[t], recon, out=events[t])
-            if learn:
-                deltas[t] = d
-            torch.ge(d.abs(), theta, out=fired)
-            d.mul_(fired)
-            recon.add_(d)
-        if quantized:
-            events.mul_(STATE_SCALE).floor_().div_(STATE_SCALE)
-        ctx.save_for_backward(deltas if learn else at[:0])
-        ctx.params = (theta, tau_grad, scale_grad, learn)
+        learn = ctx.needs_input_grad[2]
+        events = torch.empty_like(xt)
+        active = torch.empty(xt.shape, dtype=torch.bool)
+        deltas = torch.empty_like(xt) if learn else torch.empty(0, 1)
+        kernels.sd_forward(_rows(xt), b, np.float32(theta), accumulate, accumulate, quantized,
+                           _rows(events), _rows(active), _rows(deltas))
+        ctx.save_for_backward(active, deltas)
+        ctx.params = (theta, tau_grad, scale_grad, accumulate, learn, bias is not None)
         return time_last(events)
 
     @staticmethod
     def backward(ctx, grad):  # noqa: D102
-        (deltas,) = ctx.saved_tensors
-        theta, tau_grad, scale_grad, learn = ctx.params
-        gt = time_first(grad)
-        grad_a = gt.clone()
-        grad_a[:-1] -= gt[1:]
+        active, deltas = ctx.saved_tensors
+        theta, tau_grad, scale_grad, accumulate, learn, has_bias = ctx.params
+        gt = time_first(grad.float())
+        grad_x = torch.empty_like(gt)
+        kernels.sd_backward(_rows(gt), _rows(active), accumulate, accumulate, _rows(grad_x))
+        # d bias = sum over time and batch of the pre-sigma gradient = grad_x at t = 0
+        grad_bias = grad_x[0].reshape(-1, gt.shape[-1]).sum(0) if has_bias else None
         grad_theta = None
         if learn:
             above = deltas.abs() > theta
             surrogate = -deltas * scale_grad * torch.exp(-(deltas.abs() - theta) / tau_grad)
             local = torch.where(above, surrogate / theta, -torch.sign(deltas))
             grad_theta = (gt * local).sum().reshape(1)
-        return time_last(grad_a), grad_theta, None, None, None
+        return time_last(grad_x), grad_bias, grad_theta, None, None, None, None
+
+
+def _threshold_tensor(threshold: float | torch.Tensor) -> torch.Tensor:
+    return threshold if torch.is_tensor(threshold) else torch.tensor([float(threshold)])
 
 
 def delta_encode(a: torch.Tensor, threshold: float | torch.Tensor, tau_grad: float = 1.0,
@@ -231,9 +226,8 @@ def delta_encode(a: torch.Tensor, threshold: float | torch.Tensor, tau_grad: flo
     events floored to steps of 1/4096 in the quantized mode. Backward is straight-through
     (``g[t] - g[t+1]``); a learnable ``threshold`` tensor gets lava-dl's threshold gradient.
     """
-    if not torch.is_tensor(threshold):
-        threshold = torch.tensor([float(threshold)])
-    return _Delta.apply(a, threshold, tau_grad, scale_grad, quantized)
+    return _SigmaDelta.apply(a, None, _threshold_tensor(threshold), tau_grad, scale_grad,
+                             False, quantized)
 
 
 class SigmaDeltaNeuron(nn.Module):
@@ -261,8 +255,5 @@ class SigmaDeltaNeuron(nn.Module):
         self.quantized = quantized
 
     def forward(self, x: torch.Tensor, bias: torch.Tensor | None = None) -> torch.Tensor:
-        total = time_first(sigma(x))
-        if bias is not None:
-            total = total + bias
-        return delta_encode(time_last(torch.relu(total)), self.threshold, self.tau_grad,
-                            self.scale_grad, self.quantized)
+        return _SigmaDelta.apply(x, bias, self.threshold, self.tau_grad, self.scale_grad, True,
+                                 self.quantized)
