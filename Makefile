@@ -27,6 +27,7 @@ bench: $(STAMP)
 	mkdir -p benchmarks/results
 	$(PY) benchmarks/bench_sim.py --out benchmarks/results/bench_sim.json
 	$(PY) benchmarks/bench_snn.py --out benchmarks/results/bench_snn.json
+	$(PY) benchmarks/bench_train.py --out benchmarks/results/bench_train.json
 
 readme: $(STAMP)
 	$(PY) tools/update_readme.py

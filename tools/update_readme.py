@@ -5,6 +5,8 @@ made here from a result file, never typed in:
 
 * ``bench_sim``: the table of ``benchmarks/results/bench_sim.json`` (``make bench``).
 * ``bench_snn``: the table of ``benchmarks/results/bench_snn.json`` (``make bench``).
+* ``bench_train``: ``benchmarks/results/bench_train.json`` (``make bench``).
+* ``train_results``: evaluations under ``runs/readme`` (``bash tools/readme_runs.sh``).
 * ``demo``: the trajectory figure of ``runs/demo`` (``make demo``), copied to ``docs/``.
 
     python tools/update_readme.py
@@ -52,6 +54,44 @@ def bench_snn() -> str | None:
                               f"{r['threads']}.")
 
 
+def train_results() -> str | None:
+    root = ROOT / "runs/readme"
+    runs = sorted(root.glob("*/circle_crossing/seed_0/eval_circle_crossing/metrics.json"))
+    if not runs:
+        return None
+    from sinrl.viz import plot_training_curves
+
+    rows = ["| approach (trained on circle crossing, 2e6 steps, seed 0) | Goal % | Col. % | "
+            "TO % | PV | DR (mean ± std) | training env-steps/s |",
+            "|---|---:|---:|---:|---:|---:|---:|"]
+    curves = {}
+    for path in runs:
+        algo = path.parents[3].name
+        m = json.loads(path.read_text())
+        curve = path.parents[1] / "training_curve.csv"
+        speed = float(curve.read_text().splitlines()[-1].split(",")[7])
+        curves[algo] = [curve]
+        rows.append(f"| {algo} | {m['goal_rate']:.1f} | {m['collision_rate']:.1f} | "
+                    f"{m['timeout_rate']:.1f} | {m['pv']} | {m['dr_mean']:.2f} ± "
+                    f"{m['dr_std']:.2f} | {speed:,.0f} |")
+    figure = plot_training_curves({"circle_crossing": curves},
+                                  ROOT / "docs/training_circle_crossing.png")
+    rows.append("")
+    rows.append(f"![training curves]({figure.relative_to(ROOT)})")
+    return "\n".join(rows)
+
+
+def bench_train() -> str | None:
+    path = ROOT / "benchmarks/results/bench_train.json"
+    if not path.exists():
+        return None
+    r = json.loads(path.read_text())["env_steps_per_s"]
+    rows = ["| algorithm | training env-steps/s | vs SB3 MlpPolicy |", "|---|---:|---:|"]
+    for name, v in r.items():
+        rows.append(f"| {name} | {v:,.0f} | {v / r['sb3-mlp']:.2f}x |")
+    return "\n".join(rows)
+
+
 def demo() -> str | None:
     src = ROOT / "runs/demo/trajectory.png"
     if not src.exists():
@@ -68,7 +108,9 @@ def replace(text: str, name: str, body: str) -> str:
 def main() -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
-    for name, make in {"bench_sim": bench_sim, "bench_snn": bench_snn, "demo": demo}.items():
+    makers = {"bench_sim": bench_sim, "bench_snn": bench_snn, "bench_train": bench_train,
+              "train_results": train_results, "demo": demo}
+    for name, make in makers.items():
         body = make()
         if body is not None:
             text = replace(text, name, body)

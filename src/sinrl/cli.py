@@ -32,6 +32,51 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from sinrl.train import parse_seeds, resolve_config, train_run
+
+    overrides = {}
+    if args.config:
+        path = Path(args.config)
+        if not path.exists():
+            raise SystemExit(f"sinrl train: config file {path} does not exist")
+        overrides = json.loads(path.read_text())
+    seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
+    for seed in seeds:
+        out = Path(args.out) / f"seed_{seed}" if args.seeds else Path(args.out)
+        config = resolve_config(args.algo, args.scenario, seed, args.steps, args.n_envs,
+                                args.human_model, overrides)
+        print(f"training {args.algo} on {args.scenario}, seed {seed}, {args.steps:,} steps "
+              f"-> {out}")
+        train_run(config, out, resume=args.resume, progress=not args.no_progress)
+    return 0
+
+
+def _eval(args: argparse.Namespace) -> int:
+    from sinrl.envs import ObservationConfig
+    from sinrl.eval.evaluate import evaluate, write_results
+    from sinrl.train import load_policy
+
+    policy = load_policy(args.model)
+    obs = ObservationConfig(**policy.spec["obs_config"])
+    metrics, episodes = evaluate(policy, args.scenario, args.episodes, args.seed, args.n_envs,
+                                 args.human_model, obs, progress=not args.no_progress)
+    config = {"command": "eval", "model": str(args.model), "scenario": args.scenario,
+              "episodes": args.episodes, "seed": args.seed, "human_model": args.human_model,
+              "policy": policy.spec}
+    write_results(args.out, metrics, episodes, config)
+    print(json.dumps({k: metrics[k] for k in ("goal_rate", "collision_rate", "timeout_rate",
+                                              "pv", "dr_mean", "dr_std")}))
+    return 0
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sinrl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -41,12 +86,43 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
     demo.add_argument("--seed", type=int, default=0)
     demo.set_defaults(func=_demo)
+
+    from sinrl.train.algorithms import ALGORITHMS
+
+    train = sub.add_parser("train", help="train a policy with PPO")
+    train.add_argument("--algo", required=True, choices=list(ALGORITHMS))
+    train.add_argument("--scenario", required=True, choices=SCENARIOS)
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--seeds", help="several seeds one after another, e.g. 0-9 or 1,3")
+    train.add_argument("--steps", type=_positive_int, required=True)
+    train.add_argument("--out", required=True)
+    train.add_argument("--n-envs", type=_positive_int)
+    train.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy")
+    train.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
+    train.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    train.add_argument("--no-progress", action="store_true")
+    train.set_defaults(func=_train)
+
+    ev = sub.add_parser("eval", help="evaluate a trained policy")
+    ev.add_argument("--model", required=True, help="a run folder written by 'sinrl train'")
+    ev.add_argument("--scenario", required=True, choices=SCENARIOS)
+    ev.add_argument("--episodes", type=_positive_int, default=200)
+    ev.add_argument("--seed", type=int, default=0)
+    ev.add_argument("--out", required=True)
+    ev.add_argument("--n-envs", type=_positive_int, default=16)
+    ev.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
+    ev.add_argument("--no-progress", action="store_true")
+    ev.set_defaults(func=_eval)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    return args.func(args)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, FileNotFoundError) as err:
+        parser.exit(2, f"sinrl {args.command}: error: {err}\n")
 
 
 if __name__ == "__main__":

@@ -25,10 +25,22 @@ def test_sizes():
     assert cfg.size == 6 + 9 * 17 + 9
 
 
-def test_robot_part(state_factory):
+def test_robot_part_world_frame(state_factory):
+    cfg = ObservationConfig(frame="world")
     s = state_factory((1.0, 1.0), [(3.0, 3.0)], goal=(2.0, 3.0), heading=0.7, v_pref=0.8)
-    robot, _, _ = split_observation(observe(s, ObservationConfig()), ObservationConfig())
+    robot, _, _ = split_observation(observe(s, cfg), cfg)
     np.testing.assert_allclose(robot[0], [np.sqrt(5), 1.0, 2.0, 0.7, 0.8, 0.3], rtol=1e-6)
+
+
+def test_robot_frame_rotates_every_vector_by_the_heading(state_factory):
+    cfg = ObservationConfig(frame="robot", history=0)
+    # heading +90 deg: world +y is the robot's forward (+x), world +x is its right (-y)
+    s = state_factory((0.0, 0.0), [(1.0, 0.0)], goal=(0.0, 2.0), heading=np.pi / 2,
+                      robot_vel=(0.0, 0.5), human_vel=[(0.0, 0.0)])
+    robot, humans, _ = split_observation(observe(s, cfg), cfg)
+    np.testing.assert_allclose(robot[0, :4], [2.0, 2.0, 0.0, np.pi / 2], atol=1e-6)
+    # dp = p0 - p1 = (-1, 0) world -> (0, 1) robot ; dv = (0, 0.5) world -> (0.5, 0)
+    np.testing.assert_allclose(humans[0, 0, 2:7], [1.0, 0.0, 1.0, 0.5, 0.0], atol=1e-6)
 
 
 def test_humans_sorted_closest_first_and_padded(state_factory):

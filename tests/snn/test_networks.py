@@ -98,3 +98,17 @@ def test_paper_parameters_are_the_defaults():
 def test_unknown_neuron_type():
     with pytest.raises(ValueError, match=r"unknown neuron 'lif'.*sd, cuba"):
         SNNConfig(neuron="lif")
+
+
+def test_inference_sees_every_optimizer_step(batch):
+    # fused Adam updates weights without bumping their version counter: no stale cache
+    net = actor("sd")
+    robot, humans, mask = batch
+    opt = torch.optim.Adam(net.parameters(), lr=0.05, fused=True)
+    with torch.no_grad():
+        before = net(robot, humans, mask)
+    net(robot, humans, mask).sum().backward()
+    opt.step()
+    with torch.no_grad():
+        after = net(robot, humans, mask)
+    assert (after - before).abs().max() > 1e-3

@@ -6,12 +6,17 @@ Layout of one observation, ``D = 6 + H * F + H`` values, ``H = max_humans``,
 ===========  ======  ==================================================================
 slice        size    content
 ===========  ======  ==================================================================
-robot        6       ``[d_g, dp_g_x, dp_g_y, theta, v_pref, r_0]``
+robot        6       ``[d_g, dp_g_x, dp_g_y, theta, v_pref, r_0]``, ``dp_g = p_g - p_0``
 humans       H * F   per human, closest first: ``[r_i, r_i + r_0]`` then ``k + 1`` frames
                      ``[d, dp_x, dp_y, dv_x, dv_y]`` (current first), ``dp = p_0 - p_i``,
                      ``dv = v_0 - v_i``; zeros for padding slots
 mask         H       1 for a real human, 0 for padding
 ===========  ======  ==================================================================
+
+Frame (PD): vectors are expressed in the robot's frame (x along its current heading; every
+history frame is rotated by the current heading), which makes steering toward the goal a
+simple function of ``dp_g``; ``frame="world"`` keeps world coordinates. ``theta`` is the
+world heading either way.
 
 Normalization (fixed, so every value lies in the sigma-delta input range ``[-4, 4)`` where
 lava-dl's input block quantizes to steps of 1/32): metres and m/s are kept unscaled (full
@@ -30,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from sinrl.sim.config import check_range
+from sinrl.sim.config import check_choice, check_range
 from sinrl.sim.state import CrowdState
 
 ROBOT_FEATURES = 6
@@ -38,16 +43,23 @@ FRAME_FEATURES = 5
 CLIP = 4.0 - 1.0 / 32.0
 
 
+FRAMES = ("robot", "world")
+
+
 @dataclass(frozen=True)
 class ObservationConfig:
-    """``max_humans`` slots (padding with a mask) and ``history`` past frames ``k``."""
+    """``max_humans`` slots (padding with a mask), ``history`` past frames ``k`` and the
+    coordinate ``frame`` of every vector: ``robot`` (x along the robot's current heading, PD)
+    or ``world``."""
 
     max_humans: int = 9
     history: int = 2
+    frame: str = "robot"
 
     def __post_init__(self) -> None:
         check_range("max_humans", self.max_humans, 1)
         check_range("history", self.history, 0)
+        check_choice("frame", self.frame, FRAMES)
 
     @property
     def human_features(self) -> int:
@@ -105,15 +117,22 @@ def _clip(x):
     return min(max(x, -CLIP), CLIP)
 
 
+@njit(cache=True, inline="always")
+def _rot(x, y, c, s):
+    return c * x - s * y, s * x + c * y
+
+
 @njit(cache=True, parallel=True)
-def _build(pos, goal, heading, v_pref, radius, hist, max_humans, out):
+def _build(pos, goal, heading, v_pref, radius, hist, max_humans, robot_frame, out):
     n_env, n_hum, n_frames = hist.shape[0], hist.shape[2], hist.shape[1]
     f = 2 + FRAME_FEATURES * n_frames
     mask0 = ROBOT_FEATURES + max_humans * f
     for e in prange(n_env):
         row = out[e]
         row[:] = 0.0
-        d, gx, gy = _clip_vec(goal[e, 0, 0] - pos[e, 0, 0], goal[e, 0, 1] - pos[e, 0, 1])
+        c, s = (math.cos(heading[e]), -math.sin(heading[e])) if robot_frame else (1.0, 0.0)
+        gx, gy = _rot(goal[e, 0, 0] - pos[e, 0, 0], goal[e, 0, 1] - pos[e, 0, 1], c, s)
+        d, gx, gy = _clip_vec(gx, gy)
         row[0], row[1], row[2] = d, gx, gy
         row[3] = (heading[e] + math.pi) % (2.0 * math.pi) - math.pi
         row[4], row[5] = v_pref[e, 0], radius[e, 0]
@@ -125,10 +144,12 @@ def _build(pos, goal, heading, v_pref, radius, hist, max_humans, out):
             row[base + 1] = radius[e, j + 1] + radius[e, 0]
             for k in range(n_frames):
                 o = base + 2 + FRAME_FEATURES * k
-                d, px, py = _clip_vec(hist[e, k, j, 1], hist[e, k, j, 2])
+                px, py = _rot(hist[e, k, j, 1], hist[e, k, j, 2], c, s)
+                d, px, py = _clip_vec(px, py)
                 row[o], row[o + 1], row[o + 2] = d, px, py
-                row[o + 3] = _clip(hist[e, k, j, 3])
-                row[o + 4] = _clip(hist[e, k, j, 4])
+                vx, vy = _rot(hist[e, k, j, 3], hist[e, k, j, 4], c, s)
+                row[o + 3] = _clip(vx)
+                row[o + 4] = _clip(vy)
             row[mask0 + slot] = 1.0
 
 
@@ -141,7 +162,7 @@ def build_observation(state: CrowdState, history: np.ndarray,
     """
     out = np.empty((state.n_envs, config.size), np.float32)
     _build(state.pos, state.goal, state.heading, state.v_pref, state.radius, history,
-           config.max_humans, out)
+           config.max_humans, config.frame == "robot", out)
     return out
 
 

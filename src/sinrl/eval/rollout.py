@@ -86,7 +86,7 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy, n_episodes: int,
     bar = tqdm(total=n_episodes, desc="episodes", disable=not progress)
     while np.any(current < n_episodes):
         action, _ = policy.predict(obs, deterministic=deterministic)
-        obs, _, done, infos = env.step(action)
+        obs, _, done, infos = env.step(np.asarray(action, dtype=np.float32))
         for e in np.flatnonzero(current < n_episodes).tolist():
             k, info = int(current[e]), infos[e]
             t = length[k] = length[k] + 1

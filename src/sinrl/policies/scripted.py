@@ -10,18 +10,23 @@ from sinrl.envs.observation import ROBOT_FEATURES
 class GoalSeekingPolicy:
     """Drive at ``speed`` (fraction of ``v_pref``) while turning toward the goal; ignores humans.
 
-    ``predict`` follows SB3: ``(B, D)`` observations in, ``((B, 2) actions, None)`` out.
+    ``predict`` follows SB3: ``(B, D)`` observations in, ``((B, 2) actions, None)`` out;
+    ``frame`` is the observation's frame (``robot`` or ``world``).
     """
 
-    def __init__(self, speed: float = 1.0, max_dtheta: float = np.pi / 4) -> None:
+    def __init__(self, speed: float = 1.0, max_dtheta: float = np.pi / 4,
+                 frame: str = "robot") -> None:
         self.speed = speed
         self.max_dtheta = max_dtheta
+        self.frame = frame
 
     def predict(self, obs: np.ndarray, state=None, episode_start=None,
                 deterministic: bool = True) -> tuple[np.ndarray, None]:
         obs = np.atleast_2d(obs)
         robot = obs[:, :ROBOT_FEATURES]
-        turn = np.arctan2(robot[:, 2], robot[:, 1]) - robot[:, 3]
+        turn = np.arctan2(robot[:, 2], robot[:, 1])
+        if self.frame == "world":
+            turn = turn - robot[:, 3]
         turn = (turn + np.pi) % (2 * np.pi) - np.pi
         action = np.stack([np.full(len(obs), 2 * self.speed - 1.0),
                            np.clip(turn / self.max_dtheta, -1.0, 1.0)], axis=1)

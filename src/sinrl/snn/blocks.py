@@ -8,7 +8,7 @@ All take and return ``(batch, features, time)``; dense weights are quantized to 
 * :class:`SDOutput`: synapse, then sigma (the accumulated linear output).
 * :class:`CubaDense`: synapse, CUBA neuron, then lava-dl's one-step delay (``delay_shift``).
 * :class:`CubaReadout`: synapse, then a CUBA neuron without threshold or reset (lava-dl's
-  ``Affine``); returns its voltage.
+  ``Affine``); returns its voltage (plus an optional output bias).
 """
 
 from __future__ import annotations
@@ -29,16 +29,24 @@ from sinrl.snn.quantize import quantize_8bit, quantize_decay
 
 
 class Synapse(nn.Module):
-    """Dense synapse ``W_q x[t]`` for every time bin; ``weight`` is ``(out, in)``."""
+    """Dense synapse ``W_q x[t]`` for every time bin; ``weight`` is ``(out, in)``.
 
-    def __init__(self, in_features: int, out_features: int) -> None:
+    ``weight_exponent`` ``e`` scales the 8-bit weights by ``2^e`` (lava-dl/Loihi's weight
+    exponent): the mantissa keeps 8 bits, the step becomes ``2^e / 32``.
+    """
+
+    def __init__(self, in_features: int, out_features: int, weight_exponent: int = 0) -> None:
         super().__init__()
         self.in_features, self.out_features = in_features, out_features
+        self.weight_exponent = weight_exponent
         self.weight = nn.Parameter(torch.empty(out_features, in_features))
         nn.init.kaiming_uniform_(self.weight, nonlinearity="relu")  # He init (PD)
 
     def quantized_weight(self) -> torch.Tensor:
-        return quantize_8bit(self.weight)
+        """The effective 8-bit weight (recomputed every call: optimizers such as fused Adam
+        update parameters without bumping their version, so no cache can be trusted)."""
+        w = quantize_8bit(self.weight)
+        return w if self.weight_exponent == 0 else w * 2.0**self.weight_exponent
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         # one GEMM over all (time, batch) rows; time-first storage, (B, F, T) view out
@@ -80,9 +88,10 @@ class SDDense(nn.Module):
 class SDOutput(nn.Module):
     """Sigma output block: ``cumsum_t(W_q e) (+ bias)``, a float value per time bin."""
 
-    def __init__(self, in_features: int, out_features: int, bias: bool = False) -> None:
+    def __init__(self, in_features: int, out_features: int, bias: bool = False,
+                 weight_exponent: int = 0) -> None:
         super().__init__()
-        self.synapse = Synapse(in_features, out_features)
+        self.synapse = Synapse(in_features, out_features, weight_exponent)
         self.bias = nn.Parameter(torch.zeros(out_features)) if bias else None
 
     @property
@@ -124,20 +133,23 @@ class CubaReadout(nn.Module):
     no threshold and no reset."""
 
     def __init__(self, in_features: int, out_features: int, current_decay: float,
-                 voltage_decay: float, quantized: bool = True) -> None:
+                 voltage_decay: float, bias: bool = False, quantized: bool = True,
+                 weight_exponent: int = 0) -> None:
         super().__init__()
-        self.synapse = Synapse(in_features, out_features)
+        self.synapse = Synapse(in_features, out_features, weight_exponent)
         self.current_decay = quantize_decay(current_decay)
         self.voltage_decay = quantize_decay(voltage_decay)
         self.quantized = quantized
+        self.bias = nn.Parameter(torch.zeros(out_features)) if bias else None
 
     @property
     def weight(self) -> nn.Parameter:
         return self.synapse.weight
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return leaky_voltage(self.synapse(x), self.current_decay, self.voltage_decay,
-                             self.quantized)
+        v = leaky_voltage(self.synapse(x), self.current_decay, self.voltage_decay,
+                          self.quantized)
+        return v if self.bias is None else time_last(time_first(v) + self.bias)
 
 
 __all__ = ["CubaDense", "CubaReadout", "SDDense", "SDInput", "SDOutput", "Synapse"]

@@ -33,7 +33,10 @@ class SNNConfig:
     """The spiking feature extractor (SFE) and actor (SAN) of one neuron type.
 
     ``sfe``/``san`` default to the paper's parameters for ``neuron``; widths are PD.
-    The CUBA actor's non-spiking readout uses the SAN's decays (PD).
+    The CUBA actor's non-spiking readout uses the SAN's decays (PD). ``readout_exponent``:
+    weight exponent of the actor's output layer (PD -3: weight steps of 1/256, so one
+    quantization step moves the action mean by ~0.004 instead of ~0.03 and PPO's updates stay
+    small against the narrow heading noise).
     """
 
     neuron: str = "sd"
@@ -44,6 +47,7 @@ class SNNConfig:
     action_dim: int = 2
     graded_spike: bool = False
     quantized: bool = True
+    readout_exponent: int = -3
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:

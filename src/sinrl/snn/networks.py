@@ -101,10 +101,12 @@ class SpikingActorNetwork(nn.Module):
                                         quantized=q))
             width = w
         if config.neuron == "sd":
-            blocks.append(SDOutput(width, config.action_dim, bias=True))
+            blocks.append(SDOutput(width, config.action_dim, bias=True,
+                                   weight_exponent=config.readout_exponent))
         else:
             blocks.append(CubaReadout(width, config.action_dim, p.current_decay,
-                                      p.voltage_decay, quantized=q))
+                                      p.voltage_decay, bias=True, quantized=q,
+                                      weight_exponent=config.readout_exponent))
         self.blocks = nn.Sequential(*blocks)
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:

@@ -22,7 +22,7 @@ import torch
 from torch import nn
 
 from sinrl.snn import kernels
-from sinrl.snn.quantize import STATE_SCALE, quantize_decay, quantize_threshold
+from sinrl.snn.quantize import STATE_SCALE, quantize_decay, quantize_threshold, run_function
 
 THRESHOLD_EPS = 0.01 / STATE_SCALE
 
@@ -131,16 +131,16 @@ class CubaNeuron(nn.Module):
 
     def dynamics(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """``(current, voltage)`` of input ``x`` ``(B, F, T)``; voltage before reset."""
-        current = _LeakyIntegrator.apply(x, self.current_decay, None, self.quantized)
-        voltage = _LeakyIntegrator.apply(current, self.voltage_decay,
+        current = run_function(_LeakyIntegrator, x, self.current_decay, None, self.quantized)
+        voltage = run_function(_LeakyIntegrator, current, self.voltage_decay,
                                          self.threshold + THRESHOLD_EPS, self.quantized)
         return current, voltage
 
     def spike(self, voltage: torch.Tensor) -> torch.Tensor:
         """Spikes (binary, or graded voltages) where ``voltage >= threshold + 0.01/4096``."""
         tau = 100.0 * self.tau_grad * self.threshold
-        return _Spike.apply(voltage, self.threshold + THRESHOLD_EPS, tau, 0.1 * self.scale_grad,
-                            self.graded_spike)
+        return run_function(_Spike, voltage, self.threshold + THRESHOLD_EPS, tau,
+                            0.1 * self.scale_grad, self.graded_spike)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.spike(self.dynamics(x)[1])
@@ -149,8 +149,8 @@ class CubaNeuron(nn.Module):
 def leaky_voltage(x: torch.Tensor, current_decay: int, voltage_decay: int,
                   quantized: bool = True) -> torch.Tensor:
     """Voltage of a CUBA neuron without threshold or reset (lava-dl's ``Affine`` readout)."""
-    current = _LeakyIntegrator.apply(x, current_decay, None, quantized)
-    return _LeakyIntegrator.apply(current, voltage_decay, None, quantized)
+    current = run_function(_LeakyIntegrator, x, current_decay, None, quantized)
+    return run_function(_LeakyIntegrator, current, voltage_decay, None, quantized)
 
 
 class _Sigma(torch.autograd.Function):
@@ -173,7 +173,7 @@ class _Sigma(torch.autograd.Function):
 
 def sigma(x: torch.Tensor) -> torch.Tensor:
     """``cumsum`` over the last (time) axis of ``(..., T)``."""
-    return _Sigma.apply(x)
+    return run_function(_Sigma, x)
 
 
 class _SigmaDelta(torch.autograd.Function):
@@ -190,7 +190,7 @@ class _SigmaDelta(torch.autograd.Function):
         events = torch.empty_like(xt)
         active = torch.empty(xt.shape, dtype=torch.bool)
         deltas = torch.empty_like(xt) if learn else torch.empty(0, 1)
-        kernels.sd_forward(_rows(xt), b, np.float32(theta), accumulate, accumulate, quantized,
+        kernels.sd_forward(_rows(xt), b, np.float32(theta), accumulate, quantized,
                            _rows(events), _rows(active), _rows(deltas))
         ctx.save_for_backward(active, deltas)
         ctx.params = (theta, tau_grad, scale_grad, accumulate, learn, bias is not None)
@@ -202,7 +202,7 @@ class _SigmaDelta(torch.autograd.Function):
         theta, tau_grad, scale_grad, accumulate, learn, has_bias = ctx.params
         gt = time_first(grad.float())
         grad_x = torch.empty_like(gt)
-        kernels.sd_backward(_rows(gt), _rows(active), accumulate, accumulate, _rows(grad_x))
+        kernels.sd_backward(_rows(gt), _rows(active), accumulate, _rows(grad_x))
         # d bias = sum over time and batch of the pre-sigma gradient = grad_x at t = 0
         grad_bias = grad_x[0].reshape(-1, gt.shape[-1]).sum(0) if has_bias else None
         grad_theta = None
@@ -226,7 +226,7 @@ def delta_encode(a: torch.Tensor, threshold: float | torch.Tensor, tau_grad: flo
     events floored to steps of 1/4096 in the quantized mode. Backward is straight-through
     (``g[t] - g[t+1]``); a learnable ``threshold`` tensor gets lava-dl's threshold gradient.
     """
-    return _SigmaDelta.apply(a, None, _threshold_tensor(threshold), tau_grad, scale_grad,
+    return run_function(_SigmaDelta, a, None, _threshold_tensor(threshold), tau_grad, scale_grad,
                              False, quantized)
 
 
@@ -255,5 +255,5 @@ class SigmaDeltaNeuron(nn.Module):
         self.quantized = quantized
 
     def forward(self, x: torch.Tensor, bias: torch.Tensor | None = None) -> torch.Tensor:
-        return _SigmaDelta.apply(x, bias, self.threshold, self.tau_grad, self.scale_grad, True,
-                                 self.quantized)
+        return run_function(_SigmaDelta, x, bias, self.threshold, self.tau_grad,
+                            self.scale_grad, True, self.quantized)

@@ -27,9 +27,29 @@ class _Quantize8(torch.autograd.Function):
         return grad
 
 
+class _NoGradContext:
+    """Stands in for autograd's ``ctx`` when a Function's forward runs without autograd."""
+
+    needs_input_grad = (False,) * 16
+
+    def save_for_backward(self, *tensors: torch.Tensor) -> None:
+        pass
+
+
+NO_GRAD = _NoGradContext()
+
+
+def run_function(fn: type[torch.autograd.Function], *args):
+    """``fn.apply(*args)``, or its bare forward when autograd is off (inference is faster
+    without building a graph)."""
+    if torch.is_grad_enabled():
+        return fn.apply(*args)
+    return fn.forward(NO_GRAD, *args)
+
+
 def quantize_8bit(x: torch.Tensor) -> torch.Tensor:
     """Round to steps of 1/32 and clamp to ``[-4, 254/64]``; straight-through gradient."""
-    return _Quantize8.apply(x)
+    return run_function(_Quantize8, x)
 
 
 def quantize_threshold(threshold: float) -> float:

@@ -1,0 +1,69 @@
+"""End-to-end PPO training speed on ``circle_crossing`` for every algorithm.
+
+Each algorithm trains ``--steps`` env-steps with its paper hyperparameters (n_steps, batch
+256, 4 epochs, 16 envs) through :func:`sinrl.train.train_run`; SB3's plain
+``PPO("MlpPolicy", net_arch=[128, 128, 128, 128])`` (an ANN of the SAN's widths) runs with the
+SD hyperparameters on the same batched env in the same process, one torch thread.
+
+    python benchmarks/bench_train.py [--json] [--steps N] [--out FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecMonitor
+
+import sinrl
+from sinrl.train import ALGORITHMS, resolve_config, train_run
+
+
+def spiking_rate(algo: str, steps: int) -> float:
+    config = resolve_config(algo, "circle_crossing", 0, steps, None, "orca", None)
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        train_run(config, Path(tmp) / algo, progress=False, checkpoint_every=10**9)
+        return steps / (time.perf_counter() - start)
+
+
+def mlp_rate(steps: int) -> float:
+    ppo = ALGORITHMS["spiking-ppo-sd"].ppo
+    torch.set_num_threads(1)
+    env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
+    model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
+                device="cpu", seed=0, **ppo.sb3_kwargs())
+    start = time.perf_counter()
+    model.learn(steps)
+    return steps / (time.perf_counter() - start)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--steps", type=int, default=30_720)
+    parser.add_argument("--out")
+    args = parser.parse_args(argv)
+    rates = {algo: spiking_rate(algo, args.steps) for algo in ALGORITHMS}
+    rates["sb3-mlp"] = mlp_rate(args.steps)
+    print("| algorithm | env-steps/s | vs sb3-mlp |")
+    print("|---|---:|---:|")
+    for name, v in rates.items():
+        print(f"| {name} | {v:,.0f} | {v / rates['sb3-mlp']:.2f}x |")
+    result = {"env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
+              "steps": args.steps}
+    if args.out:
+        Path(args.out).write_text(json.dumps(result, indent=1))
+    if args.json:
+        print(json.dumps(result))
+    return result
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

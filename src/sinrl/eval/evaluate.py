@@ -1,0 +1,37 @@
+"""Evaluate any policy on a scenario: deterministic actions, batched env, fresh seeds."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from sinrl.envs import ObservationConfig, make_vec_env
+from sinrl.eval.metrics import summarize
+from sinrl.eval.rollout import Episodes, Policy, collect_episodes
+from sinrl.sim import SimConfig
+
+#: Evaluation env ``e`` of seed ``k`` is seeded ``EVAL_SEED_OFFSET + k * 10_000 + e``.
+EVAL_SEED_OFFSET = 1_000_000_000
+
+
+def evaluate(policy: Policy, scenario: str, episodes: int, seed: int = 0, n_envs: int = 16,
+             human_model: str = "orca", obs_config: ObservationConfig | None = None,
+             progress: bool = False) -> tuple[dict[str, Any], Episodes]:
+    """Run ``episodes`` deterministic episodes; returns ``(metrics, trajectories)``."""
+    sim = SimConfig(scenario=scenario, human_model=human_model)
+    env = make_vec_env(scenario, min(n_envs, episodes), seed=EVAL_SEED_OFFSET + seed * 10_000,
+                       sim_config=sim, obs_config=obs_config or ObservationConfig())
+    ep = collect_episodes(env, policy, episodes, deterministic=True, progress=progress)
+    return summarize(ep, sim.goal_tolerance, sim.dt), ep
+
+
+def write_results(out: str | Path, metrics: dict[str, Any], ep: Episodes,
+                  config: dict[str, Any]) -> Path:
+    """``metrics.json``, ``episodes.npz`` and ``config.json`` under ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=1))
+    (out / "config.json").write_text(json.dumps(config, indent=1))
+    ep.save(out / "episodes.npz")
+    return out

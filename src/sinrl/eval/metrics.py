@@ -1,0 +1,76 @@
+"""Evaluation metrics computed from recorded trajectories (SPEC §7).
+
+* Goal / Collision / Timeout: percentages of episodes.
+* PV: proxemic violations, the (step, human) pairs where the robot enters a zone
+  (``gap < r_prox``, gap edge to edge) it was not in at the previous step; a zone occupied
+  at the first step counts once. Summed over episodes.
+* DR: path length / (start-goal distance - goal tolerance), mean and std over all episodes
+  (and over successful ones).
+* Also: time to goal, min distance to humans, robot jerk (mean |d^2 v / dt^2|).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sinrl.eval.rollout import Episodes
+
+
+def proxemic_violations(ep: Episodes, k: int) -> int:
+    """PV of episode ``k``: entries into human zones over steps ``1..length``."""
+    n = int(ep.length[k])
+    gap = (np.linalg.norm(ep.human_pos[k, 1:n + 1] - ep.robot_pos[k, 1:n + 1, None], axis=-1)
+           - ep.robot_radius[k] - ep.human_radius[k])
+    inside = gap < ep.proxemic_radius[k]
+    before = np.vstack([np.zeros((1, inside.shape[1]), bool), inside[:-1]])
+    return int(np.sum(inside & ~before))
+
+
+def path_length(ep: Episodes, k: int) -> float:
+    n = int(ep.length[k])
+    return float(np.linalg.norm(np.diff(ep.robot_pos[k, :n + 1], axis=0), axis=1).sum())
+
+
+def distance_ratio(ep: Episodes, k: int, goal_tolerance: float) -> float:
+    start = np.linalg.norm(ep.goal[k] - ep.robot_pos[k, 0])
+    return path_length(ep, k) / max(float(start) - goal_tolerance, 1e-9)
+
+
+def jerk(ep: Episodes, k: int, dt: float) -> float:
+    v = ep.robot_vel[k, 1:int(ep.length[k]) + 1]
+    if len(v) < 4:
+        return 0.0
+    return float(np.linalg.norm(np.diff(v, n=2, axis=0), axis=1).mean() / dt**2)
+
+
+def _mean(values) -> float:
+    arr = np.asarray(values, dtype=float)
+    arr = arr[np.isfinite(arr)]
+    return float(arr.mean()) if arr.size else float("nan")
+
+
+def summarize(ep: Episodes, goal_tolerance: float = 0.3, dt: float = 0.25) -> dict[str, Any]:
+    """The metrics of all episodes of ``ep`` as a JSON-ready dict."""
+    n = len(ep.length)
+    outcome = np.asarray(ep.outcome)
+    success = outcome == "goal"
+    dr = np.array([distance_ratio(ep, k, goal_tolerance) for k in range(n)])
+    gaps = [m.get("min_distance", np.nan) for m in ep.metrics]
+    dev = [m.get("human_speed_deviation", np.nan) for m in ep.metrics]
+    return {
+        "episodes": n,
+        "goal_rate": 100.0 * float(success.mean()),
+        "collision_rate": 100.0 * float(np.mean(outcome == "collision")),
+        "timeout_rate": 100.0 * float(np.mean(outcome == "timeout")),
+        "pv": int(sum(proxemic_violations(ep, k) for k in range(n))),
+        "dr_mean": float(dr.mean()),
+        "dr_std": float(dr.std()),
+        "dr_success_mean": float(dr[success].mean()) if success.any() else float("nan"),
+        "dr_success_std": float(dr[success].std()) if success.any() else float("nan"),
+        "time_to_goal_s": float(ep.length[success].mean() * dt) if success.any() else float("nan"),
+        "min_distance_mean": _mean(gaps),
+        "human_speed_deviation_mean": _mean(dev),
+        "jerk_mean": float(np.mean([jerk(ep, k, dt) for k in range(n)])),
+    }

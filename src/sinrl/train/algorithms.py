@@ -1,0 +1,106 @@
+"""The algorithm registry: name -> policy class, policy arguments and PPO hyperparameters.
+
+Defaults are the paper's (Table "PPO Hyperparameters"); PD where the paper is silent:
+16 envs, GAE lambda 0.95, entropy 0, state-independent log-std. Initial policy (PD): the
+action layer starts at zero weights with bias ``(1, 0)`` (drive at ``v_pref``, no turn) and
+log-std ``(-1, -3)`` (std 0.37 on the speed, 0.05 on the turn): heading noise integrates
+through the unicycle, and with a larger one the first policies never reach the 0.3 m goal
+zone and PPO settles on standing aside from the crowd. SI-PPO uses the SD
+hyperparameters with an LSTM of 128 units and tanh MLPs of 128-128.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+from stable_baselines3.common.policies import ActorCriticPolicy
+
+from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
+from sinrl.sim.config import check_choice, check_range
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO hyperparameters (SB3 names)."""
+
+    learning_rate: float = 2e-4
+    n_steps: int = 256
+    batch_size: int = 256
+    n_epochs: int = 4
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.1
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    n_envs: int = 16
+    log_std_init: tuple[float, ...] = (-1.0, -3.0)
+    action_bias_init: tuple[float, ...] = (1.0, 0.0)
+
+    def __post_init__(self) -> None:
+        check_range("ppo.learning_rate", self.learning_rate, 0.0, low_open=True)
+        for name in ("n_steps", "batch_size", "n_epochs", "n_envs"):
+            check_range(f"ppo.{name}", getattr(self, name), 1)
+        check_range("ppo.gamma", self.gamma, 0.0, 1.0)
+        check_range("ppo.gae_lambda", self.gae_lambda, 0.0, 1.0)
+        check_range("ppo.clip_range", self.clip_range, 0.0, low_open=True)
+
+    def sb3_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments for ``stable_baselines3.PPO``."""
+        d = asdict(self)
+        for key in ("n_envs", "log_std_init", "action_bias_init"):
+            d.pop(key)
+        return d
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """One trainable approach: ``policy`` class, JSON-able ``policy_kwargs``, PPO defaults."""
+
+    name: str
+    policy: type[ActorCriticPolicy]
+    policy_kwargs: dict[str, Any]
+    ppo: PPOConfig
+
+
+ALGORITHMS = {
+    "spiking-ppo-sd": Algorithm("spiking-ppo-sd", SpikingActorCriticPolicy,
+                                {"snn_config": {"neuron": "sd"}, "critic_arch": [128, 128]},
+                                PPOConfig()),
+    "spiking-ppo-cuba": Algorithm("spiking-ppo-cuba", SpikingActorCriticPolicy,
+                                  {"snn_config": {"neuron": "cuba"}, "critic_arch": [128, 128]},
+                                  PPOConfig(learning_rate=9e-5, n_steps=128)),
+    "si-ppo": Algorithm("si-ppo", SIPPOPolicy,
+                        {"lstm_hidden": 128, "net_arch": {"pi": [128, 128], "vf": [128, 128]}},
+                        PPOConfig()),
+}
+
+
+def get_algorithm(name: str) -> Algorithm:
+    check_choice("algo", name, tuple(ALGORITHMS))
+    return ALGORITHMS[name]
+
+
+def policy_kwargs(algo: Algorithm, obs_config: dict[str, Any], overrides: dict[str, Any],
+                  ppo: PPOConfig) -> dict[str, Any]:
+    """The SB3 ``policy_kwargs`` built from JSON-able settings (no pickled objects)."""
+    kw = {**algo.policy_kwargs, **overrides}
+    common = {"log_std_init": list(ppo.log_std_init), "optimizer_kwargs": {"fused": True},
+              "action_bias_init": list(ppo.action_bias_init)}
+    if algo.policy is SpikingActorCriticPolicy:
+        return {**common, "obs_config": obs_config, "snn_config": kw["snn_config"],
+                "critic_arch": kw["critic_arch"]}
+    return {**common, "features_extractor_class": LSTMFeaturesExtractor,
+            "features_extractor_kwargs": {"obs_config": obs_config,
+                                          "hidden_size": kw["lstm_hidden"]},
+            "net_arch": kw["net_arch"]}
+
+
+def with_overrides(ppo: PPOConfig, values: dict[str, Any]) -> PPOConfig:
+    """``ppo`` with fields replaced; unknown names raise ``ValueError``."""
+    unknown = set(values) - set(asdict(ppo))
+    if unknown:
+        raise ValueError(f"unknown ppo setting(s) {sorted(unknown)}; valid: {sorted(asdict(ppo))}")
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+    return replace(ppo, **values)

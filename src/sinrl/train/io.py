@@ -1,0 +1,103 @@
+"""Saving and loading trained policies without pickle: safetensors weights + a JSON spec.
+
+``<dir>/model.safetensors`` holds the policy's state dict; ``<dir>/policy.json`` holds what
+rebuilds the policy (algorithm, observation and policy settings, spaces) and the weights'
+SHA-256. SB3 zips under ``checkpoints/`` are only for resuming one's own runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from safetensors import SafetensorError
+from safetensors.torch import load_file, save_file
+from stable_baselines3.common.policies import ActorCriticPolicy
+
+from sinrl.envs.observation import ObservationConfig
+from sinrl.envs.vec_env import ACTION_SPACE, observation_space
+from sinrl.train.algorithms import get_algorithm, policy_kwargs, with_overrides
+
+FORMAT = "sinrl-policy-v1"
+WEIGHTS, SPEC = "model.safetensors", "policy.json"
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def build_policy(spec: dict[str, Any]) -> ActorCriticPolicy:
+    """A fresh (untrained) policy from a ``policy.json`` spec."""
+    algo = get_algorithm(spec["algo"])
+    obs_config = spec["obs_config"]
+    ppo = with_overrides(algo.ppo, spec.get("ppo", {}))
+    kwargs = policy_kwargs(algo, obs_config, spec.get("policy", {}), ppo)
+    space = observation_space(ObservationConfig(**obs_config))
+    policy = algo.policy(space, ACTION_SPACE, lambda _: ppo.learning_rate, **kwargs)
+    policy.set_training_mode(False)
+    return policy
+
+
+def save_policy(policy: ActorCriticPolicy, directory: str | Path, spec: dict[str, Any]) -> Path:
+    """Write ``model.safetensors`` and ``policy.json`` (``spec`` + format + hash)."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    weights = directory / WEIGHTS
+    state = {k: v.detach().contiguous().clone() for k, v in policy.state_dict().items()}
+    save_file(state, str(weights))
+    full = {"format": FORMAT, **spec, "sha256": _sha256(weights)}
+    (directory / SPEC).write_text(json.dumps(full, indent=1))
+    return directory
+
+
+def load_policy(directory: str | Path) -> ActorCriticPolicy:
+    """Rebuild a saved policy; it has ``predict(obs, deterministic=True)``.
+
+    Raises:
+        FileNotFoundError: no such directory or no saved model in it.
+        ValueError: a corrupt or mismatched model file (the message says which).
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise FileNotFoundError(f"model directory {str(directory)!r} does not exist")
+    spec_path, weights = directory / SPEC, directory / WEIGHTS
+    for path in (spec_path, weights):
+        if not path.exists():
+            raise FileNotFoundError(f"{str(directory)!r} holds no saved policy: {path.name} is "
+                                    "missing (train one with 'sinrl train')")
+    try:
+        spec = json.loads(spec_path.read_text())
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{spec_path} is not valid JSON: {err}") from err
+    if spec.get("format") != FORMAT:
+        raise ValueError(f"{spec_path} has format {spec.get('format')!r}, expected {FORMAT!r}")
+    if spec.get("sha256") and spec["sha256"] != _sha256(weights):
+        raise ValueError(f"{weights} does not match the hash in {SPEC}: the file is corrupt "
+                         "or was replaced")
+    try:
+        state = load_file(str(weights))
+    except (SafetensorError, OSError) as err:
+        raise ValueError(f"{weights} is not a readable safetensors file: {err}") from err
+    policy = build_policy(spec)
+    expected = policy.state_dict()
+    missing, extra = set(expected) - set(state), set(state) - set(expected)
+    wrong = [k for k in set(expected) & set(state) if expected[k].shape != state[k].shape]
+    if missing or extra or wrong:
+        raise ValueError(f"{weights} does not fit the policy of {SPEC} (algo "
+                         f"{spec['algo']!r}): missing {sorted(missing)[:5]}, unexpected "
+                         f"{sorted(extra)[:5]}, wrong shapes {sorted(wrong)[:5]}")
+    policy.load_state_dict(state)
+    policy.spec = spec
+    return policy
+
+
+def space_summary(space: gym.spaces.Box) -> dict[str, Any]:
+    return {"shape": list(space.shape), "low": float(np.min(space.low)),
+            "high": float(np.max(space.high))}
+
+
+__all__ = ["build_policy", "load_policy", "save_policy", "space_summary"]

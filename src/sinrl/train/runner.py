@@ -1,0 +1,154 @@
+"""One training run, top to bottom: config -> env -> PPO -> learn -> save.
+
+Run folder::
+
+    DIR/config.json          resolved settings and library versions
+    DIR/training_curve.csv   one row per rollout
+    DIR/tb/                  TensorBoard logs
+    DIR/checkpoints/*.zip    SB3 checkpoints (resume only)
+    DIR/model.safetensors    final weights   } sinrl.load_policy(DIR)
+    DIR/policy.json          how to rebuild  }
+
+Threads (PD): torch runs on one thread while collecting rollouts (small batches are slower
+on two) and on ``update_threads`` during PPO updates (large batched matmuls); the simulator's
+numba kernels use every core.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import re
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import gymnasium
+import numba
+import numpy as np
+import stable_baselines3
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+from stable_baselines3.common.vec_env import VecMonitor
+
+import sinrl
+from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
+from sinrl.sim import SimConfig
+from sinrl.sim.config import SCENARIOS, check_choice
+from sinrl.train.algorithms import get_algorithm, policy_kwargs, with_overrides
+from sinrl.train.callbacks import CurveCallback
+from sinrl.train.io import save_policy
+
+TRAIN_SEED_STRIDE = 10_000  # env e of training seed k is seeded k * 10_000 + e
+
+
+class SinrlPPO(PPO):
+    """SB3 PPO that switches torch's thread count between rollouts and updates."""
+
+    update_threads = 2
+
+    def train(self) -> None:
+        before = torch.get_num_threads()
+        torch.set_num_threads(self.update_threads)
+        try:
+            super().train()
+        finally:
+            torch.set_num_threads(before)
+
+
+def versions() -> dict[str, str]:
+    return {"sinrl": sinrl.__version__, "torch": torch.__version__, "numpy": np.__version__,
+            "numba": numba.__version__, "gymnasium": gymnasium.__version__,
+            "stable_baselines3": stable_baselines3.__version__,
+            "python": platform.python_version()}
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"3"`` -> [3]; ``"0-9"`` -> [0..9]; ``"1,4,7"`` -> [1, 4, 7]."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        m = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+        if not m:
+            raise ValueError(f"bad seed list {text!r}; use e.g. 3, 0-9 or 1,4,7")
+        lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
+        if hi < lo:
+            raise ValueError(f"bad seed range {part!r}: end before start")
+        seeds.extend(range(lo, hi + 1))
+    return seeds
+
+
+def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int | None,
+                   human_model: str, overrides: dict[str, Any] | None) -> dict[str, Any]:
+    """Every setting of a run, validated; JSON-ready."""
+    spec = get_algorithm(algo)
+    check_choice("scenario", scenario, SCENARIOS)
+    if not isinstance(steps, int) or steps <= 0:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    overrides = dict(overrides or {})
+    unknown = set(overrides) - {"ppo", "sim", "reward", "obs", "policy"}
+    if unknown:
+        raise ValueError(f"unknown config section(s) {sorted(unknown)}; valid: ppo, sim, "
+                         "reward, obs, policy")
+    ppo_values = dict(overrides.get("ppo", {}))
+    if n_envs is not None:
+        ppo_values["n_envs"] = n_envs
+    ppo = with_overrides(spec.ppo, ppo_values)
+    sim = SimConfig.from_dict({**SimConfig(scenario=scenario, human_model=human_model).to_dict(),
+                               **overrides.get("sim", {}), "scenario": scenario})
+    reward = RewardConfig(**overrides.get("reward", {}))
+    obs = ObservationConfig(**overrides.get("obs", {}))
+    return {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
+            "ppo": asdict(ppo), "sim": sim.to_dict(), "reward": reward.to_dict(),
+            "obs": asdict(obs), "policy": {**spec.policy_kwargs, **overrides.get("policy", {})},
+            "versions": versions()}
+
+
+def _latest_checkpoint(directory: Path) -> Path | None:
+    ckpts = sorted(directory.glob("ckpt_*_steps.zip"),
+                   key=lambda p: int(re.search(r"_(\d+)_steps", p.name).group(1)))
+    final = directory / "final.zip"
+    return final if final.exists() else (ckpts[-1] if ckpts else None)
+
+
+def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
+              progress: bool = True, checkpoint_every: int = 100_000) -> Path:
+    """Train one run described by :func:`resolve_config` into ``out``; returns ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(1)
+    spec = get_algorithm(config["algo"])
+    ppo = with_overrides(spec.ppo, config["ppo"])
+    sim = SimConfig.from_dict(config["sim"])
+    obs = ObservationConfig(**config["obs"])
+    env = VecMonitor(make_vec_env(sim.scenario, ppo.n_envs, seed=config["seed"] * TRAIN_SEED_STRIDE,
+                                  sim_config=sim, obs_config=obs,
+                                  reward_config=RewardConfig(**config["reward"])))
+    ckpt_dir = out / "checkpoints"
+    latest = _latest_checkpoint(ckpt_dir) if resume else None
+    if resume and latest is None:
+        raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
+    if latest is not None:
+        model = SinrlPPO.load(latest, env=env, device="cpu")
+        model.tensorboard_log = str(out / "tb")
+    else:
+        (out / "config.json").write_text(json.dumps(config, indent=1))
+        kwargs = policy_kwargs(spec, config["obs"], config["policy"], ppo)
+        model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
+                         device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
+                         **ppo.sb3_kwargs())
+    remaining = config["steps"] - model.num_timesteps
+    if remaining > 0:
+        callbacks = CallbackList([
+            CheckpointCallback(max(checkpoint_every // ppo.n_envs, 1), str(ckpt_dir), "ckpt"),
+            CurveCallback(out / "training_curve.csv", config["steps"], progress=progress),
+        ])
+        model.learn(remaining, callback=callbacks, reset_num_timesteps=latest is None,
+                    tb_log_name="ppo")
+    model.save(ckpt_dir / "final.zip")
+    save_policy(model.policy, out, {"algo": config["algo"], "obs_config": config["obs"],
+                                    "ppo": config["ppo"], "policy": config["policy"],
+                                    "trained_on": config["scenario"], "seed": config["seed"],
+                                    "timesteps": int(model.num_timesteps),
+                                    "human_model": sim.human_model})
+    return out

@@ -1,0 +1,58 @@
+"""Training-reward curves: mean ± std band over seeds, one panel per scenario."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+
+def read_curve(path: str | Path) -> dict[str, np.ndarray]:
+    """Columns of a ``training_curve.csv`` as float arrays."""
+    with Path(path).open() as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in (rows[0] if rows else {})}
+
+
+def band(curves: Sequence[dict[str, np.ndarray]], key: str = "ep_reward_mean",
+         points: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Common step grid, mean and std over seeds of ``key`` (linear interpolation)."""
+    end = min(c["timesteps"][-1] for c in curves)
+    grid = np.linspace(0, end, points)
+    values = np.stack([np.interp(grid, c["timesteps"], c[key]) for c in curves])
+    return grid, values.mean(0), values.std(0)
+
+
+def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
+                         path: str | Path, key: str = "ep_reward_mean",
+                         ylabel: str = "mean episode reward") -> Path:
+    """``runs[scenario][algo]`` = curve CSVs of the seeds; one panel per scenario."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenarios = list(runs)
+    fig, axes = plt.subplots(1, len(scenarios), figsize=(4.2 * len(scenarios), 3.2),
+                             squeeze=False, layout="constrained")
+    for ax, scenario in zip(axes[0], scenarios, strict=True):
+        for algo, files in runs[scenario].items():
+            curves = [read_curve(f) for f in files]
+            curves = [c for c in curves if len(c.get("timesteps", [])) > 1]
+            if not curves:
+                continue
+            x, mean, std = band(curves, key)
+            ax.plot(x, mean, label=f"{algo} ({len(curves)} seeds)")
+            ax.fill_between(x, mean - std, mean + std, alpha=0.25)
+        ax.set_title(scenario.replace("_", " "))
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path

@@ -1,0 +1,178 @@
+"""Training runs end to end: smoke, save/load, statelessness, resume, bad arguments."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import sinrl
+from sinrl.cli import main
+from sinrl.train import load_policy, parse_seeds, resolve_config, train_run
+
+ALGOS = ["spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo"]
+SMALL = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4}}
+
+
+def small_run(tmp_path, algo, steps=512, scenario="circle_crossing", resume=False, out=None):
+    config = resolve_config(algo, scenario, 0, steps, None, "orca", SMALL)
+    return train_run(config, out or tmp_path / algo, resume=resume, progress=False,
+                     checkpoint_every=256)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    return {algo: small_run(root, algo) for algo in ALGOS}
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_learn_512_writes_the_run_folder(trained, algo):
+    run = trained[algo]
+    for name in ("config.json", "policy.json", "model.safetensors", "training_curve.csv"):
+        assert (run / name).exists(), name
+    assert any((run / "tb").rglob("events.out.tfevents.*"))
+    config = json.loads((run / "config.json").read_text())
+    assert config["algo"] == algo and config["steps"] == 512
+    assert {"torch", "stable_baselines3", "numpy"} <= set(config["versions"])
+    rows = (run / "training_curve.csv").read_text().splitlines()
+    assert rows[0].startswith("timesteps,") and len(rows) >= 2
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_save_load_gives_identical_actions(trained, algo):
+    run = trained[algo]
+    env = sinrl.make_vec_env("random", 8, seed=3)
+    obs = env.reset()
+    a = load_policy(run).predict(obs, deterministic=True)[0]
+    b = sinrl.load_policy(run).predict(obs, deterministic=True)[0]
+    np.testing.assert_array_equal(a, b)
+    assert a.shape == (8, 2) and np.all(np.abs(a) <= 1)
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_forward_is_stateless(trained, algo):
+    policy = load_policy(trained[algo])
+    env = sinrl.make_vec_env("random", 12, seed=1)
+    obs = env.reset()
+    for _ in range(3):
+        obs, *_ = env.step(np.zeros((12, 2), np.float32))
+    obs_t = torch.as_tensor(obs)
+    perm = torch.randperm(12, generator=torch.Generator().manual_seed(0))
+    with torch.no_grad():
+        dist = policy.get_distribution(obs_t).distribution.mean
+        dist_p = policy.get_distribution(obs_t[perm]).distribution.mean
+        v, v_p = policy.predict_values(obs_t), policy.predict_values(obs_t[perm])
+        again = policy.get_distribution(obs_t).distribution.mean
+    torch.testing.assert_close(dist[perm], dist_p, atol=1e-5, rtol=0)
+    torch.testing.assert_close(v[perm], v_p, atol=1e-5, rtol=0)
+    torch.testing.assert_close(dist, again)
+
+
+def test_resume_continues_the_step_count(tmp_path):
+    run = small_run(tmp_path, "spiking-ppo-sd", steps=256)
+    first = (run / "training_curve.csv").read_text().splitlines()
+    small_run(tmp_path, "spiking-ppo-sd", steps=512, resume=True, out=run)
+    spec = json.loads((run / "policy.json").read_text())
+    assert spec["timesteps"] == 512
+    rows = (run / "training_curve.csv").read_text().splitlines()
+    assert rows[: len(first)] == first and len(rows) > len(first)
+    assert int(rows[-1].split(",")[0]) == 512
+
+
+def test_resume_without_checkpoint_fails(tmp_path):
+    config = resolve_config("spiking-ppo-sd", "random", 0, 256, None, "orca", SMALL)
+    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+        train_run(config, tmp_path / "empty", resume=True, progress=False)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"algo": "dqn"}, r"unknown algo 'dqn'.*spiking-ppo-sd"),
+    ({"scenario": "corridor"}, r"unknown scenario 'corridor'"),
+    ({"steps": 0}, r"steps must be a positive integer"),
+    ({"overrides": {"ppo": {"lr": 1.0}}}, r"unknown ppo setting"),
+    ({"overrides": {"optimizer": {}}}, r"unknown config section"),
+])
+def test_bad_train_arguments(kwargs, message):
+    args = {"algo": "spiking-ppo-sd", "scenario": "random", "seed": 0, "steps": 100,
+            "n_envs": None, "human_model": "orca", "overrides": None, **kwargs}
+    with pytest.raises(ValueError, match=message):
+        resolve_config(**args)
+
+
+def test_missing_model_dir(tmp_path):
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_policy(tmp_path / "nope")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(FileNotFoundError, match="policy.json is missing"):
+        load_policy(tmp_path / "empty")
+
+
+def test_corrupt_model_file(trained, tmp_path):
+    import shutil
+
+    run = shutil.copytree(trained["spiking-ppo-sd"], tmp_path / "copy")
+    (run / "model.safetensors").write_bytes(b"not a model")
+    with pytest.raises(ValueError, match="corrupt"):
+        load_policy(run)
+    spec = json.loads((run / "policy.json").read_text())
+    spec.pop("sha256")
+    (run / "policy.json").write_text(json.dumps(spec))
+    with pytest.raises(ValueError, match="not a readable safetensors file"):
+        load_policy(run)
+
+
+def test_mismatched_model_file(trained, tmp_path):
+    import shutil
+
+    run = shutil.copytree(trained["spiking-ppo-sd"], tmp_path / "mix")
+    shutil.copy(trained["si-ppo"] / "model.safetensors", run / "model.safetensors")
+    spec = json.loads((run / "policy.json").read_text())
+    spec.pop("sha256")
+    (run / "policy.json").write_text(json.dumps(spec))
+    with pytest.raises(ValueError, match="does not fit the policy"):
+        load_policy(run)
+
+
+def test_parse_seeds():
+    assert parse_seeds("3") == [3]
+    assert parse_seeds("0-3") == [0, 1, 2, 3]
+    assert parse_seeds("1,4-5") == [1, 4, 5]
+    with pytest.raises(ValueError, match="bad seed"):
+        parse_seeds("x")
+
+
+def test_cli_train_several_seeds_and_eval(tmp_path, capsys):
+    cfg = tmp_path / "small.json"
+    cfg.write_text(json.dumps(SMALL))
+    assert main(["train", "--algo", "spiking-ppo-sd", "--scenario", "circle_crossing",
+                 "--seeds", "0-1", "--steps", "128", "--out", str(tmp_path / "runs"),
+                 "--config", str(cfg), "--no-progress"]) == 0
+    assert (tmp_path / "runs/seed_0/policy.json").exists()
+    assert (tmp_path / "runs/seed_1/policy.json").exists()
+    out = tmp_path / "eval"
+    assert main(["eval", "--model", str(tmp_path / "runs/seed_0"), "--scenario", "random",
+                 "--episodes", "5", "--n-envs", "2", "--out", str(out), "--no-progress"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert {"goal_rate", "collision_rate", "timeout_rate", "pv", "dr_mean", "dr_std",
+            "episodes"} <= set(metrics)
+    assert metrics["episodes"] == 5
+    assert metrics["goal_rate"] + metrics["collision_rate"] + metrics["timeout_rate"] == \
+        pytest.approx(100.0)
+    ep = np.load(out / "episodes.npz")
+    assert ep["robot_pos"].shape == (5, 201, 2) and ep["human_pos"].shape == (5, 201, 9, 2)
+    for key in ("robot_vel", "human_vel", "length", "outcome", "goal", "robot_radius",
+                "human_radius", "proxemic_radius"):
+        assert key in ep.files
+    assert np.isnan(ep["robot_pos"][0, ep["length"][0] + 1:]).all()
+
+
+def test_cli_reports_bad_input_cleanly(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "--model", str(tmp_path / "missing"), "--scenario", "random",
+              "--out", str(tmp_path / "o")])
+    assert exc.value.code == 2
+    assert "does not exist" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["train", "--algo", "spiking-ppo-sd", "--scenario", "random", "--steps", "0",
+              "--out", str(tmp_path / "x")])

@@ -1,0 +1,29 @@
+import numpy as np
+
+from sinrl.train.callbacks import CURVE_FIELDS
+from sinrl.viz import plot_training_curves, read_curve
+from sinrl.viz.curves import band
+
+
+def write_curve(path, steps, rewards):
+    rows = [",".join(CURVE_FIELDS)]
+    for s, r in zip(steps, rewards, strict=True):
+        rows.append(",".join(str(v) for v in (s, 1, r, 100, 0.5, 0.1, 0.4, 1000, 1)))
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def test_band_is_mean_and_std_over_seeds(tmp_path):
+    a = write_curve(tmp_path / "a.csv", [0, 100, 200], [0.0, 1.0, 2.0])
+    b = write_curve(tmp_path / "b.csv", [0, 100, 200], [2.0, 3.0, 4.0])
+    x, mean, std = band([read_curve(a), read_curve(b)], points=3)
+    np.testing.assert_allclose(x, [0, 100, 200])
+    np.testing.assert_allclose(mean, [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(std, [1.0, 1.0, 1.0])
+
+
+def test_plot_writes_a_figure(tmp_path):
+    a = write_curve(tmp_path / "a.csv", [0, 100, 200], [0.0, 1.0, 2.0])
+    path = plot_training_curves({"circle_crossing": {"sd": [a, a]}, "random": {"sd": [a]}},
+                                tmp_path / "curves.png")
+    assert path.stat().st_size > 5000
