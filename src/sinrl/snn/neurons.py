@@ -184,11 +184,12 @@ class _SigmaDelta(torch.autograd.Function):
                 accumulate: bool, quantized: bool):
         xt = time_first(x.float())
         n_feat = xt.shape[-1]
-        b = (torch.zeros(n_feat) if bias is None else bias.detach().float()).numpy()
+        b = torch.zeros(n_feat) if bias is None else bias.detach().float()
+        b = b.expand(xt.shape[1:]).contiguous().reshape(-1).numpy()  # tiled over the batch
         theta = float(threshold)
         learn = ctx.needs_input_grad[2]
         events = torch.empty_like(xt)
-        active = torch.empty(xt.shape, dtype=torch.bool)
+        active = torch.empty(xt.shape, dtype=torch.uint8)
         deltas = torch.empty_like(xt) if learn else torch.empty(0, 1)
         kernels.sd_forward(_rows(xt), b, np.float32(theta), accumulate, quantized,
                            _rows(events), _rows(active), _rows(deltas))
