@@ -17,8 +17,9 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(PY) -m sinrl.cli demo --out runs/demo
 
+# two pytest workers, each single-threaded (threads of two processes would fight over 2 cores)
 test: $(STAMP)
-	$(PY) -m pytest -q -n 2
+	NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 $(PY) -m pytest -q -n 2 --durations=5
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks tools

@@ -1,7 +1,8 @@
 """End-to-end PPO training speed on ``circle_crossing`` for every algorithm.
 
 Each algorithm trains ``--steps`` env-steps with its paper hyperparameters (n_steps, batch
-256, 4 epochs, 16 envs) through :func:`sinrl.train.train_run`; SB3's plain
+256, 4 epochs, 16 envs) through :func:`sinrl.train.runner.learn` (model construction and one
+warm-up rollout outside the timer, for every contender); SB3's plain
 ``PPO("MlpPolicy", net_arch=[128, 128, 128, 128])`` (an ANN of the SAN's widths) runs with the
 SD hyperparameters on the same batched env in the same process, one torch thread.
 
@@ -22,14 +23,20 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecMonitor
 
 import sinrl
-from sinrl.train import ALGORITHMS, resolve_config, train_run
+from sinrl.train import ALGORITHMS, resolve_config
+from sinrl.train.runner import build_model, learn
 
 
-def spiking_rate(algo: str, steps: int) -> float:
+def sinrl_rate(algo: str, steps: int) -> float:
+    """Steps/s of ``sinrl.train.learn`` (checkpoints, curve CSV, TensorBoard included);
+    building the model stays outside the timer, as for the MLP."""
     config = resolve_config(algo, "circle_crossing", 0, steps, None, "orca", None)
     with tempfile.TemporaryDirectory() as tmp:
+        model, _ = build_model(config, Path(tmp) / algo)
+        model.learn(model.n_steps * model.n_envs)  # warm-up: compiled kernels, allocations
+        config = {**config, "steps": model.num_timesteps + steps}
         start = time.perf_counter()
-        train_run(config, Path(tmp) / algo, progress=False, checkpoint_every=10**9)
+        learn(model, config, Path(tmp) / algo, steps, progress=False)
         return steps / (time.perf_counter() - start)
 
 
@@ -39,8 +46,9 @@ def mlp_rate(steps: int) -> float:
     env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
     model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
                 device="cpu", seed=0, **ppo.sb3_kwargs())
+    model.learn(model.n_steps * model.n_envs)  # the same warm-up
     start = time.perf_counter()
-    model.learn(steps)
+    model.learn(steps, reset_num_timesteps=False)
     return steps / (time.perf_counter() - start)
 
 
@@ -50,7 +58,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--steps", type=int, default=30_720)
     parser.add_argument("--out")
     args = parser.parse_args(argv)
-    rates = {algo: spiking_rate(algo, args.steps) for algo in ALGORITHMS}
+    rates = {algo: sinrl_rate(algo, args.steps) for algo in ALGORITHMS}
     rates["sb3-mlp"] = mlp_rate(args.steps)
     print("| algorithm | env-steps/s | vs sb3-mlp |")
     print("|---|---:|---:|")

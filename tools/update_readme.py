@@ -71,6 +71,12 @@ def train_results() -> str | None:
         curve = path.parents[1] / "training_curve.csv"
         speed = float(curve.read_text().splitlines()[-1].split(",")[7])
         curves[algo] = [curve]
+        keep = ROOT / "docs/results" / algo  # the files behind the row, kept in the repo
+        keep.mkdir(parents=True, exist_ok=True)
+        run = path.parents[1]
+        for src in (path, curve, run / "config.json", run / "policy.json",
+                    run / "model.safetensors"):
+            shutil.copy(src, keep / src.name)
         rows.append(f"| {algo} | {m['goal_rate']:.1f} | {m['collision_rate']:.1f} | "
                     f"{m['timeout_rate']:.1f} | {m['pv']} | {m['dr_mean']:.2f} ± "
                     f"{m['dr_std']:.2f} | {speed:,.0f} |")

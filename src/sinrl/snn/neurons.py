@@ -39,10 +39,10 @@ def time_last(x: torch.Tensor) -> torch.Tensor:
 
 
 def _rows(x: torch.Tensor) -> np.ndarray:
-    """A ``(T, N)`` float32 numpy view of a time-first tensor."""
+    """A ``(T, N)`` numpy view of a time-first tensor (no copy)."""
     if x.device.type != "cpu":
         raise ValueError(f"the spiking neurons run on CPU tensors, got device {x.device}")
-    return x.detach().reshape(x.shape[0], math.prod(x.shape[1:])).numpy()
+    return x.detach().numpy().reshape(x.shape[0], math.prod(x.shape[1:]))
 
 
 def check_neuron_params(threshold: float, tau_grad: float, scale_grad: float,
@@ -183,9 +183,10 @@ class _SigmaDelta(torch.autograd.Function):
     def forward(ctx, x, bias, threshold, tau_grad: float, scale_grad: float,  # noqa: D102
                 accumulate: bool, quantized: bool):
         xt = time_first(x.float())
-        n_feat = xt.shape[-1]
-        b = torch.zeros(n_feat) if bias is None else bias.detach().float()
-        b = b.expand(xt.shape[1:]).contiguous().reshape(-1).numpy()  # tiled over the batch
+        rows = math.prod(xt.shape[1:-1])
+        b = (np.zeros(xt.shape[-1], np.float32) if bias is None
+             else bias.detach().numpy().astype(np.float32, copy=False))
+        b = np.tile(b, rows)  # the per-feature bias for every batch row
         theta = float(threshold)
         learn = ctx.needs_input_grad[2]
         events = torch.empty_like(xt)

@@ -19,8 +19,10 @@ WEIGHT_MIN, WEIGHT_MAX = -256 / WEIGHT_SCALE, 254 / WEIGHT_SCALE
 class _Quantize8(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x: torch.Tensor) -> torch.Tensor:  # noqa: D102
-        step = 2.0 / WEIGHT_SCALE
-        return torch.clamp(torch.round(x / step) * step, WEIGHT_MIN, WEIGHT_MAX)
+        # steps of 2/64 = 1/32 (a power of two: the scalings are exact), 8-bit mantissa
+        steps = WEIGHT_SCALE / 2
+        return torch.round(x * steps).clamp_(WEIGHT_MIN * steps, WEIGHT_MAX * steps) \
+            .mul_(1.0 / steps)
 
     @staticmethod
     def backward(ctx, grad: torch.Tensor) -> torch.Tensor:  # noqa: D102

@@ -111,9 +111,10 @@ def _latest_checkpoint(directory: Path) -> Path | None:
     return final if final.exists() else (ckpts[-1] if ckpts else None)
 
 
-def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
-              progress: bool = True, checkpoint_every: int = 100_000) -> Path:
-    """Train one run described by :func:`resolve_config` into ``out``; returns ``out``."""
+def build_model(config: dict[str, Any], out: str | Path, resume: bool = False
+                ) -> tuple[SinrlPPO, int]:
+    """The PPO model of a run (fresh, or loaded from its last checkpoint when ``resume``)
+    and the steps still to train."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
@@ -121,13 +122,12 @@ def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
     ppo = with_overrides(spec.ppo, config["ppo"])
     sim = SimConfig.from_dict(config["sim"])
     obs = ObservationConfig(**config["obs"])
-    env = VecMonitor(make_vec_env(sim.scenario, ppo.n_envs, seed=config["seed"] * TRAIN_SEED_STRIDE,
-                                  sim_config=sim, obs_config=obs,
-                                  reward_config=RewardConfig(**config["reward"])))
-    ckpt_dir = out / "checkpoints"
-    latest = _latest_checkpoint(ckpt_dir) if resume else None
+    env = VecMonitor(make_vec_env(sim.scenario, ppo.n_envs,
+                                  seed=config["seed"] * TRAIN_SEED_STRIDE, sim_config=sim,
+                                  obs_config=obs, reward_config=RewardConfig(**config["reward"])))
+    latest = _latest_checkpoint(out / "checkpoints") if resume else None
     if resume and latest is None:
-        raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
+        raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
     if latest is not None:
         model = SinrlPPO.load(latest, env=env, device="cpu")
         model.tensorboard_log = str(out / "tb")
@@ -137,18 +137,39 @@ def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
         model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
                          device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
                          **ppo.sb3_kwargs())
-    remaining = config["steps"] - model.num_timesteps
-    if remaining > 0:
-        callbacks = CallbackList([
-            CheckpointCallback(max(checkpoint_every // ppo.n_envs, 1), str(ckpt_dir), "ckpt"),
-            CurveCallback(out / "training_curve.csv", config["steps"], progress=progress),
-        ])
-        model.learn(remaining, callback=callbacks, reset_num_timesteps=latest is None,
-                    tb_log_name="ppo")
-    model.save(ckpt_dir / "final.zip")
+    return model, config["steps"] - model.num_timesteps
+
+
+def learn(model: SinrlPPO, config: dict[str, Any], out: str | Path, remaining: int,
+          progress: bool = True, checkpoint_every: int = 100_000) -> None:
+    """Train ``remaining`` more steps with checkpoints and the training curve."""
+    out = Path(out)
+    if remaining <= 0:
+        return
+    callbacks = CallbackList([
+        CheckpointCallback(max(checkpoint_every // model.n_envs, 1), str(out / "checkpoints"),
+                           "ckpt"),
+        CurveCallback(out / "training_curve.csv", config["steps"], progress=progress),
+    ])
+    model.learn(remaining, callback=callbacks, reset_num_timesteps=model.num_timesteps == 0,
+                tb_log_name="ppo")
+
+
+def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
+    """Save the resumable checkpoint and the final policy files."""
+    out = Path(out)
+    model.save(out / "checkpoints" / "final.zip")
     save_policy(model.policy, out, {"algo": config["algo"], "obs_config": config["obs"],
                                     "ppo": config["ppo"], "policy": config["policy"],
                                     "trained_on": config["scenario"], "seed": config["seed"],
                                     "timesteps": int(model.num_timesteps),
-                                    "human_model": sim.human_model})
+                                    "human_model": config["sim"]["human_model"]})
     return out
+
+
+def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
+              progress: bool = True, checkpoint_every: int = 100_000) -> Path:
+    """Train one run described by :func:`resolve_config` into ``out``; returns ``out``."""
+    model, remaining = build_model(config, out, resume)
+    learn(model, config, out, remaining, progress, checkpoint_every)
+    return finish(model, config, out)

@@ -44,7 +44,8 @@ def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
             if not curves:
                 continue
             x, mean, std = band(curves, key)
-            ax.plot(x, mean, label=f"{algo} ({len(curves)} seeds)")
+            seeds = f"{len(curves)} seed" + ("s" if len(curves) > 1 else "")
+            ax.plot(x, mean, label=f"{algo} ({seeds})")
             ax.fill_between(x, mean - std, mean + std, alpha=0.25)
         ax.set_title(scenario.replace("_", " "))
         ax.set_xlabel("environment steps")
