@@ -70,6 +70,52 @@ def _eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def _energy(args: argparse.Namespace) -> int:
+    from sinrl.envs import ObservationConfig
+    from sinrl.eval.energy import ObservationRecorder, energy_of_policy
+    from sinrl.eval.evaluate import evaluate
+    from sinrl.train import load_policy
+    from sinrl.viz.energy import plot_energy
+
+    policy = load_policy(args.model)
+    recorder = ObservationRecorder(policy)
+    evaluate(recorder, args.scenario, args.episodes, args.seed, args.n_envs,
+             obs_config=ObservationConfig(**policy.spec["obs_config"]),
+             progress=not args.no_progress)
+    report = energy_of_policy(policy, recorder.observations())
+    report.update(model=str(args.model), scenario=args.scenario, episodes=args.episodes,
+                  seed=args.seed)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "energy.json").write_text(json.dumps(report, indent=1))
+    plot_energy({args.scenario: report}, out / "energy.png",
+                title=f"{policy.spec['algo']} on {args.scenario}")
+    for name, d in report["devices"].items():
+        print(f"{name:>11}: {d['energy_uj_mean']:10.3f} ± {d['energy_uj_std']:.3f} µJ")
+    return 0
+
+
+def _render(args: argparse.Namespace) -> int:
+    from sinrl.envs import ObservationConfig
+    from sinrl.eval.evaluate import evaluate
+    from sinrl.train import load_policy
+    from sinrl.viz import plot_episode
+    from sinrl.viz.animation import animate_episode
+
+    policy = load_policy(args.model)
+    _, episodes = evaluate(policy, args.scenario, 1, args.seed, 1,
+                           obs_config=ObservationConfig(**policy.spec["obs_config"]))
+    title = (f"{policy.spec['algo']} on {args.scenario} (seed {args.seed}): "
+             f"{episodes.outcome[0]} after {episodes.length[0]} steps")
+    out = Path(args.out)
+    if args.video:
+        path = animate_episode(episodes, 0, out, title=title)
+    else:
+        path = plot_episode(episodes, 0, out, title=title)
+    print(f"wrote {path}")
+    return 0
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value <= 0:
@@ -113,6 +159,24 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
     ev.add_argument("--no-progress", action="store_true")
     ev.set_defaults(func=_eval)
+
+    en = sub.add_parser("energy", help="energy per inference of a trained policy, 6 devices")
+    en.add_argument("--model", required=True)
+    en.add_argument("--scenario", required=True, choices=SCENARIOS)
+    en.add_argument("--episodes", type=_positive_int, default=200)
+    en.add_argument("--seed", type=int, default=0)
+    en.add_argument("--n-envs", type=_positive_int, default=16)
+    en.add_argument("--out", required=True)
+    en.add_argument("--no-progress", action="store_true")
+    en.set_defaults(func=_energy)
+
+    re_ = sub.add_parser("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
+    re_.add_argument("--model", required=True)
+    re_.add_argument("--scenario", required=True, choices=SCENARIOS)
+    re_.add_argument("--seed", type=int, default=0)
+    re_.add_argument("--out", required=True, help="file: .png/.pdf, or .gif/.mp4 with --video")
+    re_.add_argument("--video", action="store_true")
+    re_.set_defaults(func=_render)
     return parser
 
 

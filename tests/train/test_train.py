@@ -176,3 +176,33 @@ def test_cli_reports_bad_input_cleanly(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["train", "--algo", "spiking-ppo-sd", "--scenario", "random", "--steps", "0",
               "--out", str(tmp_path / "x")])
+
+
+@pytest.mark.parametrize("algo", ["spiking-ppo-sd", "si-ppo"])
+def test_cli_energy_writes_report_and_chart(trained, tmp_path, algo):
+    out = tmp_path / "energy"
+    assert main(["energy", "--model", str(trained[algo]), "--scenario", "circle_crossing",
+                 "--episodes", "3", "--n-envs", "3", "--out", str(out), "--no-progress"]) == 0
+    report = json.loads((out / "energy.json").read_text())
+    expected = {"cpu_x86", "cpu_arm", "gpu"}
+    if algo == "spiking-ppo-sd":
+        expected |= {"spinnaker", "spinnaker2", "loihi"}
+        assert report["layers"] and report["layers"][0]["layer"] == "sfe.0"
+        # event-driven devices cost less than their dense synops would
+        d = report["devices"]
+        assert d["loihi"]["synops_mean"] <= d["gpu"]["synops_mean"]
+    assert set(report["devices"]) == expected
+    for v in report["devices"].values():
+        assert v["energy_uj_mean"] > 0 and v["energy_uj_std"] >= 0
+    assert (out / "energy.png").stat().st_size > 5000
+
+
+def test_cli_render_png_and_gif(trained, tmp_path):
+    run = str(trained["spiking-ppo-sd"])
+    png, gif = tmp_path / "t.png", tmp_path / "t.gif"
+    assert main(["render", "--model", run, "--scenario", "random", "--seed", "2",
+                 "--out", str(png)]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert main(["render", "--model", run, "--scenario", "random", "--seed", "2",
+                 "--out", str(gif), "--video"]) == 0
+    assert gif.read_bytes()[:3] == b"GIF"

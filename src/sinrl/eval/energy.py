@@ -53,3 +53,90 @@ def energy_report(counts: EventCounts) -> dict[str, dict[str, float]]:
         out[name] = {"energy_uj_mean": float(e.mean()), "energy_uj_std": float(e.std()),
                      "synops_mean": float(syn.mean()), "neuron_updates": float(upd.mean())}
     return out
+
+
+class ObservationRecorder:
+    """Wraps a policy and keeps every observation batch it is asked to act on."""
+
+    def __init__(self, policy) -> None:
+        self.policy = policy
+        self.batches: list[np.ndarray] = []
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        self.batches.append(np.array(obs, copy=True))
+        return self.policy.predict(obs, state, episode_start, deterministic)
+
+    def observations(self) -> np.ndarray:
+        return np.concatenate(self.batches)
+
+
+def spiking_counts(policy, obs: np.ndarray, batch: int = 1024) -> EventCounts:
+    """Event counts of the deployed spiking path SFE -> SAN on every row of ``obs``."""
+    import torch
+
+    from sinrl.snn.counting import count_events
+
+    extractor, heads = policy.features_extractor, policy.mlp_extractor
+    path = ([(f"sfe.{i}", m) for i, m in enumerate(extractor.sfe.blocks)]
+            + [(f"san.{i}", m) for i, m in enumerate(heads.san.blocks)])
+    parts = []
+    for lo in range(0, len(obs), batch):
+        x = torch.as_tensor(obs[lo:lo + batch])
+        _, mask = extractor(x)
+        bins = mask.sum(1).clamp(min=1).long() + heads.config.delay
+        parts.append(count_events(path, lambda x=x: heads.forward_actor(extractor(x)), bins))
+    return _concat(parts)
+
+
+def _concat(parts: list[EventCounts]) -> EventCounts:
+    import torch
+    import torch.nn.functional as F
+
+    steps = max(p.events.shape[-1] for p in parts)
+    events = torch.cat([F.pad(p.events, (0, steps - p.events.shape[-1])) for p in parts])
+    first = parts[0]
+    return EventCounts(first.names, events, first.fan_out, first.neurons,
+                       torch.cat([p.bins for p in parts]),
+                       torch.cat([p.synops_neuromorphic for p in parts]),
+                       torch.cat([p.synops_conventional for p in parts]),
+                       torch.cat([p.neuron_updates for p in parts]))
+
+
+def dense_counts(policy, obs: np.ndarray) -> dict[str, np.ndarray]:
+    """Conventional cost of a non-spiking policy (SI-PPO): MACs of its LSTM and MLPs as
+    synaptic operations, hidden units × steps as neuron updates, per inference."""
+    from sinrl.envs.observation import ObservationConfig, split_observation
+
+    ext = policy.features_extractor
+    cfg: ObservationConfig = ext.obs_config
+    _, _, mask = split_observation(obs, cfg)
+    steps = np.maximum(mask.sum(1), 1)
+    lstm = ext.lstm
+    h, inp = lstm.hidden_size, lstm.input_size
+    lstm_macs = 4 * h * (inp + h)
+    linears = [m for m in policy.mlp_extractor.policy_net if hasattr(m, "weight")]
+    mlp_macs = sum(m.weight.numel() for m in linears) + policy.action_net.weight.numel()
+    mlp_units = sum(m.weight.shape[0] for m in linears) + policy.action_net.weight.shape[0]
+    synops = steps * lstm_macs + mlp_macs
+    updates = steps * 4 * h + mlp_units
+    return {"synops_conventional": synops.astype(float), "neuron_updates": updates.astype(float)}
+
+
+def energy_of_policy(policy, obs: np.ndarray) -> dict:
+    """``energy.json`` content for ``policy`` acting on every row of ``obs``."""
+    from sinrl.policies.spiking import SpikingActorCriticPolicy
+
+    if isinstance(policy, SpikingActorCriticPolicy):
+        counts = spiking_counts(policy, obs)
+        return {"devices": energy_report(counts), "layers": counts.event_rates(),
+                "inferences": int(len(obs)), "kind": "spiking"}
+    dense = dense_counts(policy, obs)
+    out = {}
+    for name, dev in devices().items():
+        if dev.kind != "conventional":
+            continue
+        e = energy_joules(0, dense["synops_conventional"], dense["neuron_updates"], dev) * 1e6
+        out[name] = {"energy_uj_mean": float(e.mean()), "energy_uj_std": float(e.std()),
+                     "synops_mean": float(dense["synops_conventional"].mean()),
+                     "neuron_updates": float(dense["neuron_updates"].mean())}
+    return {"devices": out, "layers": [], "inferences": int(len(obs)), "kind": "dense"}
