@@ -7,7 +7,8 @@ made here from a result file, never typed in:
 * ``bench_snn``: the table of ``benchmarks/results/bench_snn.json`` (``make bench``).
 * ``bench_train``: ``benchmarks/results/bench_train.json`` (``make bench``).
 * ``train_results``: evaluations under ``runs/readme`` (``bash tools/readme_runs.sh``).
-* ``demo``: the trajectory figure of ``runs/demo`` (``make demo``), copied to ``docs/``.
+* ``report_results``: ``runs/grid_report`` (``sinrl report``) next to the paper's numbers.
+* ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
 
     python tools/update_readme.py
 """
@@ -98,12 +99,45 @@ def bench_train() -> str | None:
     return "\n".join(rows)
 
 
-def demo() -> str | None:
-    src = ROOT / "runs/demo/trajectory.png"
-    if not src.exists():
+def report_results() -> str | None:
+    """The cross-validation table of ``sinrl report runs/grid --out runs/grid_report`` next
+    to the paper's rows for the same training scenario."""
+    ours = ROOT / "runs/grid_report/results.md"
+    if not ours.exists():
         return None
-    shutil.copy(src, ROOT / "docs/demo_trajectory.png")
-    return "![demo trajectory](docs/demo_trajectory.png)"
+    for name in ("training_rewards.png", "energy_spiking-ppo-sd.png"):
+        if (ROOT / "runs/grid_report" / name).exists():
+            shutil.copy(ROOT / "runs/grid_report" / name, ROOT / f"docs/report_{name}")
+    shutil.copy(ours, ROOT / "docs/report_results.md")
+    paper = json.loads((ROOT / "src/sinrl/eval/paper_results.json").read_text())
+    head = ["approach", *(f"{ev.replace('_', ' ')}: Goal / Col. / TO / PV / DR"
+                          for ev in ("circle_interaction", "circle_crossing", "random"))]
+    rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for algo, evals in paper["circle_crossing"].items():
+        cells = [algo]
+        for ev in ("circle_interaction", "circle_crossing", "random"):
+            g, c, t, pv, dr, sd = evals[ev]
+            cells.append(f"{g:.2f} / {c:.2f} / {t:.2f} / {pv} / {dr:.2f} ± {sd:.2f}")
+        rows.append("| " + " | ".join(cells) + " |")
+    return "\n".join([
+        "Ours (`sinrl report runs/grid --out runs/grid_report`; mean ± std over seeds):", "",
+        ours.read_text().strip(), "",
+        "![training rewards](docs/report_training_rewards.png)", "",
+        "![energy](docs/report_energy_spiking-ppo-sd.png)", "",
+        "The paper (Table \"Evaluation results\", trained on circle crossing, 10 seeds):", "",
+        *rows])
+
+
+def demo() -> str | None:
+    results = ROOT / "runs/demo/results.md"
+    if not results.exists():
+        return None
+    for name in ("trajectory.png", "energy.png"):
+        shutil.copy(ROOT / "runs/demo" / name, ROOT / f"docs/demo_{name}")
+    text = results.read_text().replace("](trajectory.png)", "](docs/demo_trajectory.png)")
+    text = text.replace("](energy.png)", "](docs/demo_energy.png)")
+    lines = text.splitlines()
+    return "\n".join(lines[2:] if lines and lines[0].startswith("# ") else lines).strip()
 
 
 def replace(text: str, name: str, body: str) -> str:
@@ -115,7 +149,8 @@ def main() -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
     makers = {"bench_sim": bench_sim, "bench_snn": bench_snn, "bench_train": bench_train,
-              "train_results": train_results, "demo": demo}
+              "train_results": train_results, "report_results": report_results,
+              "demo": demo}
     for name, make in makers.items():
         body = make()
         if body is not None:

@@ -11,20 +11,71 @@ from sinrl.sim import HUMAN_MODELS, SCENARIOS
 
 
 def _demo(args: argparse.Namespace) -> int:
+    """Train a small Spiking-PPO-SD, evaluate, render and estimate its energy (or, with
+    ``--scripted``, run a goal-seeking robot)."""
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.scripted:
+        return _scripted_demo(args, out)
+    from sinrl.envs import ObservationConfig
+    from sinrl.eval.energy import ObservationRecorder, energy_of_policy
+    from sinrl.eval.evaluate import evaluate, write_results
+    from sinrl.train import load_policy, resolve_config, train_run
+    from sinrl.viz import plot_episode
+    from sinrl.viz.energy import plot_energy
+    from sinrl.viz.tables import markdown
+
+    config = resolve_config("spiking-ppo-sd", args.scenario, args.seed, args.steps, None,
+                            args.human_model, None)
+    print(f"[1/4] training spiking-ppo-sd on {args.scenario} for {args.steps:,} steps")
+    run = train_run(config, out / "model", progress=not args.no_progress)
+    policy = load_policy(run)
+    obs = ObservationConfig(**policy.spec["obs_config"])
+    print(f"[2/4] evaluating on {args.episodes} {args.scenario} episodes")
+    metrics, episodes = evaluate(policy, args.scenario, args.episodes, args.seed,
+                                 obs_config=obs, progress=not args.no_progress)
+    write_results(out / "eval", metrics, episodes, {"command": "demo", "train": config})
+    print("[3/4] drawing a trajectory")
+    plot_episode(episodes, 0, out / "trajectory.png",
+                 title=f"Spiking-PPO-SD on {args.scenario}: {episodes.outcome[0]} after "
+                       f"{episodes.length[0]} steps")
+    print("[4/4] estimating the energy per inference")
+    recorder = ObservationRecorder(policy)
+    evaluate(recorder, args.scenario, min(args.episodes, 50), args.seed, obs_config=obs)
+    energy = energy_of_policy(policy, recorder.observations())
+    (out / "energy.json").write_text(json.dumps(energy, indent=1))
+    plot_energy({args.scenario: energy}, out / "energy.png", title="Spiking-PPO-SD")
+    row = {"train_scenario": args.scenario, "algo": "spiking-ppo-sd",
+           "eval_scenario": args.scenario, "seeds": 1, "episodes": metrics["episodes"],
+           **{f"{k}_mean": metrics[f"{k}_rate"] for k in ("goal", "collision", "timeout")},
+           **{f"{k}_std": 0.0 for k in ("goal", "collision", "timeout", "pv")},
+           "pv_mean": metrics["pv"], "dr_mean": metrics["dr_mean"], "dr_std": metrics["dr_std"]}
+    energy_rows = ["| device | energy per inference (µJ) |", "|---|---:|"] + [
+        f"| {k} | {v['energy_uj_mean']:.3f} ± {v['energy_uj_std']:.3f} |"
+        for k, v in energy["devices"].items()]
+    (out / "results.md").write_text("\n".join([
+        f"# SINRL demo ({args.steps:,} training steps, seed {args.seed})", "",
+        markdown([row]), "", "![trajectory](trajectory.png)", "", *energy_rows, "",
+        "![energy](energy.png)", ""]))
+    print(f"goal {metrics['goal_rate']:.1f} %, collisions {metrics['collision_rate']:.1f} %; "
+          f"Loihi {energy['devices']['loihi']['energy_uj_mean']:.2f} µJ per inference; "
+          f"wrote {out / 'results.md'}")
+    return 0
+
+
+def _scripted_demo(args: argparse.Namespace, out: Path) -> int:
     from sinrl.envs import make_vec_env
     from sinrl.eval import collect_episodes
     from sinrl.policies import GoalSeekingPolicy
     from sinrl.viz import plot_episode
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     env = make_vec_env(args.scenario, 1, seed=args.seed, human_model=args.human_model)
     episodes = collect_episodes(env, GoalSeekingPolicy(), 1)
     figure = plot_episode(episodes, 0, out / "trajectory.png",
                           title=f"goal-seeking robot among {args.human_model.upper()} humans "
                                 f"({args.scenario}, seed {args.seed})")
     episodes.save(out / "episodes.npz")
-    config = {"command": "demo", "scenario": args.scenario, "seed": args.seed,
+    config = {"command": "demo --scripted", "scenario": args.scenario, "seed": args.seed,
               "human_model": args.human_model, "sim": env.core.sim_config.to_dict()}
     (out / "config.json").write_text(json.dumps(config, indent=1))
     (out / "metrics.json").write_text(json.dumps(episodes.metrics[0], indent=1))
@@ -116,6 +167,21 @@ def _render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    from sinrl.eval.report import report
+
+    path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress)
+    print(f"wrote {path}")
+    return 0
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from sinrl.experiments import reproduce
+
+    print(f"wrote {reproduce(args.budget, args.out, progress=not args.no_progress)}")
+    return 0
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value <= 0:
@@ -126,11 +192,17 @@ def _positive_int(text: str) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sinrl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="run a scripted episode and draw its trajectory")
+    demo = sub.add_parser("demo", help="train a small Spiking-PPO-SD, evaluate, render and "
+                                       "estimate its energy under --out")
     demo.add_argument("--out", default="runs/demo")
     demo.add_argument("--scenario", default="circle_crossing", choices=SCENARIOS)
     demo.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
     demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--steps", type=_positive_int, default=250_000)
+    demo.add_argument("--episodes", type=_positive_int, default=200)
+    demo.add_argument("--scripted", action="store_true",
+                      help="only run a goal-seeking robot and draw its trajectory")
+    demo.add_argument("--no-progress", action="store_true")
     demo.set_defaults(func=_demo)
 
     from sinrl.train.algorithms import ALGORITHMS
@@ -177,6 +249,20 @@ def build_parser() -> argparse.ArgumentParser:
     re_.add_argument("--out", required=True, help="file: .png/.pdf, or .gif/.mp4 with --video")
     re_.add_argument("--video", action="store_true")
     re_.set_defaults(func=_render)
+
+    rp = sub.add_parser("report", help="evaluate all runs on all scenarios; tables, figures")
+    rp.add_argument("runs", help="folder holding trained runs (searched recursively)")
+    rp.add_argument("--out", required=True)
+    rp.add_argument("--episodes", type=_positive_int, default=200)
+    rp.add_argument("--seed", type=int, default=0)
+    rp.add_argument("--no-progress", action="store_true")
+    rp.set_defaults(func=_report)
+
+    rr = sub.add_parser("reproduce", help="train the paper's grid, then report")
+    rr.add_argument("--budget", required=True, choices=["smoke", "full"])
+    rr.add_argument("--out", default="runs/reproduce")
+    rr.add_argument("--no-progress", action="store_true")
+    rr.set_defaults(func=_reproduce)
     return parser
 
 

@@ -1,0 +1,83 @@
+"""The cross-validation table in the paper's layout, as CSV, Markdown and LaTeX.
+
+Rows: (training scenario, approach); column groups: evaluation scenarios, each with
+Goal %, Col. %, TO %, PV and DR (mean ± std).
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+COLUMNS = ("goal", "collision", "timeout", "pv", "dr")
+HEADERS = {"goal": "Goal (%)", "collision": "Col. (%)", "timeout": "TO (%)", "pv": "PV",
+           "dr": "DR"}
+
+
+def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
+    pm = r" $\pm$ " if latex else " ± "
+    mean, std = entry[f"{key}_mean"], entry[f"{key}_std"]
+    if key == "pv":
+        return f"{mean:.0f}" + (f"{pm}{std:.0f}" if entry["seeds"] > 1 else "")
+    if key == "dr":
+        return f"{mean:.2f}{pm}{std:.2f}"
+    return f"{mean:.2f}" + (f"{pm}{std:.2f}" if entry["seeds"] > 1 else "")
+
+
+def _grid(rows: Sequence[dict[str, Any]]) -> tuple[list[tuple[str, str]], list[str]]:
+    keys = sorted({(r["train_scenario"], r["algo"]) for r in rows})
+    evals = sorted({r["eval_scenario"] for r in rows})
+    return keys, evals
+
+
+def _lookup(rows, train, algo, ev):
+    for r in rows:
+        if (r["train_scenario"], r["algo"], r["eval_scenario"]) == (train, algo, ev):
+            return r
+    return None
+
+
+def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    fields = ["train_scenario", "algo", "eval_scenario", "seeds", "episodes"] + [
+        f"{k}_{s}" for k in COLUMNS for s in ("mean", "std")]
+    with Path(path).open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    return Path(path)
+
+
+def markdown(rows: Sequence[dict[str, Any]]) -> str:
+    keys, evals = _grid(rows)
+    head = ["training scenario", "approach"] + [f"{ev.replace('_', ' ')}: {HEADERS[c]}"
+                                                for ev in evals for c in COLUMNS]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for train, algo in keys:
+        cells = [train.replace("_", " "), algo]
+        for ev in evals:
+            r = _lookup(rows, train, algo, ev)
+            cells += [_cell(r, c) if r else "–" for c in COLUMNS]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def latex(rows: Sequence[dict[str, Any]]) -> str:
+    keys, evals = _grid(rows)
+    spec = "|c|c||" + "||".join(["c|c|c|c|c"] * len(evals)) + "|"
+    out = [r"\begin{tabular}{" + spec + "}", r"\hline",
+           "Training Scenario & Approach & " + " & ".join(
+               rf"\multicolumn{{5}}{{c||}}{{Eval.: {ev.replace('_', ' ')}}}" for ev in evals)
+           + r" \\", r"\hline",
+           " & & " + " & ".join(
+               " & ".join(HEADERS[c].replace("%", r"\%") for c in COLUMNS) for _ in evals)
+           + r" \\", r"\hline"]
+    for train, algo in keys:
+        cells = [train.replace("_", " "), algo]
+        for ev in evals:
+            r = _lookup(rows, train, algo, ev)
+            cells += [_cell(r, c, latex=True) if r else "--" for c in COLUMNS]
+        out.append(" & ".join(cells) + r" \\")
+    out += [r"\hline", r"\end{tabular}"]
+    return "\n".join(out)

@@ -1,0 +1,58 @@
+import json
+
+import pytest
+
+from sinrl.eval.report import aggregate, find_runs, report
+from sinrl.train import resolve_config, train_run
+from sinrl.viz.tables import latex, markdown
+
+
+def metrics(goal, pv, dr_mean, dr_std, episodes=100):
+    return {"goal_rate": goal, "collision_rate": 100 - goal, "timeout_rate": 0.0, "pv": pv,
+            "dr_mean": dr_mean, "dr_std": dr_std, "episodes": episodes}
+
+
+def test_aggregate_over_seeds_on_synthetic_metrics():
+    results = [{"algo": "sd", "train_scenario": "circle_crossing", "eval_scenario": "random",
+                "seed": s, "metrics": m}
+               for s, m in enumerate([metrics(90, 10, 1.0, 0.0), metrics(100, 30, 1.2, 0.0)])]
+    (row,) = aggregate(results)
+    assert row["seeds"] == 2 and row["episodes"] == 200
+    assert row["goal_mean"] == 95 and row["goal_std"] == 5
+    assert row["collision_mean"] == 5 and row["pv_mean"] == 20 and row["pv_std"] == 10
+    # DR pooled over all episodes: half at 1.0, half at 1.2 -> mean 1.1, std 0.1
+    assert row["dr_mean"] == pytest.approx(1.1) and row["dr_std"] == pytest.approx(0.1)
+    md = markdown([row])
+    assert "95.00 ± 5.00" in md and "1.10 ± 0.10" in md and "circle crossing" in md
+    tex = latex([row])
+    assert r"95.00 $\pm$ 5.00" in tex and tex.startswith(r"\begin{tabular}")
+
+
+def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
+    small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4}}
+    for algo, seeds in (("spiking-ppo-sd", (0, 1)), ("si-ppo", (0,))):
+        for seed in seeds:
+            config = resolve_config(algo, "circle_crossing", seed, 128, None, "orca", small)
+            train_run(config, tmp_path / "runs" / algo / f"seed_{seed}", progress=False)
+    assert len(find_runs(tmp_path / "runs")) == 3
+    out = tmp_path / "report"
+    path = report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
+    for name in ("report.md", "results.csv", "results.md", "results.tex",
+                 "training_rewards.png", "energy.json", "energy_spiking-ppo-sd.png",
+                 "energy_si-ppo.png"):
+        assert (out / name).exists(), name
+    rows = (out / "results.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 3  # 2 approaches x 3 evaluation scenarios
+    energy = json.loads((out / "energy.json").read_text())
+    assert set(energy["spiking-ppo-sd"]) == {"circle_interaction", "circle_crossing", "random"}
+    assert "Cross-validation" in path.read_text()
+    # a second report reuses the cached evaluations
+    cached = list((tmp_path / "runs").rglob("eval_cache/*.json"))
+    assert len(cached) == 9
+    report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
+    assert sorted((tmp_path / "runs").rglob("eval_cache/*.json")) == sorted(cached)
+
+
+def test_report_without_runs(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no trained runs"):
+        report(tmp_path, tmp_path / "out")
