@@ -30,7 +30,6 @@ def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
     assert "Goal (%)" in text and "loihi" in text
 
 
-@pytest.mark.slow
 def test_reproduce_smoke(tmp_path):
     assert main(["reproduce", "--budget", "smoke", "--out", str(tmp_path), "--no-progress"]) == 0
     assert (tmp_path / "report/report.md").exists()

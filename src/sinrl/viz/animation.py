@@ -55,7 +55,11 @@ def animate_episode(episodes: Episodes, index: int, path: str | Path, title: str
     if path.suffix == ".gif":
         writer = animation.PillowWriter(fps=fps)
     else:
-        import imageio_ffmpeg
+        try:
+            import imageio_ffmpeg
+        except ImportError as err:
+            raise ValueError("an .mp4 needs imageio-ffmpeg (pip install 'sinrl[video]'); "
+                             "or write a .gif") from err
 
         matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
         writer = animation.FFMpegWriter(fps=fps)
