@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sinrl.viz.figures import pyplot, save_figure
+
 
 def read_curve(path: str | Path) -> dict[str, np.ndarray]:
     """Columns of a ``training_curve.csv`` as float arrays."""
@@ -29,10 +31,7 @@ def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
                          path: str | Path, key: str = "ep_reward_mean",
                          ylabel: str = "mean episode reward") -> Path:
     """``runs[scenario][algo]`` = curve CSVs of the seeds; one panel per scenario."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     scenarios = list(runs)
     fig, axes = plt.subplots(1, len(scenarios), figsize=(4.2 * len(scenarios), 3.2),
@@ -53,8 +52,4 @@ def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

@@ -7,13 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
+from sinrl.viz.figures import pyplot, save_figure
+
 
 def plot_energy(reports: Mapping[str, dict], path: str | Path, title: str = "") -> Path:
     """``reports[scenario]`` = ``energy.json`` content; log-scale bars with std error bars."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     scenarios = list(reports)
     devices = list(next(iter(reports.values()))["devices"])
@@ -32,8 +31,4 @@ def plot_energy(reports: Mapping[str, dict], path: str | Path, title: str = "") 
     ax.set_title(title)
     ax.grid(axis="y", alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

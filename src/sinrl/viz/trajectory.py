@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from sinrl.eval.rollout import Episodes
+from sinrl.viz.figures import pyplot, save_figure
 
 ROBOT_COLOR = "#d62728"
 
@@ -18,10 +19,7 @@ ROBOT_COLOR = "#d62728"
 def plot_episode(episodes: Episodes, index: int, path: str | Path, every: int = 10,
                  title: str | None = None) -> Path:
     """Draw episode ``index`` of ``episodes`` to ``path`` (PNG or PDF, by suffix)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib.patches import Circle
 
     n = int(episodes.length[index])
@@ -60,8 +58,4 @@ def plot_episode(episodes: Episodes, index: int, path: str | Path, every: int = 
     ax_v.set_ylabel("robot speed (m/s)")
     ax_v.set_xlim(0, max(n, 1))
     ax_v.set_ylim(0, None)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
