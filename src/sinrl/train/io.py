@@ -12,8 +12,6 @@ import json
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
-import numpy as np
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 from stable_baselines3.common.policies import ActorCriticPolicy
@@ -95,9 +93,4 @@ def load_policy(directory: str | Path) -> ActorCriticPolicy:
     return policy
 
 
-def space_summary(space: gym.spaces.Box) -> dict[str, Any]:
-    return {"shape": list(space.shape), "low": float(np.min(space.low)),
-            "high": float(np.max(space.high))}
-
-
-__all__ = ["build_policy", "load_policy", "save_policy", "space_summary"]
+__all__ = ["build_policy", "load_policy", "save_policy"]
