@@ -20,6 +20,7 @@ def _demo(args: argparse.Namespace) -> int:
     from sinrl.envs import ObservationConfig
     from sinrl.eval.energy import ObservationRecorder, energy_of_policy
     from sinrl.eval.evaluate import evaluate, write_results
+    from sinrl.eval.report import aggregate
     from sinrl.train import load_policy, resolve_config, train_run
     from sinrl.viz import plot_episode
     from sinrl.viz.energy import plot_energy
@@ -32,7 +33,8 @@ def _demo(args: argparse.Namespace) -> int:
     policy = load_policy(run)
     obs = ObservationConfig(**policy.spec["obs_config"])
     print(f"[2/4] evaluating on {args.episodes} {args.scenario} episodes")
-    metrics, episodes = evaluate(policy, args.scenario, args.episodes, args.seed,
+    recorder = ObservationRecorder(policy)  # the energy estimate uses the same inferences
+    metrics, episodes = evaluate(recorder, args.scenario, args.episodes, args.seed,
                                  obs_config=obs, progress=not args.no_progress)
     write_results(out / "eval", metrics, episodes, {"command": "demo", "train": config})
     print("[3/4] drawing a trajectory")
@@ -40,22 +42,17 @@ def _demo(args: argparse.Namespace) -> int:
                  title=f"Spiking-PPO-SD on {args.scenario}: {episodes.outcome[0]} after "
                        f"{episodes.length[0]} steps")
     print("[4/4] estimating the energy per inference")
-    recorder = ObservationRecorder(policy)
-    evaluate(recorder, args.scenario, min(args.episodes, 50), args.seed, obs_config=obs)
     energy = energy_of_policy(policy, recorder.observations())
     (out / "energy.json").write_text(json.dumps(energy, indent=1))
     plot_energy({args.scenario: energy}, out / "energy.png", title="Spiking-PPO-SD")
-    row = {"train_scenario": args.scenario, "algo": "spiking-ppo-sd",
-           "eval_scenario": args.scenario, "seeds": 1, "episodes": metrics["episodes"],
-           **{f"{k}_mean": metrics[f"{k}_rate"] for k in ("goal", "collision", "timeout")},
-           **{f"{k}_std": 0.0 for k in ("goal", "collision", "timeout", "pv")},
-           "pv_mean": metrics["pv"], "dr_mean": metrics["dr_mean"], "dr_std": metrics["dr_std"]}
+    rows = aggregate([{"algo": "spiking-ppo-sd", "train_scenario": args.scenario,
+                       "eval_scenario": args.scenario, "seed": args.seed, "metrics": metrics}])
     energy_rows = ["| device | energy per inference (µJ) |", "|---|---:|"] + [
         f"| {k} | {v['energy_uj_mean']:.3f} ± {v['energy_uj_std']:.3f} |"
         for k, v in energy["devices"].items()]
     (out / "results.md").write_text("\n".join([
         f"# SINRL demo ({args.steps:,} training steps, seed {args.seed})", "",
-        markdown([row]), "", "![trajectory](trajectory.png)", "", *energy_rows, "",
+        markdown(rows), "", "![trajectory](trajectory.png)", "", *energy_rows, "",
         "![energy](energy.png)", ""]))
     print(f"goal {metrics['goal_rate']:.1f} %, collisions {metrics['collision_rate']:.1f} %; "
           f"Loihi {energy['devices']['loihi']['energy_uj_mean']:.2f} µJ per inference; "
@@ -189,6 +186,18 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _add_episode_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The arguments of every command that runs a trained policy for some episodes."""
+    parser.add_argument("--model", required=True, help="a run folder written by 'sinrl train'")
+    parser.add_argument("--scenario", required=True, choices=SCENARIOS)
+    parser.add_argument("--episodes", type=_positive_int, default=200)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--n-envs", type=_positive_int, default=16)
+    parser.add_argument("--no-progress", action="store_true")
+    return parser
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sinrl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -221,25 +230,12 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--no-progress", action="store_true")
     train.set_defaults(func=_train)
 
-    ev = sub.add_parser("eval", help="evaluate a trained policy")
-    ev.add_argument("--model", required=True, help="a run folder written by 'sinrl train'")
-    ev.add_argument("--scenario", required=True, choices=SCENARIOS)
-    ev.add_argument("--episodes", type=_positive_int, default=200)
-    ev.add_argument("--seed", type=int, default=0)
-    ev.add_argument("--out", required=True)
-    ev.add_argument("--n-envs", type=_positive_int, default=16)
+    ev = _add_episode_args(sub.add_parser("eval", help="evaluate a trained policy"))
     ev.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
-    ev.add_argument("--no-progress", action="store_true")
     ev.set_defaults(func=_eval)
 
-    en = sub.add_parser("energy", help="energy per inference of a trained policy, 6 devices")
-    en.add_argument("--model", required=True)
-    en.add_argument("--scenario", required=True, choices=SCENARIOS)
-    en.add_argument("--episodes", type=_positive_int, default=200)
-    en.add_argument("--seed", type=int, default=0)
-    en.add_argument("--n-envs", type=_positive_int, default=16)
-    en.add_argument("--out", required=True)
-    en.add_argument("--no-progress", action="store_true")
+    en = _add_episode_args(sub.add_parser(
+        "energy", help="energy per inference of a trained policy, 6 devices"))
     en.set_defaults(func=_energy)
 
     re_ = sub.add_parser("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")

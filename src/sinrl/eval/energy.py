@@ -75,10 +75,10 @@ def spiking_counts(policy, obs: np.ndarray, batch: int = 1024) -> EventCounts:
     import torch
 
     from sinrl.snn.counting import count_events
+    from sinrl.snn.networks import spiking_path
 
     extractor, heads = policy.features_extractor, policy.mlp_extractor
-    path = ([(f"sfe.{i}", m) for i, m in enumerate(extractor.sfe.blocks)]
-            + [(f"san.{i}", m) for i, m in enumerate(heads.san.blocks)])
+    path = spiking_path(extractor.sfe, heads.san)
     parts = []
     for lo in range(0, len(obs), batch):
         x = torch.as_tensor(obs[lo:lo + batch])

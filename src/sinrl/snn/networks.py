@@ -157,5 +157,11 @@ class SpikingActor(nn.Module):
 
     def path(self) -> list[tuple[str, nn.Module]]:
         """The blocks of SFE then SAN, in the order events flow (for event counting)."""
-        sfe = [(f"sfe.{i}", m) for i, m in enumerate(self.sfe.blocks)]
-        return sfe + [(f"san.{i}", m) for i, m in enumerate(self.san.blocks)]
+        return spiking_path(self.sfe, self.san)
+
+
+def spiking_path(sfe: SpikingFeatureExtractor,
+                 san: SpikingActorNetwork) -> list[tuple[str, nn.Module]]:
+    """``(name, block)`` of the SFE then the SAN, in the order events flow."""
+    return ([(f"sfe.{i}", m) for i, m in enumerate(sfe.blocks)]
+            + [(f"san.{i}", m) for i, m in enumerate(san.blocks)])
