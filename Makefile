@@ -29,6 +29,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sim.py --out benchmarks/results/bench_sim.json
 	$(PY) benchmarks/bench_snn.py --out benchmarks/results/bench_snn.json
 	$(PY) benchmarks/bench_train.py --out benchmarks/results/bench_train.json
+	$(PY) benchmarks/bench_baselines.py --out benchmarks/results/bench_baselines.json
 
 readme: $(STAMP)
 	$(PY) tools/update_readme.py

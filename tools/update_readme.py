@@ -6,6 +6,7 @@ made here from a result file, never typed in:
 * ``bench_sim``: the table of ``benchmarks/results/bench_sim.json`` (``make bench``).
 * ``bench_snn``: the table of ``benchmarks/results/bench_snn.json`` (``make bench``).
 * ``bench_train``: ``benchmarks/results/bench_train.json`` (``make bench``).
+* ``bench_baselines``: ``benchmarks/results/bench_baselines.json`` (``make bench``).
 * ``train_results``: evaluations under ``runs/readme`` (``bash tools/readme_runs.sh``).
 * ``report_results``: ``runs/grid_report`` (``sinrl report``) next to the paper's numbers.
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
@@ -55,6 +56,17 @@ def bench_snn() -> str | None:
                               f"{r['threads']}.")
 
 
+def _budget(run: Path) -> str:
+    """The training a row's policy had: RL env-steps (and SARL's imitation episodes)."""
+    spec_path = run / "policy.json"
+    if not spec_path.exists():
+        return "none (model-based)"
+    spec = json.loads(spec_path.read_text())
+    text = f"{spec['timesteps']:.0e}".replace("e+0", "e") + " steps"
+    il = spec.get("sarl_train", {}).get("il_episodes")
+    return f"IL {il:,} ORCA episodes + {text}" if il else text
+
+
 def train_results() -> str | None:
     root = ROOT / "runs/readme"
     runs = sorted(root.glob("*/circle_crossing/seed_0/eval_circle_crossing/metrics.json"))
@@ -62,25 +74,27 @@ def train_results() -> str | None:
         return None
     from sinrl.viz import plot_training_curves
 
-    rows = ["| approach (trained on circle crossing, 2e6 steps, seed 0) | Goal % | Col. % | "
+    rows = ["| approach (trained on circle crossing, seed 0) | training | Goal % | Col. % | "
             "TO % | PV | DR (mean ± std) | training env-steps/s |",
-            "|---|---:|---:|---:|---:|---:|---:|"]
+            "|---|---|---:|---:|---:|---:|---:|---:|"]
     curves = {}
     for path in runs:
-        algo = path.parents[3].name
+        algo, run = path.parents[3].name, path.parents[1]
         m = json.loads(path.read_text())
-        curve = path.parents[1] / "training_curve.csv"
-        speed = float(curve.read_text().splitlines()[-1].split(",")[7])
-        curves[algo] = [curve]
+        curve = run / "training_curve.csv"
         keep = ROOT / "docs/results" / algo  # the files behind the row, kept in the repo
         keep.mkdir(parents=True, exist_ok=True)
-        run = path.parents[1]
+        speed = "—"
+        if curve.exists():
+            speed = f"{float(curve.read_text().splitlines()[-1].split(',')[7]):,.0f}"
+            curves[algo] = [curve]
         for src in (path, curve, run / "config.json", run / "policy.json",
                     run / "model.safetensors"):
-            shutil.copy(src, keep / src.name)
-        rows.append(f"| {algo} | {m['goal_rate']:.1f} | {m['collision_rate']:.1f} | "
-                    f"{m['timeout_rate']:.1f} | {m['pv']} | {m['dr_mean']:.2f} ± "
-                    f"{m['dr_std']:.2f} | {speed:,.0f} |")
+            if src.exists():
+                shutil.copy(src, keep / src.name)
+        rows.append(f"| {algo} | {_budget(run)} | {m['goal_rate']:.1f} | "
+                    f"{m['collision_rate']:.1f} | {m['timeout_rate']:.1f} | {m['pv']} | "
+                    f"{m['dr_mean']:.2f} ± {m['dr_std']:.2f} | {speed} |")
     figure = plot_training_curves({"circle_crossing": curves},
                                   ROOT / "docs/training_circle_crossing.png")
     rows.append("")
@@ -97,6 +111,19 @@ def bench_train() -> str | None:
     for name, v in r.items():
         rows.append(f"| {name} | {v:,.0f} | {v / r['sb3-mlp']:.2f}x |")
     return "\n".join(rows)
+
+
+def bench_baselines() -> str | None:
+    path = ROOT / "benchmarks/results/bench_baselines.json"
+    if not path.exists():
+        return None
+    r = json.loads(path.read_text())["env_steps_per_s"]
+    sizes = list(next(iter(r.values())))
+    rows = ["| policy | " + " | ".join(f"{n} envs" for n in sizes) + " |",
+            "|---|" + "---:|" * len(sizes)]
+    for name, by_n in r.items():
+        rows.append(f"| {name} | " + " | ".join(f"{by_n[n]:,.0f}" for n in sizes) + " |")
+    return "\n".join(rows) + "\n\nEnv-steps/s in the batched env (`circle_crossing`)."
 
 
 def report_results() -> str | None:
@@ -149,6 +176,7 @@ def main() -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
     makers = {"bench_sim": bench_sim, "bench_snn": bench_snn, "bench_train": bench_train,
+              "bench_baselines": bench_baselines,
               "train_results": train_results, "report_results": report_results,
               "demo": demo}
     for name, make in makers.items():

@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from sinrl.policies.model_based import ROBOT_MODELS
 from sinrl.sim import HUMAN_MODELS, SCENARIOS
 
 
@@ -126,6 +127,9 @@ def _energy(args: argparse.Namespace) -> int:
     from sinrl.viz.energy import plot_energy
 
     policy = load_policy(args.model)
+    if not hasattr(policy, "predict"):
+        raise ValueError(f"energy estimates cover the PPO policies (spiking-ppo-sd, "
+                         f"spiking-ppo-cuba, si-ppo); {policy.spec['algo']} has none")
     recorder = ObservationRecorder(policy)
     evaluate(recorder, args.scenario, args.episodes, args.seed, args.n_envs,
              obs_config=ObservationConfig(**policy.spec["obs_config"]),
@@ -167,7 +171,8 @@ def _render(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from sinrl.eval.report import report
 
-    path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress)
+    path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress,
+                  baselines=args.baselines)
     print(f"wrote {path}")
     return 0
 
@@ -188,7 +193,8 @@ def _positive_int(text: str) -> int:
 
 def _add_episode_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The arguments of every command that runs a trained policy for some episodes."""
-    parser.add_argument("--model", required=True, help="a run folder written by 'sinrl train'")
+    parser.add_argument("--model", required=True,
+                        help="a run folder written by 'sinrl train', or orca / sfm")
     parser.add_argument("--scenario", required=True, choices=SCENARIOS)
     parser.add_argument("--episodes", type=_positive_int, default=200)
     parser.add_argument("--seed", type=int, default=0)
@@ -214,10 +220,10 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--no-progress", action="store_true")
     demo.set_defaults(func=_demo)
 
-    from sinrl.train.algorithms import ALGORITHMS
+    from sinrl.train.runner import TRAINABLE
 
-    train = sub.add_parser("train", help="train a policy with PPO")
-    train.add_argument("--algo", required=True, choices=list(ALGORITHMS))
+    train = sub.add_parser("train", help="train a policy (PPO algorithms or SARL)")
+    train.add_argument("--algo", required=True, choices=list(TRAINABLE))
     train.add_argument("--scenario", required=True, choices=SCENARIOS)
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--seeds", help="several seeds one after another, e.g. 0-9 or 1,3")
@@ -239,7 +245,8 @@ def build_parser() -> argparse.ArgumentParser:
     en.set_defaults(func=_energy)
 
     re_ = sub.add_parser("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
-    re_.add_argument("--model", required=True)
+    re_.add_argument("--model", required=True,
+                     help="a run folder written by 'sinrl train', or orca / sfm")
     re_.add_argument("--scenario", required=True, choices=SCENARIOS)
     re_.add_argument("--seed", type=int, default=0)
     re_.add_argument("--out", required=True, help="file: .png/.pdf, or .gif/.mp4 with --video")
@@ -251,6 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", required=True)
     rp.add_argument("--episodes", type=_positive_int, default=200)
     rp.add_argument("--seed", type=int, default=0)
+    rp.add_argument("--baselines", nargs="*", default=["orca", "sfm"], choices=ROBOT_MODELS,
+                    help="model-based robot policies evaluated beside the runs (default: "
+                         "orca sfm; none with an empty list)")
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)
 

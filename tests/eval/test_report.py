@@ -42,7 +42,8 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
                  "energy_si-ppo.png"):
         assert (out / name).exists(), name
     rows = (out / "results.csv").read_text().splitlines()
-    assert len(rows) == 1 + 2 * 3  # 2 approaches x 3 evaluation scenarios
+    assert len(rows) == 1 + 4 * 3  # (2 approaches + orca + sfm) x 3 evaluation scenarios
+    assert sum(r.startswith("none (model-based),orca,") for r in rows) == 3
     energy = json.loads((out / "energy.json").read_text())
     assert set(energy["spiking-ppo-sd"]) == {"circle_interaction", "circle_crossing", "random"}
     assert "Cross-validation" in path.read_text()

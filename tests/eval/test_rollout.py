@@ -4,6 +4,7 @@ import pytest
 from sinrl.envs import make_vec_env
 from sinrl.eval import collect_episodes
 from sinrl.policies import GoalSeekingPolicy
+from sinrl.policies.model_based import ModelBasedPolicy
 
 
 def test_collects_every_episode_with_consistent_trajectories(tmp_path):
@@ -38,3 +39,12 @@ def test_episodes_do_not_depend_on_batch_size_for_env_zero():
 def test_bad_episode_count():
     with pytest.raises(ValueError, match="n_episodes"):
         collect_episodes(make_vec_env("random", 1, seed=0), GoalSeekingPolicy(), 0)
+
+
+def test_state_policies_run_in_the_same_harness():
+    env = make_vec_env("circle_crossing", 4, seed=2)
+    ep = collect_episodes(env, ModelBasedPolicy("orca"), 6)
+    assert list(ep.outcome) == ["goal"] * 6
+    again = collect_episodes(make_vec_env("circle_crossing", 4, seed=2),
+                             ModelBasedPolicy("orca"), 6)
+    np.testing.assert_array_equal(ep.robot_pos, again.robot_pos)  # deterministic

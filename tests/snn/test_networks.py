@@ -5,6 +5,7 @@ import torch
 
 import sinrl
 from sinrl.envs import ObservationConfig, split_observation
+from sinrl.snn.blocks import Synapse, frozen_weights
 from sinrl.snn.config import PAPER_PARAMS, SNNConfig
 from sinrl.snn.networks import SpikingActor, decode_features, stack_agents, valid_window
 
@@ -112,3 +113,18 @@ def test_inference_sees_every_optimizer_step(batch):
     with torch.no_grad():
         after = net(robot, humans, mask)
     assert (after - before).abs().max() > 1e-3
+
+
+@pytest.mark.parametrize("neuron", ["sd", "cuba"])
+def test_frozen_weights_give_the_same_outputs_and_thaw_on_exit(batch, neuron):
+    net = actor(neuron)
+    robot, humans, mask = batch
+    with torch.no_grad():
+        plain = net(robot, humans, mask)
+        with frozen_weights(net):
+            frozen = net(robot, humans, mask)
+            assert all(s.frozen is not None for s in net.modules() if isinstance(s, Synapse))
+        assert torch.equal(plain, frozen)
+        for p in net.parameters():
+            p.add_(0.1)
+        assert not torch.equal(net(robot, humans, mask), plain)  # no stale frozen weight

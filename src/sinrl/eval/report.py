@@ -13,6 +13,7 @@ import hashlib
 import json
 import math
 from collections import defaultdict
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -85,9 +86,17 @@ def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
+#: the training-scenario label of the model-based rows
+UNTRAINED = "none (model-based)"
+
+
 def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0,
-           energy_episodes: int = 50, progress: bool = True) -> Path:
-    """Evaluate, aggregate and write every artefact under ``out``; returns ``report.md``."""
+           energy_episodes: int = 50, progress: bool = True,
+           baselines: Sequence[str] = ("orca", "sfm")) -> Path:
+    """Evaluate, aggregate and write every artefact under ``out``; returns ``report.md``.
+
+    ``baselines``: model-based robot policies evaluated beside the runs (no training).
+    """
     from sinrl.eval.energy import ObservationRecorder, energy_of_policy
     from sinrl.train import load_policy
     from sinrl.viz import plot_training_curves
@@ -105,6 +114,12 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
         results.append({"algo": run.algo, "train_scenario": run.train_scenario,
                         "eval_scenario": scenario, "seed": run.seed,
                         "metrics": cached_evaluation(run, scenario, episodes, seed)})
+    for name in tqdm(baselines, desc="model-based baselines", disable=not progress):
+        policy = load_policy(name)
+        for scenario in SCENARIOS:
+            metrics, _ = evaluate(policy, scenario, episodes, seed)
+            results.append({"algo": name, "train_scenario": UNTRAINED, "eval_scenario": scenario,
+                            "seed": seed, "metrics": metrics})
     rows = aggregate(results)
     write_csv(rows, out / "results.csv")
     (out / "results.md").write_text(markdown(rows) + "\n")
@@ -118,6 +133,8 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     for algo in sorted({r.algo for r in runs}):
         first = min((r for r in runs if r.algo == algo), key=lambda r: r.seed)
         policy = load_policy(first.path)
+        if not hasattr(policy, "predict"):  # SARL: no spiking path, no energy model
+            continue
         per_scenario = {}
         for scenario in SCENARIOS:
             rec = ObservationRecorder(policy)

@@ -14,11 +14,29 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from sinrl.envs.vec_env import CrowdNavVecEnv
+from sinrl.sim import CrowdState, SimConfig
 
 
 class Policy(Protocol):
+    """An SB3-style policy, acting on observations ``(E, D)``."""
+
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]: ...
+
+
+class StatePolicy(Protocol):
+    """A policy that plans on the simulator state (ORCA, SFM, SARL's lookahead)."""
+
+    def predict_state(self, state: CrowdState, sim_config: SimConfig,
+                      deterministic: bool = True) -> np.ndarray: ...
+
+
+def act(policy: Policy | StatePolicy, env: CrowdNavVecEnv, obs: np.ndarray,
+        deterministic: bool = True) -> np.ndarray:
+    """``(E, 2)`` actions of either kind of policy for the env's current step."""
+    if hasattr(policy, "predict_state"):
+        return policy.predict_state(env.core.sim.state, env.core.sim_config, deterministic)
+    return policy.predict(obs, deterministic=deterministic)[0]
 
 
 @dataclass
@@ -53,7 +71,7 @@ class Episodes:
         np.savez_compressed(path, **arrays)
 
 
-def collect_episodes(env: CrowdNavVecEnv, policy: Policy, n_episodes: int,
+def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
                      deterministic: bool = True, progress: bool = False) -> Episodes:
     """Run ``n_episodes`` episodes (env already seeded, not yet reset) and record them."""
     if n_episodes < 1:
@@ -85,7 +103,7 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy, n_episodes: int,
         record(e, 0, infos[e])
     bar = tqdm(total=n_episodes, desc="episodes", disable=not progress)
     while np.any(current < n_episodes):
-        action, _ = policy.predict(obs, deterministic=deterministic)
+        action = act(policy, env, obs, deterministic)
         obs, _, done, infos = env.step(np.asarray(action, dtype=np.float32))
         for e in np.flatnonzero(current < n_episodes).tolist():
             k, info = int(current[e]), infos[e]

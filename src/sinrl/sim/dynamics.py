@@ -130,13 +130,17 @@ def check_command(command: np.ndarray, n_envs: int) -> np.ndarray:
     return command
 
 
-def human_velocities(state: CrowdState, config: SimConfig) -> np.ndarray:
-    """``(E, N, 2)`` new human velocities (row 0, the robot, left at its current value)."""
+def model_velocities(state: CrowdState, config: SimConfig, model: str | None = None,
+                     first: int = 1) -> np.ndarray:
+    """``(E, N, 2)`` new velocities of agents ``first..N-1`` under a motion model (``orca``
+    or ``sfm``; the config's human model by default); rows below ``first`` keep their current
+    velocity. Each agent heads for its goal at ``v_pref`` and keeps ``radius + proxemic``
+    from the others' bodies."""
     pref = np.empty_like(state.pos)
     preferred_velocities(state.pos, state.goal, state.v_pref, config.dt, pref)
     out = state.vel.copy()
-    args = (state.pos, state.vel, state.radius, state.proxemic, pref, state.v_pref, 1)
-    if config.human_model == "orca":
+    args = (state.pos, state.vel, state.radius, state.proxemic, pref, state.v_pref, first)
+    if (model or config.human_model) == "orca":
         o = config.orca
         orca_velocities(*args, o.neighbor_dist, o.max_neighbors, o.time_horizon, config.dt, out)
     else:
@@ -144,6 +148,11 @@ def human_velocities(state: CrowdState, config: SimConfig) -> np.ndarray:
         sfm_velocities(*args, s.tau, s.strength, s.range, s.anisotropy, s.neighbor_dist,
                        config.dt, out)
     return out
+
+
+def human_velocities(state: CrowdState, config: SimConfig) -> np.ndarray:
+    """``(E, N, 2)`` new human velocities (row 0, the robot, left at its current value)."""
+    return model_velocities(state, config)
 
 
 def step(state: CrowdState, command: np.ndarray,

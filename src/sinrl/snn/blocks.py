@@ -13,6 +13,9 @@ All take and return ``(batch, features, time)``; dense weights are quantized to 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import torch
 from torch import nn
 
@@ -41,16 +44,36 @@ class Synapse(nn.Module):
         self.weight_exponent = weight_exponent
         self.weight = nn.Parameter(torch.empty(out_features, in_features))
         nn.init.kaiming_uniform_(self.weight, nonlinearity="relu")  # He init (PD)
+        self.frozen: torch.Tensor | None = None  # set by :func:`frozen_weights`
 
     def quantized_weight(self) -> torch.Tensor:
         """The effective 8-bit weight (recomputed every call: optimizers such as fused Adam
-        update parameters without bumping their version, so no cache can be trusted)."""
+        update parameters without bumping their version, so no cache can be trusted;
+        :func:`frozen_weights` fixes it where the caller knows the weights do not change)."""
+        if self.frozen is not None:
+            return self.frozen
         w = quantize_8bit(self.weight)
         return w if self.weight_exponent == 0 else w * 2.0**self.weight_exponent
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         # one GEMM over all (time, batch) rows; time-first storage, (B, F, T) view out
         return time_last(torch.matmul(time_first(x), self.quantized_weight().t()))
+
+
+@contextmanager
+def frozen_weights(module: nn.Module) -> Iterator[None]:
+    """Quantize every synapse of ``module`` once, for a stretch of inference in which the
+    weights do not change (a PPO rollout, an evaluation): saves the per-call quantization.
+    Inside, gradients do not reach the weights."""
+    synapses = [m for m in module.modules() if isinstance(m, Synapse)]
+    with torch.no_grad():
+        for s in synapses:
+            s.frozen = s.quantized_weight()
+    try:
+        yield
+    finally:
+        for s in synapses:
+            s.frozen = None
 
 
 class SDInput(nn.Module):
@@ -152,4 +175,5 @@ class CubaReadout(nn.Module):
         return v if self.bias is None else time_last(time_first(v) + self.bias)
 
 
-__all__ = ["CubaDense", "CubaReadout", "SDDense", "SDInput", "SDOutput", "Synapse"]
+__all__ = ["CubaDense", "CubaReadout", "SDDense", "SDInput", "SDOutput", "Synapse",
+           "frozen_weights"]

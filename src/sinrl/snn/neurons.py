@@ -176,24 +176,43 @@ def sigma(x: torch.Tensor) -> torch.Tensor:
     return run_function(_Sigma, x)
 
 
+def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumulate: bool,
+              quantized: bool, keep_deltas: bool = False
+              ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """The sigma-delta forward kernel on time-first ``xt`` ``(T, ..., F)``.
+
+    Returns ``events`` (like ``xt``), ``active`` (uint8 ReLU mask, like ``xt``) and the raw
+    deltas (like ``xt`` when ``keep_deltas``, else empty).
+    """
+    rows = math.prod(xt.shape[1:-1])
+    b = (np.zeros(xt.shape[-1], np.float32) if bias is None
+         else bias.detach().numpy().astype(np.float32, copy=False))
+    b = np.tile(b, rows)  # the per-feature bias for every batch row
+    events = torch.empty_like(xt)
+    active = torch.empty(xt.shape, dtype=torch.uint8)
+    deltas = torch.empty_like(xt) if keep_deltas else torch.empty(0, 1)
+    kernels.sd_forward(_rows(xt), b, np.float32(theta), accumulate, quantized,
+                       _rows(events), _rows(active), _rows(deltas))
+    return events, active, deltas
+
+
+def sd_grad(grad: torch.Tensor, active: torch.Tensor, accumulate: bool) -> torch.Tensor:
+    """The sigma-delta backward kernel on time-first ``grad`` (gradient of the input)."""
+    out = torch.empty_like(grad)
+    kernels.sd_backward(_rows(grad), _rows(active), accumulate, _rows(out))
+    return out
+
+
 class _SigmaDelta(torch.autograd.Function):
     """``delta(relu(cumsum_t(x) + bias))`` (or ``delta(x)``) in one compiled pass."""
 
     @staticmethod
     def forward(ctx, x, bias, threshold, tau_grad: float, scale_grad: float,  # noqa: D102
                 accumulate: bool, quantized: bool):
-        xt = time_first(x.float())
-        rows = math.prod(xt.shape[1:-1])
-        b = (np.zeros(xt.shape[-1], np.float32) if bias is None
-             else bias.detach().numpy().astype(np.float32, copy=False))
-        b = np.tile(b, rows)  # the per-feature bias for every batch row
         theta = float(threshold)
         learn = ctx.needs_input_grad[2]
-        events = torch.empty_like(xt)
-        active = torch.empty(xt.shape, dtype=torch.uint8)
-        deltas = torch.empty_like(xt) if learn else torch.empty(0, 1)
-        kernels.sd_forward(_rows(xt), b, np.float32(theta), accumulate, quantized,
-                           _rows(events), _rows(active), _rows(deltas))
+        events, active, deltas = sd_events(time_first(x.float()), bias, theta, accumulate,
+                                           quantized, keep_deltas=learn)
         ctx.save_for_backward(active, deltas)
         ctx.params = (theta, tau_grad, scale_grad, accumulate, learn, bias is not None)
         return time_last(events)
@@ -203,8 +222,7 @@ class _SigmaDelta(torch.autograd.Function):
         active, deltas = ctx.saved_tensors
         theta, tau_grad, scale_grad, accumulate, learn, has_bias = ctx.params
         gt = time_first(grad.float())
-        grad_x = torch.empty_like(gt)
-        kernels.sd_backward(_rows(gt), _rows(active), accumulate, _rows(grad_x))
+        grad_x = sd_grad(gt, active, accumulate)
         # d bias = sum over time and batch of the pre-sigma gradient = grad_x at t = 0
         grad_bias = grad_x[0].reshape(-1, gt.shape[-1]).sum(0) if has_bias else None
         grad_theta = None

@@ -12,12 +12,16 @@ import json
 from pathlib import Path
 from typing import Any
 
+import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 from stable_baselines3.common.policies import ActorCriticPolicy
 
 from sinrl.envs.observation import ObservationConfig
+from sinrl.envs.reward import RewardConfig
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
+from sinrl.policies.model_based import ROBOT_MODELS, ModelBasedPolicy
+from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
 from sinrl.train.algorithms import get_algorithm, policy_kwargs, with_overrides
 
 FORMAT = "sinrl-policy-v1"
@@ -28,8 +32,12 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def build_policy(spec: dict[str, Any]) -> ActorCriticPolicy:
+def build_policy(spec: dict[str, Any]) -> ActorCriticPolicy | SarlPolicy:
     """A fresh (untrained) policy from a ``policy.json`` spec."""
+    if spec.get("algo") == "sarl":
+        network = ValueNetwork(SarlConfig.from_dict(spec.get("sarl", {})))
+        network.eval()
+        return SarlPolicy(network, RewardConfig(**spec.get("reward", {})), spec)
     algo = get_algorithm(spec["algo"])
     obs_config = spec["obs_config"]
     ppo = with_overrides(algo.ppo, spec.get("ppo", {}))
@@ -40,28 +48,40 @@ def build_policy(spec: dict[str, Any]) -> ActorCriticPolicy:
     return policy
 
 
-def save_policy(policy: ActorCriticPolicy, directory: str | Path, spec: dict[str, Any]) -> Path:
+def _module(policy: ActorCriticPolicy | SarlPolicy) -> torch.nn.Module:
+    """The torch module holding a policy's weights."""
+    return policy.network if isinstance(policy, SarlPolicy) else policy
+
+
+def save_policy(policy: torch.nn.Module, directory: str | Path, spec: dict[str, Any]) -> Path:
     """Write ``model.safetensors`` and ``policy.json`` (``spec`` + format + hash)."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     weights = directory / WEIGHTS
-    state = {k: v.detach().contiguous().clone() for k, v in policy.state_dict().items()}
+    state = {k: v.detach().contiguous().clone() for k, v in _module(policy).state_dict().items()}
     save_file(state, str(weights))
     full = {"format": FORMAT, **spec, "sha256": _sha256(weights)}
     (directory / SPEC).write_text(json.dumps(full, indent=1))
     return directory
 
 
-def load_policy(directory: str | Path) -> ActorCriticPolicy:
-    """Rebuild a saved policy; it has ``predict(obs, deterministic=True)``.
+def load_policy(directory: str | Path) -> ActorCriticPolicy | SarlPolicy | ModelBasedPolicy:
+    """Rebuild a saved policy, or name a model-based one (``orca``, ``sfm``).
+
+    PPO policies have ``predict(obs, deterministic=True)``; SARL and the model-based policies
+    plan on the simulator state with ``predict_state(state, sim_config)``.
 
     Raises:
         FileNotFoundError: no such directory or no saved model in it.
         ValueError: a corrupt or mismatched model file (the message says which).
     """
+    if str(directory) in ROBOT_MODELS and not Path(directory).is_dir():
+        return ModelBasedPolicy(str(directory))
     directory = Path(directory)
     if not directory.is_dir():
-        raise FileNotFoundError(f"model directory {str(directory)!r} does not exist")
+        raise FileNotFoundError(f"model directory {str(directory)!r} does not exist (give a "
+                                f"run folder written by 'sinrl train', or one of "
+                                f"{', '.join(ROBOT_MODELS)})")
     spec_path, weights = directory / SPEC, directory / WEIGHTS
     for path in (spec_path, weights):
         if not path.exists():
@@ -81,14 +101,14 @@ def load_policy(directory: str | Path) -> ActorCriticPolicy:
     except (SafetensorError, OSError) as err:
         raise ValueError(f"{weights} is not a readable safetensors file: {err}") from err
     policy = build_policy(spec)
-    expected = policy.state_dict()
+    expected = _module(policy).state_dict()
     missing, extra = set(expected) - set(state), set(state) - set(expected)
     wrong = [k for k in set(expected) & set(state) if expected[k].shape != state[k].shape]
     if missing or extra or wrong:
         raise ValueError(f"{weights} does not fit the policy of {SPEC} (algo "
                          f"{spec['algo']!r}): missing {sorted(missing)[:5]}, unexpected "
                          f"{sorted(extra)[:5]}, wrong shapes {sorted(wrong)[:5]}")
-    policy.load_state_dict(state)
+    _module(policy).load_state_dict(state)
     policy.spec = spec
     return policy
 

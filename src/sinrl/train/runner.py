@@ -34,19 +34,29 @@ from stable_baselines3.common.vec_env import VecMonitor
 
 import sinrl
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
+from sinrl.policies.sarl import SarlConfig
 from sinrl.sim import SimConfig
 from sinrl.sim.config import SCENARIOS, check_choice
-from sinrl.train.algorithms import get_algorithm, policy_kwargs, with_overrides
+from sinrl.snn.blocks import frozen_weights
+from sinrl.train.algorithms import ALGORITHMS, get_algorithm, policy_kwargs, with_overrides
 from sinrl.train.callbacks import CurveCallback
 from sinrl.train.io import save_policy
+from sinrl.train.sarl import SarlTrainConfig, train_sarl
 
 TRAIN_SEED_STRIDE = 10_000  # env e of training seed k is seeded k * 10_000 + e
+#: every algorithm ``sinrl train --algo`` accepts
+TRAINABLE = (*ALGORITHMS, "sarl")
 
 
 class SinrlPPO(PPO):
-    """SB3 PPO that switches torch's thread count between rollouts and updates."""
+    """SB3 PPO that switches torch's thread count between rollouts and updates and
+    quantizes the spiking weights once per rollout (they only change in :meth:`train`)."""
 
     update_threads = 2
+
+    def collect_rollouts(self, *args, **kwargs) -> bool:
+        with frozen_weights(self.policy):
+            return super().collect_rollouts(*args, **kwargs)
 
     def train(self) -> None:
         before = torch.get_num_threads()
@@ -80,28 +90,39 @@ def parse_seeds(text: str) -> list[int]:
 
 def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int | None,
                    human_model: str, overrides: dict[str, Any] | None) -> dict[str, Any]:
-    """Every setting of a run, validated; JSON-ready."""
-    spec = get_algorithm(algo)
+    """Every setting of a run, validated; JSON-ready. ``algo`` is a PPO algorithm or
+    ``sarl`` (whose sections are ``sarl`` and ``sarl_train`` instead of ``ppo``)."""
+    check_choice("algo", algo, TRAINABLE)
     check_choice("scenario", scenario, SCENARIOS)
     if not isinstance(steps, int) or steps <= 0:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
     overrides = dict(overrides or {})
-    unknown = set(overrides) - {"ppo", "sim", "reward", "obs", "policy"}
+    sections = ({"sarl", "sarl_train"} if algo == "sarl" else {"ppo", "policy"}) \
+        | {"sim", "reward", "obs"}
+    unknown = set(overrides) - sections
     if unknown:
-        raise ValueError(f"unknown config section(s) {sorted(unknown)}; valid: ppo, sim, "
-                         "reward, obs, policy")
-    ppo_values = dict(overrides.get("ppo", {}))
-    if n_envs is not None:
-        ppo_values["n_envs"] = n_envs
-    ppo = with_overrides(spec.ppo, ppo_values)
+        raise ValueError(f"unknown config section(s) {sorted(unknown)} for {algo}; valid: "
+                         f"{', '.join(sorted(sections))}")
     sim = SimConfig.from_dict({**SimConfig(scenario=scenario, human_model=human_model).to_dict(),
                                **overrides.get("sim", {}), "scenario": scenario})
     reward = RewardConfig(**overrides.get("reward", {}))
     obs = ObservationConfig(**overrides.get("obs", {}))
-    return {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
-            "ppo": asdict(ppo), "sim": sim.to_dict(), "reward": reward.to_dict(),
-            "obs": asdict(obs), "policy": {**spec.policy_kwargs, **overrides.get("policy", {})},
-            "versions": versions()}
+    common = {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
+              "sim": sim.to_dict(), "reward": reward.to_dict(), "obs": asdict(obs),
+              "versions": versions()}
+    if algo == "sarl":
+        train = dict(overrides.get("sarl_train", {}))
+        if n_envs is not None:
+            train["n_envs"] = n_envs
+        return {**common, "sarl": SarlConfig.from_dict(overrides.get("sarl", {})).to_dict(),
+                "sarl_train": asdict(SarlTrainConfig(**train))}
+    spec = get_algorithm(algo)
+    ppo_values = dict(overrides.get("ppo", {}))
+    if n_envs is not None:
+        ppo_values["n_envs"] = n_envs
+    ppo = with_overrides(spec.ppo, ppo_values)
+    return {**common, "ppo": asdict(ppo),
+            "policy": {**spec.policy_kwargs, **overrides.get("policy", {})}}
 
 
 def _latest_checkpoint(directory: Path) -> Path | None:
@@ -170,6 +191,8 @@ def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
 def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
               progress: bool = True, checkpoint_every: int = 100_000) -> Path:
     """Train one run described by :func:`resolve_config` into ``out``; returns ``out``."""
+    if config["algo"] == "sarl":
+        return train_sarl(config, out, resume, progress, checkpoint_every)
     model, remaining = build_model(config, out, resume)
     learn(model, config, out, remaining, progress, checkpoint_every)
     return finish(model, config, out)

@@ -1,0 +1,81 @@
+"""Model-based robot policies: the robot plans with the simulator's human models (SPEC §1).
+
+:class:`ModelBasedPolicy` ``("orca" | "sfm")`` computes the velocity the motion model would
+give the robot (agent 0) toward its goal at ``v_pref``, from what a robot can observe: the
+humans' positions, velocities and body radii (not their goals or proxemic radii: the planner
+treats every proxemic radius as 0 and keeps its own ``safety_space`` instead, PD 0.1 m).
+:func:`unicycle_action` converts that holonomic velocity to the unicycle action space.
+
+These policies act on the simulator state, not on the observation vector:
+``predict_state(state, sim_config)`` returns ``(E, 2)`` normalized actions.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from sinrl.sim.config import SimConfig, check_choice, check_range
+from sinrl.sim.dynamics import model_velocities
+from sinrl.sim.state import CrowdState
+
+ROBOT_MODELS = ("orca", "sfm")
+
+
+def wrap_angle(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to ``[-pi, pi)``."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def unicycle_action(velocity: np.ndarray, heading: np.ndarray, v_pref: np.ndarray,
+                    max_dtheta: float) -> np.ndarray:
+    """Normalized unicycle actions ``(E, 2)`` that best follow holonomic velocities.
+
+    Turn toward ``velocity`` ``(E, 2)`` by at most ``max_dtheta``, then drive the projection
+    of ``velocity`` on the new heading (never backwards, at most ``v_pref`` ``(E,)``).
+    """
+    speed = np.linalg.norm(velocity, axis=1)
+    turn = wrap_angle(np.arctan2(velocity[:, 1], velocity[:, 0]) - heading)
+    dtheta = np.where(speed > 1e-9, np.clip(turn, -max_dtheta, max_dtheta), 0.0)
+    new = heading + dtheta
+    v = np.clip(velocity[:, 0] * np.cos(new) + velocity[:, 1] * np.sin(new), 0.0, v_pref)
+    return np.stack([2.0 * v / v_pref - 1.0, dtheta / max_dtheta], axis=1).astype(np.float32)
+
+
+def observed_state(state: CrowdState, safety_space: float) -> CrowdState:
+    """The state as the robot may use it: humans' proxemic radii unknown (0), the robot's
+    own margin ``safety_space`` in their place."""
+    seen = state.copy()
+    seen.proxemic[:] = 0.0
+    seen.proxemic[:, 0] = safety_space
+    return seen
+
+
+class ModelBasedPolicy:
+    """The robot driven by ORCA or the social force model (no training).
+
+    Args:
+        model: ``orca`` or ``sfm``.
+        safety_space: extra clearance in metres the robot keeps from humans' bodies.
+    """
+
+    def __init__(self, model: str = "orca", safety_space: float = 0.1) -> None:
+        check_choice("robot model", model, ROBOT_MODELS)
+        check_range("safety_space", safety_space, 0.0)
+        self.model = model
+        self.safety_space = safety_space
+        self.spec: dict[str, Any] = {"algo": model, "obs_config": {},
+                                     "safety_space": safety_space}
+
+    def predict_state(self, state: CrowdState, sim_config: SimConfig,
+                      deterministic: bool = True) -> np.ndarray:
+        """``(E, 2)`` normalized actions for the robots of ``state``."""
+        vel = model_velocities(observed_state(state, self.safety_space), sim_config,
+                               self.model, first=0)
+        return unicycle_action(vel[:, 0], state.heading, state.v_pref[:, 0],
+                               sim_config.max_dtheta)
+
+    def __repr__(self) -> str:
+        return f"ModelBasedPolicy({self.model!r}, safety_space={self.safety_space})"

@@ -1,0 +1,254 @@
+"""SARL (Chen et al. 2019, the CrowdNav policy): an attention value network and a one-step
+lookahead over a discrete unicycle action set.
+
+* :func:`joint_state`: CrowdNav's rotated joint state, ``(..., n, 13)``: per human the robot's
+  ``[d_g, v_pref, theta, r, v_x, v_y]`` in the frame whose x axis points at the goal, then the
+  human's ``[p_x, p_y, v_x, v_y, r, d, r + r_0]`` relative to the robot in that frame. It uses
+  only what a robot observes (positions, velocities, body radii).
+* :class:`ValueNetwork`: per-human MLP embedding (150-100), attention scores from the
+  embedding and the mean embedding (the global state, 100-100-1), softmax pooling of a second
+  MLP's features (100-50), value MLP on the robot's state and the pooled feature
+  (150-100-100-1): the sizes of CrowdNav's ``sarl`` config.
+* :func:`action_set`: 5 speeds spaced exponentially in ``(0, v_pref]`` x 17 heading changes
+  evenly in ``[-max_dtheta, max_dtheta]``, plus standing still: 86 actions (CrowdNav's layout
+  for a unicycle, PD 17 rotations instead of 16 so that driving straight is in the set).
+* :class:`SarlPolicy`: for every env and action at once, the robot moves (unicycle), the humans
+  keep their velocity for one step, the reward of that step is estimated with the socially
+  integrated reward (humans' proxemic radii unknown: ``assumed_proxemic``, PD 0.5 m, the
+  middle of their range), and ``Q = r + gamma V(s')`` (no bootstrap where the step ends the
+  episode). One forward pass of the value network covers all envs' lookaheads.
+
+Written here because no maintained library provides SARL (CrowdNav is Python 3.6-era research
+code tied to its own simulator).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from sinrl.envs.reward import RewardConfig, reward_terms
+from sinrl.sim.config import SimConfig, check_range
+from sinrl.sim.dynamics import COLLISION, GOAL, RUNNING
+from sinrl.sim.state import CrowdState
+
+SELF_FEATURES, HUMAN_FEATURES = 6, 7
+JOINT_FEATURES = SELF_FEATURES + HUMAN_FEATURES
+
+
+@dataclass(frozen=True)
+class SarlConfig:
+    """SARL's network sizes, action set and lookahead constants (CrowdNav's where it has one).
+
+    ``gamma`` is the discount per step, PD 0.99 as for PPO (CrowdNav discounts
+    ``0.9 ** (dt v_pref)`` per step, a horizon of ~40 steps: under the socially integrated
+    reward that makes waiting for the crowd to pass look better than the distant goal bonus,
+    and RL then drifts toward timeouts).
+    """
+
+    mlp1: tuple[int, ...] = (150, 100)
+    mlp2: tuple[int, ...] = (100, 50)
+    attention: tuple[int, ...] = (100, 100)
+    mlp3: tuple[int, ...] = (150, 100, 100)
+    global_state: bool = True
+    speeds: int = 5
+    rotations: int = 17
+    gamma: float = 0.99
+    assumed_proxemic: float = 0.5
+
+    def __post_init__(self) -> None:
+        check_range("sarl.speeds", self.speeds, 1)
+        check_range("sarl.rotations", self.rotations, 1)
+        check_range("sarl.gamma", self.gamma, 0.0, 1.0)
+        check_range("sarl.assumed_proxemic", self.assumed_proxemic, 0.0)
+        for name in ("mlp1", "mlp2", "attention", "mlp3"):
+            if not getattr(self, name) or min(getattr(self, name)) < 1:
+                raise ValueError(f"sarl.{name} needs at least one layer of width >= 1, got "
+                                 f"{getattr(self, name)!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SarlConfig:
+        data = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+        return cls(**data)
+
+
+def action_set(speeds: int = 5, rotations: int = 17) -> np.ndarray:
+    """``(speeds * rotations + 1, 2)`` normalized actions; row 0 is standing still."""
+    frac = (np.exp(np.arange(1, speeds + 1) / speeds) - 1.0) / (math.e - 1.0)
+    turn = np.linspace(-1.0, 1.0, rotations) if rotations > 1 else np.zeros(1)
+    grid = np.stack(np.meshgrid(2.0 * frac - 1.0, turn, indexing="ij"), -1).reshape(-1, 2)
+    return np.concatenate([[[-1.0, 0.0]], grid]).astype(np.float32)
+
+
+def joint_state(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, goal: np.ndarray,
+                v_pref: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """CrowdNav's rotated joint state ``(..., n, 13)`` float32.
+
+    Args:
+        pos, vel: ``(..., N, 2)`` agents (robot at 0); heading: ``(...)`` robot heading;
+        goal: ``(..., 2)`` robot goal; v_pref: ``(...)`` robot speed; radius: ``(..., N)``.
+    """
+    dx, dy = goal[..., 0] - pos[..., 0, 0], goal[..., 1] - pos[..., 0, 1]
+    rot = np.arctan2(dy, dx)
+    c, s = np.cos(rot)[..., None], np.sin(rot)[..., None]
+
+    def rotate(x, y):
+        return x * c + y * s, y * c - x * s
+
+    rvx, rvy = rotate(vel[..., :1, 0], vel[..., :1, 1])
+    n = pos.shape[-2] - 1
+    own = [np.hypot(dx, dy)[..., None], v_pref[..., None], (heading - rot)[..., None],
+           radius[..., :1], rvx, rvy]
+    rel_x, rel_y = pos[..., 1:, 0] - pos[..., :1, 0], pos[..., 1:, 1] - pos[..., :1, 1]
+    px, py = rotate(rel_x, rel_y)
+    hvx, hvy = rotate(vel[..., 1:, 0], vel[..., 1:, 1])
+    human = [px, py, hvx, hvy, radius[..., 1:], np.hypot(rel_x, rel_y),
+             radius[..., 1:] + radius[..., :1]]
+    own_n = [np.broadcast_to(f, f.shape[:-1] + (n,)) for f in own]
+    return np.stack(own_n + human, axis=-1).astype(np.float32)
+
+
+def state_joint(state: CrowdState) -> np.ndarray:
+    """:func:`joint_state` of a simulator state: ``(E, n, 13)``."""
+    return joint_state(state.pos, state.vel, state.heading, state.goal[:, 0],
+                       state.v_pref[:, 0], state.radius)
+
+
+def mlp(sizes: list[int], last_relu: bool) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+        layers.append(nn.Linear(a, b))
+        if last_relu or i < len(sizes) - 2:
+            layers.append(nn.ReLU(inplace=True))
+    return nn.Sequential(*layers)
+
+
+class ValueNetwork(nn.Module):
+    """SARL's value network: ``(B, n, 13)`` joint states to ``(B,)`` values."""
+
+    def __init__(self, config: SarlConfig | None = None) -> None:
+        super().__init__()
+        c = config or SarlConfig()
+        self.config = c
+        self.mlp1 = mlp([JOINT_FEATURES, *c.mlp1], last_relu=True)
+        self.mlp2 = mlp([c.mlp1[-1], *c.mlp2], last_relu=False)
+        width = c.mlp1[-1] * (2 if c.global_state else 1)
+        self.attention = mlp([width, *c.attention, 1], last_relu=False)
+        self.mlp3 = mlp([SELF_FEATURES + c.mlp2[-1], *c.mlp3, 1], last_relu=False)
+
+    def forward(self, joint: torch.Tensor) -> torch.Tensor:
+        own = joint[:, 0, :SELF_FEATURES]
+        embed = self.mlp1(joint)  # (B, n, 100)
+        feature = self.mlp2(embed)  # (B, n, 50)
+        weights = self.attention_weights(joint, embed)  # (B, n)
+        crowd = (weights[:, :, None] * feature).sum(dim=1)
+        return self.mlp3(torch.cat([own, crowd], dim=1)).squeeze(-1)
+
+    def attention_weights(self, joint: torch.Tensor,
+                          embed: torch.Tensor | None = None) -> torch.Tensor:
+        """``(B, n)`` softmax attention over the humans.
+
+        The score MLP's first layer sees ``[e_i, mean_j e_j]``; it is applied as
+        ``W_e e_i + W_g mean(e)`` (the same linear map, without building the concatenation).
+        """
+        embed = self.mlp1(joint) if embed is None else embed
+        first, rest = self.attention[0], self.attention[1:]
+        width = embed.shape[-1]
+        hidden = nn.functional.linear(embed, first.weight[:, :width], first.bias)
+        if self.config.global_state:
+            pooled = nn.functional.linear(embed.mean(dim=1), first.weight[:, width:])
+            hidden = hidden + pooled[:, None]
+        return torch.softmax(rest(hidden).squeeze(-1), dim=1)
+
+
+def swept_gap(rel: np.ndarray, rel_vel: np.ndarray, dt: float) -> np.ndarray:
+    """Smallest centre distance along a step of relative motion (as the simulator checks
+    collisions): ``rel``, ``rel_vel`` ``(..., 2)``."""
+    qq = (rel_vel**2).sum(-1)
+    s = np.clip(-(rel * rel_vel).sum(-1) / np.maximum(qq, 1e-12), 0.0, dt)
+    return np.linalg.norm(rel + s[..., None] * rel_vel, axis=-1)
+
+
+def one_step_lookahead(state: CrowdState, actions: np.ndarray, sim_config: SimConfig,
+                       reward_config: RewardConfig, assumed_proxemic: float
+                       ) -> tuple[CrowdState, np.ndarray, np.ndarray]:
+    """Every env's state after each action with humans at constant velocity.
+
+    Returns the predicted states flattened to ``E * A`` envs (env-major), the estimated
+    rewards ``(E, A)`` and whether each step would end the episode ``(E, A)``.
+    """
+    e, a, n = state.n_envs, len(actions), state.n_agents
+    v = state.v_pref[:, :1] * (actions[None, :, 0] + 1.0) / 2.0  # (E, A)
+    heading = state.heading[:, None] + sim_config.max_dtheta * actions[None, :, 1]
+    heading = (heading + math.pi) % (2.0 * math.pi) - math.pi
+    robot_vel = np.stack([v * np.cos(heading), v * np.sin(heading)], -1)  # (E, A, 2)
+    pred = CrowdState.zeros(e * a, n)
+    pos = np.repeat(state.pos[:, None], a, axis=1)  # (E, A, N, 2)
+    vel = np.repeat(state.vel[:, None], a, axis=1)
+    vel[:, :, 0] = robot_vel
+    gap = swept_gap(pos[:, :, 1:] - pos[:, :, :1], vel[:, :, 1:] - vel[:, :, :1],
+                    sim_config.dt)  # (E, A, n)
+    pos = pos + vel * sim_config.dt
+    pred.pos, pred.vel = pos.reshape(e * a, n, 2), vel.reshape(e * a, n, 2)
+    pred.heading = heading.reshape(-1)
+    for name in ("goal", "radius", "v_pref"):
+        setattr(pred, name, np.repeat(getattr(state, name), a, axis=0))
+    pred.proxemic = np.full((e * a, n), assumed_proxemic)
+    pred.proxemic[:, 0] = 0.0
+    collide = (gap <= state.radius[:, None, :1] + state.radius[:, None, 1:]).any(-1)
+    reached = np.linalg.norm(pos[:, :, 0] - state.goal[:, None, 0], axis=-1) \
+        <= sim_config.goal_tolerance
+    events = np.where(collide, COLLISION, np.where(reached, GOAL, RUNNING)).astype(np.int8)
+    prev = np.repeat(state.goal_distance(), a)
+    reward = reward_terms(prev, pred, events.reshape(-1), reward_config).sum(1).reshape(e, a)
+    return pred, reward, events != RUNNING
+
+
+class SarlPolicy:
+    """SARL acting by one-step lookahead (batched over envs and actions).
+
+    ``predict_state(state, sim_config)`` gives ``(E, 2)`` normalized actions; ``epsilon`` > 0
+    explores (uniformly random actions, from ``rng``).
+    """
+
+    def __init__(self, network: ValueNetwork, reward_config: RewardConfig | None = None,
+                 spec: dict[str, Any] | None = None) -> None:
+        self.network = network
+        self.config = network.config
+        self.reward_config = reward_config or RewardConfig()
+        self.actions = action_set(self.config.speeds, self.config.rotations)
+        self.spec = spec or {"algo": "sarl", "obs_config": {}}
+
+    @torch.no_grad()
+    def values(self, joint: np.ndarray) -> np.ndarray:
+        """``V`` of ``(B, n, 13)`` joint states, ``(B,)``."""
+        return self.network(torch.from_numpy(joint)).numpy()
+
+    def q_values(self, state: CrowdState, sim_config: SimConfig) -> np.ndarray:
+        """``(E, A)`` lookahead values ``r + gamma V(s')`` of every action."""
+        pred, reward, terminal = one_step_lookahead(
+            state, self.actions, sim_config, self.reward_config, self.config.assumed_proxemic)
+        e, a = reward.shape
+        nxt = self.values(state_joint(pred)).reshape(e, a)
+        return reward + np.where(terminal, 0.0, self.config.gamma * nxt)
+
+    def predict_state(self, state: CrowdState, sim_config: SimConfig,
+                      deterministic: bool = True, epsilon: float = 0.0,
+                      rng: np.random.Generator | None = None) -> np.ndarray:
+        """``(E, 2)`` normalized actions: the best lookahead action (or a random one with
+        probability ``epsilon``)."""
+        choice = self.q_values(state, sim_config).argmax(axis=1)
+        if epsilon > 0.0:
+            rng = rng or np.random.default_rng()
+            explore = rng.random(len(choice)) < epsilon
+            choice = np.where(explore, rng.integers(len(self.actions), size=len(choice)),
+                              choice)
+        return self.actions[choice]

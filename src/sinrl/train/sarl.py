@@ -1,0 +1,401 @@
+"""SARL training (CrowdNav's recipe): imitation of ORCA, then value-based RL.
+
+1. **Imitation learning**: ``il_episodes`` episodes driven by the ORCA robot policy
+   (:class:`~sinrl.policies.model_based.ModelBasedPolicy`) in the batched env; every visited
+   state's target is its discounted return ``sum_k gamma^k r_k`` under the
+   socially integrated reward; the value network is fitted by MSE for ``il_epochs`` epochs.
+2. **RL**: epsilon-greedy lookahead (``epsilon`` decays linearly from ``epsilon_start`` to
+   ``epsilon_end`` over ``epsilon_decay`` env-steps), transitions in a replay memory of
+   ``capacity`` states, one minibatch per vectorized step on the TD target
+   ``r + gamma V_target(s')`` (``r`` alone where the episode ended), and the
+   target network copied every ``target_update`` env-steps.
+
+PD where CrowdNav differs or is silent: Adam instead of SGD (IL lr 1e-3, RL lr 1e-4), 32
+parallel envs, one minibatch of 256 per vectorized step, timeouts treated as terminal, and
+epsilon 0.1 -> 0.01 over 100k steps instead of CrowdNav's 0.5 -> 0.1: the TD targets
+evaluate the exploring robot, and under the socially integrated reward the value of a
+half-random robot near humans is so low that the greedy lookahead learns to wait for the
+crowd to pass (measured on circle crossing after imitation: 96 % goal, then 60-80 % with
+timeouts after 100k RL steps at epsilon 0.5 -> 0.1; 98 % at 0.1 -> 0.01).
+A run folder matches the PPO algorithms': ``config.json``, ``training_curve.csv``, ``tb/``,
+``checkpoints/`` (resumable), ``policy.json`` + ``model.safetensors``.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import re
+import time
+from collections import deque
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch.utils.tensorboard import SummaryWriter
+from tqdm.auto import tqdm
+
+from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
+from sinrl.envs.vec_env import CrowdNavVecEnv
+from sinrl.policies.model_based import ModelBasedPolicy
+from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork, state_joint
+from sinrl.sim import SimConfig
+from sinrl.sim.config import check_range
+from sinrl.train.callbacks import CURVE_FIELDS
+
+SEED_STRIDE = 10_000  # env e of training seed k is seeded k * 10_000 + e (as PPO)
+#: validation env ``e`` of seed ``k``: ``VALIDATION_SEED_OFFSET + k * 10_000 + e`` (disjoint
+#: from training seeds and from evaluation's 1e9 offset)
+VALIDATION_SEED_OFFSET = 500_000_000
+VAL_FIELDS = ("timesteps", "goal_rate", "collision_rate", "timeout_rate")
+
+
+@dataclass(frozen=True)
+class SarlTrainConfig:
+    """Hyperparameters of SARL training (CrowdNav's defaults where it has one)."""
+
+    il_episodes: int = 3000
+    il_epochs: int = 50
+    il_learning_rate: float = 1e-3
+    learning_rate: float = 1e-4
+    batch_size: int = 256
+    capacity: int = 100_000
+    epsilon_start: float = 0.1
+    epsilon_end: float = 0.01
+    epsilon_decay: int = 100_000
+    target_update: int = 10_000
+    n_envs: int = 32
+    val_every: int = 100_000
+    val_episodes: int = 100
+
+    def __post_init__(self) -> None:
+        for name in ("il_episodes", "il_epochs", "batch_size", "capacity", "epsilon_decay",
+                     "target_update", "n_envs", "val_every", "val_episodes"):
+            check_range(f"sarl_train.{name}", getattr(self, name), 0 if "il_" in name else 1)
+        for name in ("il_learning_rate", "learning_rate"):
+            check_range(f"sarl_train.{name}", getattr(self, name), 0.0, low_open=True)
+        for name in ("epsilon_start", "epsilon_end"):
+            check_range(f"sarl_train.{name}", getattr(self, name), 0.0, 1.0)
+
+
+def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
+    """``G_t = r_t + discount G_{t+1}`` of one episode's rewards ``(L,)``."""
+    out = np.empty(len(rewards))
+    total = 0.0
+    for t in range(len(rewards) - 1, -1, -1):
+        total = rewards[t] + discount * total
+        out[t] = total
+    return out
+
+
+def demonstrations(env: CrowdNavVecEnv, n_episodes: int, gamma: float,
+                   progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Joint states ``(M, n, 13)`` and discounted returns ``(M,)`` of ``n_episodes`` ORCA-robot
+    episodes (env already seeded)."""
+    orca = ModelBasedPolicy("orca")
+    config = env.core.sim_config
+    env.reset()
+    states: list[list[np.ndarray]] = [[] for _ in range(env.num_envs)]
+    rewards: list[list[float]] = [[] for _ in range(env.num_envs)]
+    out_states, out_values = [], []
+    done_episodes = 0
+    bar = tqdm(total=n_episodes, desc="ORCA demonstrations", disable=not progress)
+    while done_episodes < n_episodes:
+        state = env.core.sim.state
+        joint = state_joint(state)
+        _, reward, done, _ = env.step(orca.predict_state(state, config))
+        for e in range(env.num_envs):
+            states[e].append(joint[e])
+            rewards[e].append(float(reward[e]))
+            if done[e]:
+                if done_episodes < n_episodes:
+                    out_states.append(np.stack(states[e]))
+                    out_values.append(discounted_returns(np.array(rewards[e]), gamma))
+                    done_episodes += 1
+                    bar.update(1)
+                states[e], rewards[e] = [], []
+    bar.close()
+    return np.concatenate(out_states), np.concatenate(out_values).astype(np.float32)
+
+
+def fit_values(network: ValueNetwork, states: np.ndarray, targets: np.ndarray, epochs: int,
+               learning_rate: float, batch_size: int, seed: int = 0,
+               progress: bool = False) -> list[float]:
+    """Supervised MSE fit of ``V(states) -> targets``; returns the mean loss of each epoch."""
+    optimizer = torch.optim.Adam(network.parameters(), lr=learning_rate)
+    x, y = torch.from_numpy(states), torch.from_numpy(targets)
+    gen = torch.Generator().manual_seed(seed)
+    losses = []
+    for _ in tqdm(range(epochs), desc="imitation epochs", disable=not progress):
+        order = torch.randperm(len(x), generator=gen)
+        total = 0.0
+        for i in range(0, len(x), batch_size):
+            idx = order[i:i + batch_size]
+            loss = torch.nn.functional.mse_loss(network(x[idx]), y[idx])
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += loss.item() * len(idx)
+        losses.append(total / len(x))
+    return losses
+
+
+class ReplayMemory:
+    """A ring buffer of ``(s, r, s', done, discount)`` with joint states ``(capacity, n, 13)``."""
+
+    def __init__(self, capacity: int, humans: int) -> None:
+        self.state = np.zeros((capacity, humans, 13), np.float32)
+        self.next = np.zeros_like(self.state)
+        self.reward = np.zeros(capacity, np.float32)
+        self.bootstrap = np.zeros(capacity, np.float32)  # discount, 0 where it ended
+        self.size, self.head, self.capacity = 0, 0, capacity
+
+    def push(self, state, reward, nxt, bootstrap) -> None:
+        idx = (self.head + np.arange(len(state))) % self.capacity
+        self.state[idx], self.next[idx] = state, nxt
+        self.reward[idx], self.bootstrap[idx] = reward, bootstrap
+        self.head = int((self.head + len(state)) % self.capacity)
+        self.size = min(self.size + len(state), self.capacity)
+
+    def sample(self, batch: int, rng: np.random.Generator):
+        idx = rng.integers(self.size, size=batch)
+        return (torch.from_numpy(self.state[idx]), torch.from_numpy(self.reward[idx]),
+                torch.from_numpy(self.next[idx]), torch.from_numpy(self.bootstrap[idx]))
+
+
+def td_update(network, target, optimizer, batch) -> float:
+    state, reward, nxt, bootstrap = batch
+    with torch.no_grad():
+        y = reward + bootstrap * target(nxt)
+    loss = torch.nn.functional.mse_loss(network(state), y)
+    optimizer.zero_grad()
+    loss.backward()
+    optimizer.step()
+    return loss.item()
+
+
+class Curve:
+    """``training_curve.csv`` rows, TensorBoard scalars and the progress bar of a SARL run."""
+
+    def __init__(self, out: Path, total: int, start: int, progress: bool) -> None:
+        self.path = out / "training_curve.csv"
+        for path, header in ((self.path, CURVE_FIELDS), (out / "validation.csv", VAL_FIELDS)):
+            if not path.exists():
+                with path.open("w", newline="") as f:
+                    csv.writer(f).writerow(header)
+        self.writer = SummaryWriter(str(out / "tb" / "sarl"))
+        self.outcomes: deque[str] = deque(maxlen=100)
+        self.returns: deque[float] = deque(maxlen=100)
+        self.lengths: deque[int] = deque(maxlen=100)
+        self.episodes, self.start, self.t0 = 0, start, time.perf_counter()
+        self.bar = tqdm(total=total, initial=start, unit="step", disable=not progress,
+                        dynamic_ncols=True)
+
+    def episode(self, outcome: str, ret: float, length: int) -> None:
+        self.outcomes.append(outcome)
+        self.returns.append(ret)
+        self.lengths.append(length)
+        self.episodes += 1
+
+    def row(self, steps: int, loss: float, epsilon: float) -> None:
+        n = max(len(self.outcomes), 1)
+        rates = {k: sum(o == k for o in self.outcomes) / n
+                 for k in ("goal", "collision", "timeout")}
+        elapsed = time.perf_counter() - self.t0
+        speed = (steps - self.start) / max(elapsed, 1e-9)
+        reward = float(np.mean(self.returns)) if self.returns else float("nan")
+        length = float(np.mean(self.lengths)) if self.lengths else float("nan")
+        with self.path.open("a", newline="") as f:
+            csv.writer(f).writerow([steps, self.episodes, reward, length, rates["goal"],
+                                    rates["collision"], rates["timeout"], speed, elapsed])
+        for k, v in {**{f"sinrl/{k}_rate": v for k, v in rates.items()},
+                     "rollout/ep_rew_mean": reward, "train/loss": loss,
+                     "train/epsilon": epsilon, "sinrl/steps_per_s": speed}.items():
+            self.writer.add_scalar(k, v, steps)
+        self.bar.set_postfix(steps_s=f"{speed:,.0f}", reward=f"{reward:.2f}",
+                             goal=f"{rates['goal']:.0%}")
+
+    def validation(self, steps: int, rates: dict[str, float]) -> None:
+        for k, v in rates.items():
+            self.writer.add_scalar(f"validation/{k}", v, steps)
+        with (self.path.parent / "validation.csv").open("a", newline="") as f:
+            csv.writer(f).writerow([steps, *rates.values()])
+
+    def close(self) -> None:
+        self.bar.close()
+        self.writer.close()
+
+
+def _latest(directory: Path) -> Path | None:
+    ckpts = sorted(directory.glob("ckpt_*_steps.pt"),
+                   key=lambda p: int(re.search(r"_(\d+)_steps", p.name).group(1)))
+    return ckpts[-1] if ckpts else None
+
+
+def epsilon_at(steps: int, cfg: SarlTrainConfig) -> float:
+    frac = min(steps / cfg.epsilon_decay, 1.0)
+    return cfg.epsilon_start + frac * (cfg.epsilon_end - cfg.epsilon_start)
+
+
+def validate(policy: SarlPolicy, env: CrowdNavVecEnv, episodes: int,
+             seed: int) -> dict[str, float]:
+    """Outcome rates (%) of ``episodes`` greedy episodes, split evenly over the envs; the env
+    is reseeded with ``seed`` each time, so every checkpoint meets the same episodes."""
+    env.seed(seed)
+    env.reset()
+    n = env.num_envs
+    quota = episodes // n + (np.arange(n) < episodes % n)
+    finished = np.zeros(n, np.int64)
+    counts = {"goal": 0, "collision": 0, "timeout": 0}
+    while np.any(finished < quota):
+        _, _, done, infos = env.step(policy.predict_state(env.core.sim.state,
+                                                          env.core.sim_config))
+        for e in np.flatnonzero(done & (finished < quota)):
+            counts[infos[e]["episode_metrics"]["outcome"]] += 1
+            finished[e] += 1
+    return {f"{k}_rate": 100.0 * v / episodes for k, v in counts.items()}
+
+
+@dataclass
+class Progress:
+    """Everything a checkpoint holds besides the weights."""
+
+    steps: int = 0
+    il_losses: tuple[float, ...] = ()
+    validation: tuple[tuple[int, float, float, float], ...] = ()  # (steps, goal, col, to)
+    best_step: int = -1
+    best_score: float = -np.inf
+
+
+def _checkpoint(out: Path, network, target, optimizer, best, progress: Progress) -> None:
+    path = out / "checkpoints" / f"ckpt_{progress.steps}_steps.pt"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"network": network.state_dict(), "target": target.state_dict(),
+                "optimizer": optimizer.state_dict(), "best": best,
+                "progress": json.dumps(asdict(progress))}, path)
+
+
+def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
+               progress: bool = True, checkpoint_every: int = 100_000) -> Path:
+    """Train SARL as described by :func:`sinrl.train.runner.resolve_config` (algo ``sarl``)
+    into ``out``; ``config["steps"]`` counts RL env-steps (imitation comes first).
+
+    The saved policy is the checkpoint with the best validation score (goal % minus
+    collision %; ``val_episodes`` greedy episodes on validation seeds every ``val_every``
+    env-steps, the imitation-only network included), as CrowdNav's validation does;
+    ``policy.json`` records every validation and the chosen step.
+    """
+    from sinrl.train.io import save_policy
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(2)  # the lookahead batches are large (E x 86 x n rows)
+    cfg = SarlTrainConfig(**config["sarl_train"])
+    sarl = SarlConfig.from_dict(config["sarl"])
+    sim, reward_cfg = SimConfig.from_dict(config["sim"]), RewardConfig(**config["reward"])
+    torch.manual_seed(config["seed"])
+    network = ValueNetwork(sarl)
+    optimizer = torch.optim.Adam(network.parameters(), lr=cfg.learning_rate)
+    env = make_vec_env(sim.scenario, cfg.n_envs, seed=config["seed"] * SEED_STRIDE,
+                       sim_config=sim, reward_config=reward_cfg)
+    val_env = make_vec_env(sim.scenario, min(cfg.n_envs, cfg.val_episodes),
+                           sim_config=sim, reward_config=reward_cfg)
+    latest = _latest(out / "checkpoints") if resume else None
+    if resume and latest is None:
+        raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
+    if latest is not None:
+        ckpt = torch.load(latest, weights_only=True)
+        network.load_state_dict(ckpt["network"])
+        target = copy.deepcopy(network)
+        target.load_state_dict(ckpt["target"])
+        optimizer.load_state_dict(ckpt["optimizer"])
+        best = ckpt["best"]
+        state = json.loads(ckpt["progress"])
+        run = Progress(**{k: tuple(map(tuple, v)) if k == "validation" else
+                          (tuple(v) if isinstance(v, list) else v) for k, v in state.items()})
+    else:
+        (out / "config.json").write_text(json.dumps(config, indent=1))
+        run = Progress()
+        if cfg.il_episodes > 0:
+            states, values = demonstrations(env, cfg.il_episodes, sarl.gamma, progress)
+            run.il_losses = tuple(fit_values(network, states, values, cfg.il_epochs,
+                                             cfg.il_learning_rate, cfg.batch_size,
+                                             config["seed"], progress))
+        target, best = copy.deepcopy(network), copy.deepcopy(network.state_dict())
+    policy = SarlPolicy(network, reward_cfg)
+    best = rl_loop(env, val_env, policy, target, optimizer, cfg, run, best, config["steps"],
+                   out, config["seed"], progress, checkpoint_every)
+    network.load_state_dict(best)
+    spec = {"algo": "sarl", "obs_config": asdict(ObservationConfig()), "sarl": sarl.to_dict(),
+            "sarl_train": asdict(cfg), "reward": reward_cfg.to_dict(),
+            "trained_on": config["scenario"], "seed": config["seed"],
+            "timesteps": config["steps"], "human_model": sim.human_model,
+            "il_losses": list(run.il_losses), "selected_step": run.best_step,
+            "validation": [dict(zip(("steps", "goal_rate", "collision_rate", "timeout_rate"),
+                                    v, strict=True)) for v in run.validation]}
+    save_policy(network, out, spec)
+    return out
+
+
+def _validate_and_keep(policy, val_env, cfg, run: Progress, best, curve, seed: int) -> dict:
+    """Validate the current weights; returns the best weights so far."""
+    rates = validate(policy, val_env, cfg.val_episodes,
+                     VALIDATION_SEED_OFFSET + seed * SEED_STRIDE)
+    run.validation = (*run.validation, (run.steps, rates["goal_rate"],
+                                        rates["collision_rate"], rates["timeout_rate"]))
+    score = rates["goal_rate"] - rates["collision_rate"]
+    curve.validation(run.steps, rates)
+    if score > run.best_score:
+        run.best_score, run.best_step = score, run.steps
+        best = copy.deepcopy(policy.network.state_dict())
+    return best
+
+
+def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
+            target: ValueNetwork, optimizer, cfg: SarlTrainConfig, run: Progress, best: dict,
+            total: int, out: Path, seed: int, progress: bool, checkpoint_every: int) -> dict:
+    """Epsilon-greedy RL from ``run.steps`` to ``total`` env-steps (see the module
+    docstring); returns the best validated weights."""
+    network, sim = policy.network, env.core.sim_config
+    rng = np.random.default_rng([seed, run.steps])
+    env.seed(seed * SEED_STRIDE + 1 + run.steps)  # fresh episodes after imitation or a resume
+    env.reset()
+    memory = ReplayMemory(cfg.capacity, sim.agents - 1)
+    curve = Curve(out, total, run.steps, progress)
+    if not run.validation:
+        best = _validate_and_keep(policy, val_env, cfg, run, best, curve, seed)
+    ep_return, ep_length = np.zeros(env.num_envs), np.zeros(env.num_envs, np.int64)
+    loss, last_row, last_ckpt = float("nan"), run.steps, run.steps
+    while run.steps < total:
+        state = env.core.sim.state
+        joint = state_joint(state)
+        epsilon = epsilon_at(run.steps, cfg)
+        action = policy.predict_state(state, sim, epsilon=epsilon, rng=rng)
+        _, reward, done, infos = env.step(action)
+        bootstrap = np.where(done, 0.0, policy.config.gamma)
+        memory.push(joint, reward, state_joint(env.core.sim.state), bootstrap)
+        ep_return += reward
+        ep_length += 1
+        for e in np.flatnonzero(done):
+            curve.episode(infos[e]["episode_metrics"]["outcome"], ep_return[e], ep_length[e])
+            ep_return[e], ep_length[e] = 0.0, 0
+        prev = run.steps
+        run.steps += env.num_envs
+        curve.bar.update(env.num_envs)
+        if memory.size >= cfg.batch_size:
+            loss = td_update(network, target, optimizer, memory.sample(cfg.batch_size, rng))
+        if run.steps // cfg.target_update > prev // cfg.target_update:
+            target.load_state_dict(network.state_dict())
+        if run.steps - last_row >= 4096 or run.steps >= total:
+            curve.row(run.steps, loss, epsilon)
+            last_row = run.steps
+        if run.steps // cfg.val_every > prev // cfg.val_every or run.steps >= total:
+            best = _validate_and_keep(policy, val_env, cfg, run, best, curve, seed)
+        if run.steps - last_ckpt >= checkpoint_every or run.steps >= total:
+            _checkpoint(out, network, target, optimizer, best, run)
+            last_ckpt = run.steps
+    curve.close()
+    return best

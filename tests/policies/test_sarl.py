@@ -1,0 +1,132 @@
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from sinrl.envs import RewardConfig, make_vec_env
+from sinrl.policies.sarl import (
+    SarlConfig,
+    SarlPolicy,
+    ValueNetwork,
+    action_set,
+    joint_state,
+    state_joint,
+)
+from sinrl.sim import CrowdState, SimConfig
+
+CONFIG = SimConfig(scenario="circle_crossing", n_agents=3)
+NO_REWARD = RewardConfig(goal=0, collision=0, timeout=0, progress=0, retreat=0, velocity=0,
+                         proxemic=0)
+
+
+def open_field() -> CrowdState:
+    """Robot at the origin facing +x, goal 5 m ahead; two humans far away."""
+    s = CrowdState.zeros(1, 3)
+    s.pos[0] = [[0.0, 0.0], [-8.0, 8.0], [-8.0, -8.0]]
+    s.goal[0, 0] = [5.0, 0.0]
+    s.radius[:] = 0.3
+    return s
+
+
+class MinusGoalDistance(torch.nn.Module):
+    """A hand-made value function: V(s) = -d_g (joint feature 0)."""
+
+    config = SarlConfig()
+
+    def forward(self, joint):
+        return -joint[:, 0, 0]
+
+
+class PreferLeft(MinusGoalDistance):
+    """V(s) = robot heading in the goal frame: turning left is best."""
+
+    def forward(self, joint):
+        return joint[:, 0, 2]
+
+
+def test_action_set_layout():
+    a = action_set(5, 17)
+    assert a.shape == (86, 2)
+    np.testing.assert_array_equal(a[0], [-1.0, 0.0])  # standing still
+    speeds = np.unique((a[1:, 0] + 1) / 2)
+    assert len(speeds) == 5 and speeds.max() == pytest.approx(1.0) and speeds.min() > 0
+    assert np.all(np.diff(speeds) > 0) and np.all(np.diff(np.diff(speeds)) > 0)  # exponential
+    turns = np.unique(a[1:, 1])
+    assert len(turns) == 17 and turns[0] == -1.0 and turns[-1] == 1.0 and 0.0 in turns
+
+
+def test_joint_state_hand_case():
+    # robot at the origin, goal straight up (+y): the goal frame is rotated by pi/2
+    pos = np.array([[[0.0, 0.0], [0.0, 2.0]]])
+    vel = np.array([[[0.0, 1.0], [1.0, 0.0]]])
+    j = joint_state(pos, vel, np.array([math.pi / 2]), np.array([[0.0, 5.0]]), np.array([0.8]),
+                    np.array([[0.3, 0.4]]))
+    assert j.shape == (1, 1, 13)
+    np.testing.assert_allclose(j[0, 0], [5.0, 0.8, 0.0, 0.3, 1.0, 0.0,  # robot, goal frame
+                                         2.0, 0.0, 0.0, -1.0, 0.4, 2.0, 0.7], atol=1e-6)
+
+
+def test_lookahead_chooses_the_best_action_of_a_hand_made_value_function():
+    state = open_field()
+    straight = SarlPolicy(MinusGoalDistance(), NO_REWARD).predict_state(state, CONFIG)
+    np.testing.assert_allclose(straight, [[1.0, 0.0]])  # full speed straight at the goal
+    left = SarlPolicy(PreferLeft(), NO_REWARD).predict_state(state, CONFIG)
+    assert left[0, 1] == 1.0  # the largest left turn
+
+
+def test_q_values_are_reward_plus_discounted_value():
+    state = open_field()
+    policy = SarlPolicy(MinusGoalDistance(), RewardConfig())
+    q = policy.q_values(state, CONFIG)
+    zero_reward = SarlPolicy(MinusGoalDistance(), NO_REWARD).q_values(state, CONFIG)
+    step = (policy.actions[:, 0] + 1) / 2 * CONFIG.dt  # v_pref 1
+    turn = math.pi / 4 * policy.actions[:, 1]
+    after = np.hypot(5.0 - step * np.cos(turn), step * np.sin(turn))
+    assert q.shape == (1, 86)
+    # the reward is the progress term alone here (no human within r_SI, no event)
+    np.testing.assert_allclose(q[0] - zero_reward[0], RewardConfig().progress * (5.0 - after),
+                               atol=1e-6)
+    # Q = 0 + gamma V(s') with V = -d_g
+    np.testing.assert_allclose(zero_reward[0], -after * 0.99, atol=1e-5)
+
+
+def test_lookahead_sees_a_collision_as_terminal():
+    state = open_field()
+    state.pos[0, 1] = [0.5, 0.0]  # a human right in front
+    policy = SarlPolicy(MinusGoalDistance(), RewardConfig())
+    q = policy.q_values(state, CONFIG)
+    fast_straight = int(np.flatnonzero((policy.actions == [1.0, 0.0]).all(1))[0])
+    r = RewardConfig()
+    # collision, no bootstrap; the human is within r_SI (velocity term) and, with the assumed
+    # 0.5 m proxemic radius, intruded on
+    assert q[0, fast_straight] == pytest.approx(-r.collision - r.velocity * 1.0 - r.proxemic)
+    assert policy.predict_state(state, CONFIG)[0, 0] < 1.0
+
+
+def test_attention_split_equals_the_concatenated_input():
+    torch.manual_seed(0)
+    net = ValueNetwork()
+    joint = torch.randn(4, 6, 13)
+    embed = net.mlp1(joint)
+    scores = net.attention(torch.cat([embed, embed.mean(1, keepdim=True).expand_as(embed)], 2))
+    torch.testing.assert_close(net.attention_weights(joint), torch.softmax(scores[..., 0], 1))
+
+
+def test_value_network_is_permutation_invariant_and_batches_envs():
+    torch.manual_seed(0)
+    net = ValueNetwork()
+    env = make_vec_env("random", 4, seed=3)
+    env.reset()
+    joint = torch.from_numpy(state_joint(env.core.sim.state))
+    assert joint.shape == (4, 9, 13)
+    perm = torch.randperm(9)
+    torch.testing.assert_close(net(joint), net(joint[:, perm]))
+    torch.testing.assert_close(net(joint)[2:3], net(joint[2:3]))
+
+
+def test_bad_config():
+    with pytest.raises(ValueError, match="sarl.gamma"):
+        SarlConfig(gamma=1.5)
+    with pytest.raises(ValueError, match="sarl.mlp1"):
+        SarlConfig(mlp1=())
