@@ -1,7 +1,7 @@
 """Evaluation throughput of the state-planning baselines in the batched env.
 
 SARL's lookahead scores every action of every env in one forward pass of the value network
-(``E x 86`` predicted states); ORCA and SFM robots run the simulator's compiled human models.
+(``E x 102`` predicted states); ORCA and SFM robots run the simulator's compiled human models.
 Setting: ``circle_crossing`` (8 agents), deterministic actions, episodes auto-reset, an
 untrained SARL network (the cost does not depend on the weights), torch on 2 threads.
 

@@ -33,4 +33,4 @@ def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
 def test_reproduce_smoke(tmp_path):
     assert main(["reproduce", "--budget", "smoke", "--out", str(tmp_path), "--no-progress"]) == 0
     assert (tmp_path / "report/report.md").exists()
-    assert len(list((tmp_path / "runs").rglob("policy.json"))) == 9
+    assert len(list((tmp_path / "runs").rglob("policy.json"))) == 12  # 4 approaches x 3

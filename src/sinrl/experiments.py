@@ -1,9 +1,10 @@
 """The paper's experiment grid in one call: train every approach on every scenario for every
 seed, then :func:`sinrl.eval.report.report` (``sinrl reproduce``).
 
-Budgets: ``full`` is the paper's (6e6 steps on the circle scenarios, 1e7 on ``random``, 10
-seeds, 200 evaluation episodes); ``smoke`` is a tiny grid that checks the whole pipeline in
-minutes. SARL joins the grid when its trainer lands (issue 6).
+Budgets: ``full`` is the paper's (PPO approaches: 6e6 steps on the circle scenarios, 1e7 on
+``random``, 10 seeds; SARL: 3,000 imitation episodes + 1e6 RL steps, 5 seeds as in the paper;
+200 evaluation episodes; the ORCA and SFM robots are evaluated beside them); ``smoke`` is a
+tiny grid that checks the whole pipeline in minutes.
 """
 
 from __future__ import annotations
@@ -15,22 +16,37 @@ from sinrl.eval.report import report
 from sinrl.sim import SCENARIOS
 from sinrl.train import resolve_config, train_run
 
-APPROACHES = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo")
+APPROACHES = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl")
 
 
 @dataclass(frozen=True)
 class Budget:
+    """Steps per scenario, seeds and config overrides of the PPO approaches; SARL's own."""
+
     steps: dict[str, int]
     seeds: int
     episodes: int
     overrides: dict | None = None
+    sarl_steps: int = 1_000_000
+    sarl_seeds: int = 5
+    sarl_overrides: dict | None = None
+
+    def plan(self, algo: str, scenario: str) -> tuple[int, int, dict | None]:
+        """``(steps, seeds, overrides)`` of one approach on one scenario."""
+        if algo == "sarl":
+            return self.sarl_steps, self.sarl_seeds, self.sarl_overrides
+        return self.steps[scenario], self.seeds, self.overrides
 
 
 BUDGETS = {
     "full": Budget({"circle_interaction": 6_000_000, "circle_crossing": 6_000_000,
                     "random": 10_000_000}, seeds=10, episodes=200),
     "smoke": Budget(dict.fromkeys(SCENARIOS, 256), seeds=1, episodes=4,
-                    overrides={"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4}}),
+                    overrides={"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4}},
+                    sarl_steps=64, sarl_seeds=1,
+                    sarl_overrides={"sarl_train": {"il_episodes": 4, "il_epochs": 1,
+                                                   "n_envs": 4, "batch_size": 32,
+                                                   "val_episodes": 4}}),
 }
 
 
@@ -43,12 +59,12 @@ def reproduce(budget: str, out: str | Path, progress: bool = True) -> Path:
     out = Path(out)
     for algo in APPROACHES:
         for scenario in SCENARIOS:
-            for seed in range(b.seeds):
+            steps, seeds, overrides = b.plan(algo, scenario)
+            for seed in range(seeds):
                 run = out / "runs" / algo / scenario / f"seed_{seed}"
                 if (run / "policy.json").exists():
                     continue
-                config = resolve_config(algo, scenario, seed, b.steps[scenario], None, "orca",
-                                        b.overrides)
+                config = resolve_config(algo, scenario, seed, steps, None, "orca", overrides)
                 train_run(config, run, resume=(run / "checkpoints").exists(),
                           progress=progress)
     return report(out / "runs", out / "report", b.episodes, progress=progress)

@@ -39,20 +39,22 @@ class MinusGoalDistance(torch.nn.Module):
 
 
 class PreferLeft(MinusGoalDistance):
-    """V(s) = robot heading in the goal frame: turning left is best."""
+    """V(s) = robot heading in the goal frame (minus 10, below the reward's bound on any
+    return): turning left is best."""
 
     def forward(self, joint):
-        return joint[:, 0, 2]
+        return joint[:, 0, 2] - 10.0
 
 
 def test_action_set_layout():
     a = action_set(5, 17)
-    assert a.shape == (86, 2)
-    np.testing.assert_array_equal(a[0], [-1.0, 0.0])  # standing still
-    speeds = np.unique((a[1:, 0] + 1) / 2)
+    assert a.shape == (102, 2)
+    np.testing.assert_array_equal(a[8], [-1.0, 0.0])  # standing still
+    assert np.all(a[:17, 0] == -1.0)  # turning in place
+    speeds = np.unique((a[17:, 0] + 1) / 2)
     assert len(speeds) == 5 and speeds.max() == pytest.approx(1.0) and speeds.min() > 0
     assert np.all(np.diff(speeds) > 0) and np.all(np.diff(np.diff(speeds)) > 0)  # exponential
-    turns = np.unique(a[1:, 1])
+    turns = np.unique(a[:, 1])
     assert len(turns) == 17 and turns[0] == -1.0 and turns[-1] == 1.0 and 0.0 in turns
 
 
@@ -83,12 +85,32 @@ def test_q_values_are_reward_plus_discounted_value():
     step = (policy.actions[:, 0] + 1) / 2 * CONFIG.dt  # v_pref 1
     turn = math.pi / 4 * policy.actions[:, 1]
     after = np.hypot(5.0 - step * np.cos(turn), step * np.sin(turn))
-    assert q.shape == (1, 86)
+    assert q.shape == (1, 102)
     # the reward is the progress term alone here (no human within r_SI, no event)
     np.testing.assert_allclose(q[0] - zero_reward[0], RewardConfig().progress * (5.0 - after),
                                atol=1e-6)
     # Q = 0 + gamma V(s') with V = -d_g
     np.testing.assert_allclose(zero_reward[0], -after * 0.99, atol=1e-5)
+
+
+class Optimistic(MinusGoalDistance):
+    """V(s) = 10 everywhere: more than any return the reward allows."""
+
+    def forward(self, joint):
+        return torch.full((len(joint),), 10.0)
+
+
+def test_an_overestimated_value_cannot_keep_the_robot_beside_its_goal():
+    state = open_field()
+    state.pos[0, 0] = [4.68, 0.0]  # 0.32 m before the goal, facing it
+    policy = SarlPolicy(Optimistic(), RewardConfig())
+    q = policy.q_values(state, CONFIG)
+    stand = int(np.flatnonzero((policy.actions == [-1.0, 0.0]).all(1))[0])
+    # V is clipped to the goal bonus plus progress over the remaining distance
+    assert q[0, stand] == pytest.approx(0.99 * (4.0 + 0.1 * 0.32))
+    action = policy.predict_state(state, CONFIG)
+    after = state.pos[0, 0, 0] + (action[0, 0] + 1) / 2 * CONFIG.dt
+    assert after >= 5.0 - CONFIG.goal_tolerance  # it enters the goal zone
 
 
 def test_lookahead_sees_a_collision_as_terminal():

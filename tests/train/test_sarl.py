@@ -115,3 +115,18 @@ def test_cli_eval_and_render_accept_orca_and_sarl(tmp_path, capsys):
         main(["energy", "--model", "orca", "--scenario", "random", "--out", str(tmp_path / "e")])
     assert exc.value.code == 2
     assert "energy" in capsys.readouterr().err
+
+
+def test_minibatches_keep_a_share_of_demonstrations():
+    from sinrl.train.sarl import ReplayMemory, mixed_batch
+
+    memory = ReplayMemory(50, 2)
+    memory.push(np.ones((40, 2, 13), np.float32), np.full(40, 0.5, np.float32),
+                np.ones((40, 2, 13), np.float32), np.full(40, 0.99, np.float32))
+    demos = (np.zeros((10, 2, 13), np.float32), np.full(10, 3.0, np.float32))
+    state, reward, nxt, bootstrap = mixed_batch(memory, demos, 20, 0.25,
+                                                np.random.default_rng(0))
+    assert state.shape == (20, 2, 13)
+    assert (reward == 3.0).sum() == 5 and (bootstrap[reward == 3.0] == 0).all()  # MC targets
+    assert (reward == 0.5).sum() == 15 and (bootstrap[reward == 0.5] == 0.99).all()
+    assert mixed_batch(memory, None, 20, 0.25, np.random.default_rng(0))[0].shape == (20, 2, 13)

@@ -9,9 +9,14 @@ lookahead over a discrete unicycle action set.
   embedding and the mean embedding (the global state, 100-100-1), softmax pooling of a second
   MLP's features (100-50), value MLP on the robot's state and the pooled feature
   (150-100-100-1): the sizes of CrowdNav's ``sarl`` config.
-* :func:`action_set`: 5 speeds spaced exponentially in ``(0, v_pref]`` x 17 heading changes
-  evenly in ``[-max_dtheta, max_dtheta]``, plus standing still: 86 actions (CrowdNav's layout
-  for a unicycle, PD 17 rotations instead of 16 so that driving straight is in the set).
+* :func:`action_set`: speed 0 and 5 speeds spaced exponentially in ``(0, v_pref]``, each with
+  17 heading changes evenly in ``[-max_dtheta, max_dtheta]``: 102 actions. CrowdNav's
+  unicycle set (5 x 16 + stop) is changed in two ways (PD): 17 rotations so that straight
+  ahead is one, and turning in place (our unicycle can; CrowdNav's set cannot re-orient
+  without moving).
+* :meth:`SarlPolicy.bounded`: ``V(s')`` is clipped to the largest return the reward allows;
+  without it an overestimate beside the goal made standing still beat entering the goal zone
+  (measured: every timeout of a 500-episode imitation policy, 95 % -> 99.5 % goal).
 * :class:`SarlPolicy`: for every env and action at once, the robot moves (unicycle), the humans
   keep their velocity for one step, the reward of that step is estimated with the socially
   integrated reward (humans' proxemic radii unknown: ``assumed_proxemic``, PD 0.5 m, the
@@ -45,10 +50,9 @@ JOINT_FEATURES = SELF_FEATURES + HUMAN_FEATURES
 class SarlConfig:
     """SARL's network sizes, action set and lookahead constants (CrowdNav's where it has one).
 
-    ``gamma`` is the discount per step, PD 0.99 as for PPO (CrowdNav discounts
-    ``0.9 ** (dt v_pref)`` per step, a horizon of ~40 steps: under the socially integrated
-    reward that makes waiting for the crowd to pass look better than the distant goal bonus,
-    and RL then drifts toward timeouts).
+    ``gamma`` is the discount per step, PD 0.99 as for PPO, so that both learn the same
+    discounted return of the same reward (CrowdNav discounts ``0.9 ** (dt v_pref)`` per step,
+    0.975-0.987 here).
     """
 
     mlp1: tuple[int, ...] = (150, 100)
@@ -81,11 +85,14 @@ class SarlConfig:
 
 
 def action_set(speeds: int = 5, rotations: int = 17) -> np.ndarray:
-    """``(speeds * rotations + 1, 2)`` normalized actions; row 0 is standing still."""
+    """``((speeds + 1) * rotations, 2)`` normalized actions: speed 0 (turning in place) and
+    ``speeds`` exponentially spaced speeds, each with every heading change; row
+    ``rotations // 2`` (odd ``rotations``) is standing still."""
     frac = (np.exp(np.arange(1, speeds + 1) / speeds) - 1.0) / (math.e - 1.0)
+    frac = np.concatenate([[0.0], frac])
     turn = np.linspace(-1.0, 1.0, rotations) if rotations > 1 else np.zeros(1)
     grid = np.stack(np.meshgrid(2.0 * frac - 1.0, turn, indexing="ij"), -1).reshape(-1, 2)
-    return np.concatenate([[[-1.0, 0.0]], grid]).astype(np.float32)
+    return grid.astype(np.float32)
 
 
 def joint_state(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, goal: np.ndarray,
@@ -237,8 +244,19 @@ class SarlPolicy:
         pred, reward, terminal = one_step_lookahead(
             state, self.actions, sim_config, self.reward_config, self.config.assumed_proxemic)
         e, a = reward.shape
-        nxt = self.values(state_joint(pred)).reshape(e, a)
+        joint = state_joint(pred)
+        nxt = self.bounded(self.values(joint), joint).reshape(e, a)
         return reward + np.where(terminal, 0.0, self.config.gamma * nxt)
+
+    def bounded(self, values, joint):
+        """``values`` clipped to the largest return the reward allows from each state, the
+        goal bonus plus the progress reward for the whole distance (every other term is a
+        penalty): beside the goal an overestimated ``V`` would otherwise make standing still
+        look better than entering the goal zone. Works on numpy arrays and tensors."""
+        c = self.reward_config
+        bound = c.goal + c.progress * joint[:, 0, 0]
+        return np.minimum(values, bound) if isinstance(values, np.ndarray) \
+            else torch.minimum(values, bound)
 
     def predict_state(self, state: CrowdState, sim_config: SimConfig,
                       deterministic: bool = True, epsilon: float = 0.0,

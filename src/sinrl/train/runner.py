@@ -10,8 +10,8 @@ Run folder::
     DIR/policy.json          how to rebuild  }
 
 Threads (PD): torch runs on one thread while collecting rollouts (small batches are slower
-on two) and on ``update_threads`` during PPO updates (large batched matmuls); the simulator's
-numba kernels use every core.
+on two) and on :func:`~sinrl.train.threads.batch_threads` (2) during PPO updates (large
+batched matmuls); the simulator's numba kernels use every core.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from sinrl.train.algorithms import ALGORITHMS, get_algorithm, policy_kwargs, wit
 from sinrl.train.callbacks import CurveCallback
 from sinrl.train.io import save_policy
 from sinrl.train.sarl import SarlTrainConfig, train_sarl
+from sinrl.train.threads import batch_threads
 
 TRAIN_SEED_STRIDE = 10_000  # env e of training seed k is seeded k * 10_000 + e
 #: every algorithm ``sinrl train --algo`` accepts
@@ -52,15 +53,13 @@ class SinrlPPO(PPO):
     """SB3 PPO that switches torch's thread count between rollouts and updates and
     quantizes the spiking weights once per rollout (they only change in :meth:`train`)."""
 
-    update_threads = 2
-
     def collect_rollouts(self, *args, **kwargs) -> bool:
         with frozen_weights(self.policy):
             return super().collect_rollouts(*args, **kwargs)
 
     def train(self) -> None:
         before = torch.get_num_threads()
-        torch.set_num_threads(self.update_threads)
+        torch.set_num_threads(batch_threads())
         try:
             super().train()
         finally:

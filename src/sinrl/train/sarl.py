@@ -7,18 +7,24 @@
 2. **RL**: epsilon-greedy lookahead (``epsilon`` decays linearly from ``epsilon_start`` to
    ``epsilon_end`` over ``epsilon_decay`` env-steps), transitions in a replay memory of
    ``capacity`` states, one minibatch per vectorized step on the TD target
-   ``r + gamma V_target(s')`` (``r`` alone where the episode ended), and the
-   target network copied every ``target_update`` env-steps.
+   ``r + gamma V_target(s')`` (``r`` alone where the episode ended; ``V_target`` clipped as
+   in the lookahead), and the target network copied every ``target_update`` env-steps.
+   A ``demo_fraction`` of every minibatch are demonstration states with their returns
+   (CrowdNav starts RL on a memory full of its demonstrations; here they stay).
+3. **Validation**: ``val_episodes`` greedy episodes on their own seeds after imitation and
+   every ``val_every`` env-steps; the best network (goal % minus collision %) is saved.
 
 PD where CrowdNav differs or is silent: Adam instead of SGD (IL lr 1e-3, RL lr 1e-4), 32
-parallel envs, one minibatch of 256 per vectorized step, timeouts treated as terminal, and
-epsilon 0.1 -> 0.01 over 100k steps instead of CrowdNav's 0.5 -> 0.1: the TD targets
-evaluate the exploring robot, and under the socially integrated reward the value of a
-half-random robot near humans is so low that the greedy lookahead learns to wait for the
-crowd to pass (measured on circle crossing after imitation: 96 % goal, then 60-80 % with
-timeouts after 100k RL steps at epsilon 0.5 -> 0.1; 98 % at 0.1 -> 0.01).
-A run folder matches the PPO algorithms': ``config.json``, ``training_curve.csv``, ``tb/``,
-``checkpoints/`` (resumable), ``policy.json`` + ``model.safetensors``.
+parallel envs, one minibatch of 256 per vectorized step, timeouts treated as terminal,
+epsilon 0.1 -> 0.01 over 100k steps instead of 0.5 -> 0.1, demonstrations kept (a quarter
+of each minibatch) and validation-based selection. Measured on circle crossing (500
+imitation episodes, 100k RL steps): without the kept demonstrations the greedy lookahead
+drifts into states the value network never saw (fleeing the crowd, standing still) and the
+goal rate falls from 98 % to 88 % within 100k steps; with CrowdNav's epsilon the TD targets
+value a half-random robot and it falls to 60-80 %.
+A run folder matches the PPO algorithms': ``config.json``, ``training_curve.csv``,
+``validation.csv``, ``tb/``, ``checkpoints/`` (resumable), ``policy.json`` +
+``model.safetensors``.
 """
 
 from __future__ import annotations
@@ -45,6 +51,7 @@ from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork, state_join
 from sinrl.sim import SimConfig
 from sinrl.sim.config import check_range
 from sinrl.train.callbacks import CURVE_FIELDS
+from sinrl.train.threads import batch_threads
 
 SEED_STRIDE = 10_000  # env e of training seed k is seeded k * 10_000 + e (as PPO)
 #: validation env ``e`` of seed ``k``: ``VALIDATION_SEED_OFFSET + k * 10_000 + e`` (disjoint
@@ -70,6 +77,7 @@ class SarlTrainConfig:
     n_envs: int = 32
     val_every: int = 100_000
     val_episodes: int = 100
+    demo_fraction: float = 0.25
 
     def __post_init__(self) -> None:
         for name in ("il_episodes", "il_epochs", "batch_size", "capacity", "epsilon_decay",
@@ -77,7 +85,7 @@ class SarlTrainConfig:
             check_range(f"sarl_train.{name}", getattr(self, name), 0 if "il_" in name else 1)
         for name in ("il_learning_rate", "learning_rate"):
             check_range(f"sarl_train.{name}", getattr(self, name), 0.0, low_open=True)
-        for name in ("epsilon_start", "epsilon_end"):
+        for name in ("epsilon_start", "epsilon_end", "demo_fraction"):
             check_range(f"sarl_train.{name}", getattr(self, name), 0.0, 1.0)
 
 
@@ -166,10 +174,27 @@ class ReplayMemory:
                 torch.from_numpy(self.next[idx]), torch.from_numpy(self.bootstrap[idx]))
 
 
-def td_update(network, target, optimizer, batch) -> float:
+def mixed_batch(memory: ReplayMemory, demos: tuple[np.ndarray, np.ndarray] | None,
+                batch: int, fraction: float, rng: np.random.Generator):
+    """A minibatch of which ``fraction`` are demonstration states with their Monte Carlo
+    returns (as terminal transitions: target = return), the rest replayed transitions."""
+    n_demo = int(round(batch * fraction)) if demos is not None else 0
+    state, reward, nxt, bootstrap = memory.sample(batch - n_demo, rng)
+    if n_demo == 0:
+        return state, reward, nxt, bootstrap
+    idx = rng.integers(len(demos[0]), size=n_demo)
+    d_state = torch.from_numpy(demos[0][idx])
+    return (torch.cat([state, d_state]), torch.cat([reward, torch.from_numpy(demos[1][idx])]),
+            torch.cat([nxt, d_state]), torch.cat([bootstrap, torch.zeros(n_demo)]))
+
+
+def td_update(policy: SarlPolicy, target: ValueNetwork, optimizer, batch) -> float:
+    """One step on ``(V(s) - r - bootstrap * V_target(s'))^2``, ``V_target`` clipped as in
+    the lookahead (:meth:`SarlPolicy.bounded`)."""
     state, reward, nxt, bootstrap = batch
+    network = policy.network
     with torch.no_grad():
-        y = reward + bootstrap * target(nxt)
+        y = reward + bootstrap * policy.bounded(target(nxt), nxt)
     loss = torch.nn.functional.mse_loss(network(state), y)
     optimizer.zero_grad()
     loss.backward()
@@ -292,7 +317,7 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    torch.set_num_threads(2)  # the lookahead batches are large (E x 86 x n rows)
+    torch.set_num_threads(batch_threads())  # the lookahead batches are large (E x 102 x n)
     cfg = SarlTrainConfig(**config["sarl_train"])
     sarl = SarlConfig.from_dict(config["sarl"])
     sim, reward_cfg = SimConfig.from_dict(config["sim"]), RewardConfig(**config["reward"])
@@ -316,18 +341,21 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
         state = json.loads(ckpt["progress"])
         run = Progress(**{k: tuple(map(tuple, v)) if k == "validation" else
                           (tuple(v) if isinstance(v, list) else v) for k, v in state.items()})
-    else:
+    # the same seeded env gives the same demonstrations again on a resume
+    demos = demonstrations(env, cfg.il_episodes, sarl.gamma, progress) \
+        if cfg.il_episodes > 0 and (latest is None or cfg.demo_fraction > 0) else None
+    if latest is None:
         (out / "config.json").write_text(json.dumps(config, indent=1))
         run = Progress()
-        if cfg.il_episodes > 0:
-            states, values = demonstrations(env, cfg.il_episodes, sarl.gamma, progress)
-            run.il_losses = tuple(fit_values(network, states, values, cfg.il_epochs,
+        if demos is not None:
+            run.il_losses = tuple(fit_values(network, *demos, cfg.il_epochs,
                                              cfg.il_learning_rate, cfg.batch_size,
                                              config["seed"], progress))
         target, best = copy.deepcopy(network), copy.deepcopy(network.state_dict())
     policy = SarlPolicy(network, reward_cfg)
     best = rl_loop(env, val_env, policy, target, optimizer, cfg, run, best, config["steps"],
-                   out, config["seed"], progress, checkpoint_every)
+                   out, config["seed"], progress, checkpoint_every,
+                   demos if cfg.demo_fraction > 0 else None)
     network.load_state_dict(best)
     spec = {"algo": "sarl", "obs_config": asdict(ObservationConfig()), "sarl": sarl.to_dict(),
             "sarl_train": asdict(cfg), "reward": reward_cfg.to_dict(),
@@ -356,7 +384,8 @@ def _validate_and_keep(policy, val_env, cfg, run: Progress, best, curve, seed: i
 
 def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
             target: ValueNetwork, optimizer, cfg: SarlTrainConfig, run: Progress, best: dict,
-            total: int, out: Path, seed: int, progress: bool, checkpoint_every: int) -> dict:
+            total: int, out: Path, seed: int, progress: bool, checkpoint_every: int,
+            demos: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
     """Epsilon-greedy RL from ``run.steps`` to ``total`` env-steps (see the module
     docstring); returns the best validated weights."""
     network, sim = policy.network, env.core.sim_config
@@ -386,7 +415,8 @@ def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
         run.steps += env.num_envs
         curve.bar.update(env.num_envs)
         if memory.size >= cfg.batch_size:
-            loss = td_update(network, target, optimizer, memory.sample(cfg.batch_size, rng))
+            batch = mixed_batch(memory, demos, cfg.batch_size, cfg.demo_fraction, rng)
+            loss = td_update(policy, target, optimizer, batch)
         if run.steps // cfg.target_update > prev // cfg.target_update:
             target.load_state_dict(network.state_dict())
         if run.steps - last_row >= 4096 or run.steps >= total:
