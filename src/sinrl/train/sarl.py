@@ -376,7 +376,7 @@ def _validate_and_keep(policy, val_env, cfg, run: Progress, best, curve, seed: i
                                         rates["collision_rate"], rates["timeout_rate"]))
     score = rates["goal_rate"] - rates["collision_rate"]
     curve.validation(run.steps, rates)
-    if score > run.best_score:
+    if score >= run.best_score:  # ties: the later, longer-trained network
         run.best_score, run.best_step = score, run.steps
         best = copy.deepcopy(policy.network.state_dict())
     return best
