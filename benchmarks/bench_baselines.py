@@ -10,13 +10,11 @@ untrained SARL network (the cost does not depend on the weights), torch on 2 thr
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
-from pathlib import Path
 
 import torch
+from common import emit, parser
 
 import sinrl
 from sinrl.policies import ModelBasedPolicy, SarlPolicy, ValueNetwork
@@ -41,11 +39,9 @@ def rate(policy, n_envs: int, seconds: float) -> float:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true")
-    parser.add_argument("--seconds", type=float, default=3.0)
-    parser.add_argument("--out")
-    args = parser.parse_args(argv)
+    cli = parser(__doc__)
+    cli.add_argument("--seconds", type=float, default=3.0)
+    args = cli.parse_args(argv)
     torch.set_num_threads(2)
     torch.manual_seed(0)
     policies = {"sarl": SarlPolicy(ValueNetwork()), "orca": ModelBasedPolicy("orca"),
@@ -58,11 +54,7 @@ def main(argv: list[str] | None = None) -> dict:
             v = rate(policy, n, args.seconds)
             result["env_steps_per_s"].setdefault(name, {})[str(n)] = round(v, 1)
             print(f"| {name} | {n} | {v:,.0f} |")
-    if args.out:
-        Path(args.out).write_text(json.dumps(result, indent=1))
-    if args.json:
-        print(json.dumps(result))
-    return result
+    return emit(result, args)
 
 
 if __name__ == "__main__":

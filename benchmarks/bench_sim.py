@@ -10,8 +10,6 @@ so the comparison favours it.
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import platform
 import sys
@@ -19,6 +17,7 @@ import time
 
 import numba
 import numpy as np
+from common import emit, parser
 
 import sinrl
 from sinrl.sim import SimConfig, sample_layout
@@ -81,11 +80,9 @@ def pyrvo_loop_rate(n_envs: int, seconds: float) -> float:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true", help="print one JSON object last")
-    parser.add_argument("--seconds", type=float, default=3.0, help="time per measurement")
-    parser.add_argument("--out", help="also write the JSON object to this file")
-    args = parser.parse_args(argv)
+    cli = parser(__doc__)
+    cli.add_argument("--seconds", type=float, default=3.0, help="time per measurement")
+    args = cli.parse_args(argv)
     rates = {str(n): vec_env_rate(n, args.seconds) for n in (1, 16, 256)}
     loop = pyrvo_loop_rate(64, args.seconds)
     result = {"sinrl_env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
@@ -96,12 +93,7 @@ def main(argv: list[str] | None = None) -> dict:
     print("|---:|---:|---:|---:|")
     for n, v in rates.items():
         print(f"| {n} | {v:,.0f} | {loop:,.0f} | {v / loop:.1f}x |")
-    if args.out:
-        with open(args.out, "w") as f:
-            json.dump({**result, "machine": machine}, f, indent=1)
-    if args.json:
-        print(json.dumps(result))
-    return result
+    return emit(result, args, saved={**result, "machine": machine})
 
 
 if __name__ == "__main__":

@@ -9,12 +9,11 @@ and 16, forward + backward time at batch 256, all with ``torch.set_num_threads(1
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
 
 import torch
+from common import emit, parser
 from torch import nn
 
 from sinrl.envs import ObservationConfig
@@ -75,12 +74,10 @@ def measure(net: nn.Module, repeats: int) -> dict[str, float]:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true")
-    parser.add_argument("--repeats", type=int, default=30)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--out")
-    args = parser.parse_args(argv)
+    cli = parser(__doc__)
+    cli.add_argument("--repeats", type=int, default=30)
+    cli.add_argument("--threads", type=int, default=1)
+    args = cli.parse_args(argv)
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     nets = {"sd": SpikingActor(6, OBS.human_features, SNNConfig(neuron="sd")),
@@ -98,12 +95,7 @@ def main(argv: list[str] | None = None) -> dict:
                "cuba_fwd_bwd_over_mlp": round(results["cuba"]["fwd_bwd_b256_ms"] / mlp, 2)}
     print(f"SD fwd+bwd / MLP: {summary['sd_fwd_bwd_over_mlp']}x (target <= 3); "
           f"CUBA: {summary['cuba_fwd_bwd_over_mlp']}x")
-    if args.out:
-        with open(args.out, "w") as f:
-            json.dump(summary, f, indent=1)
-    if args.json:
-        print(json.dumps(summary))
-    return summary
+    return emit(summary, args)
 
 
 if __name__ == "__main__":

@@ -11,14 +11,13 @@ SD hyperparameters on the same batched env in the same process, one torch thread
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import torch
+from common import emit, parser
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecMonitor
 
@@ -53,11 +52,9 @@ def mlp_rate(steps: int) -> float:
 
 
 def main(argv: list[str] | None = None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true")
-    parser.add_argument("--steps", type=int, default=30_720)
-    parser.add_argument("--out")
-    args = parser.parse_args(argv)
+    cli = parser(__doc__)
+    cli.add_argument("--steps", type=int, default=30_720)
+    args = cli.parse_args(argv)
     rates = {algo: sinrl_rate(algo, args.steps) for algo in ALGORITHMS}
     rates["sb3-mlp"] = mlp_rate(args.steps)
     print("| algorithm | env-steps/s | vs sb3-mlp |")
@@ -66,11 +63,7 @@ def main(argv: list[str] | None = None) -> dict:
         print(f"| {name} | {v:,.0f} | {v / rates['sb3-mlp']:.2f}x |")
     result = {"env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
               "steps": args.steps}
-    if args.out:
-        Path(args.out).write_text(json.dumps(result, indent=1))
-    if args.json:
-        print(json.dumps(result))
-    return result
+    return emit(result, args)
 
 
 if __name__ == "__main__":
