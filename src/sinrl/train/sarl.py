@@ -398,14 +398,17 @@ def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
         best = _validate_and_keep(policy, val_env, cfg, run, best, curve, seed)
     ep_return, ep_length = np.zeros(env.num_envs), np.zeros(env.num_envs, np.int64)
     loss, last_row, last_ckpt = float("nan"), run.steps, run.steps
+    joint = state_joint(env.core.sim.state)
     while run.steps < total:
         state = env.core.sim.state
-        joint = state_joint(state)
         epsilon = epsilon_at(run.steps, cfg)
         action = policy.predict_state(state, sim, epsilon=epsilon, rng=rng)
         _, reward, done, infos = env.step(action)
         bootstrap = np.where(done, 0.0, policy.config.gamma)
-        memory.push(joint, reward, state_joint(env.core.sim.state), bootstrap)
+        # after an end the env has reset: that s' is the next episode's start (not bootstrapped)
+        nxt = state_joint(env.core.sim.state)
+        memory.push(joint, reward, nxt, bootstrap)
+        joint = nxt
         ep_return += reward
         ep_length += 1
         for e in np.flatnonzero(done):
