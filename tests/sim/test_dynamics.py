@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sinrl.sim import COLLISION, GOAL, RUNNING, TIMEOUT, SfmConfig, SimConfig, step
-from sinrl.sim.dynamics import swept_distance, unicycle
+from sinrl.sim.dynamics import swept_distance, swept_distances, unicycle, wrap_angle
 
 CFG = SimConfig(scenario="circle_crossing")
 
@@ -104,3 +104,19 @@ def test_wrong_command_shape_raises(state_factory):
     s = state_factory((0.0, 0.0), [(8.0, 8.0)])
     with pytest.raises(ValueError, match="shape"):
         step(s, np.zeros((2, 2)), CFG)
+
+
+def test_swept_distances_is_the_scalar_check_for_every_pair():
+    rng = np.random.default_rng(0)
+    rel, vel = rng.normal(size=(3, 4, 2)), rng.normal(size=(3, 4, 2)) * 3
+    got = swept_distances(rel, vel, 0.25)
+    assert got.shape == (3, 4)
+    for i in range(3):
+        for j in range(4):
+            assert got[i, j] == swept_distance(*rel[i, j], *vel[i, j], 0.25)
+
+
+def test_wrap_angle_on_floats_and_arrays():
+    assert wrap_angle(math.pi) == pytest.approx(-math.pi)
+    np.testing.assert_allclose(wrap_angle(np.array([0.5, 2 * math.pi + 0.5, -4.0])),
+                               [0.5, 0.5, 2 * math.pi - 4.0])

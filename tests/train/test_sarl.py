@@ -102,8 +102,8 @@ def test_unknown_algo_lists_sarl():
 
 def test_cli_eval_and_render_accept_orca_and_sarl(tmp_path, capsys):
     run = tiny_run(tmp_path)
-    for model in ("orca", "sfm", str(run)):
-        out = tmp_path / f"eval_{len(model)}"
+    for i, model in enumerate(("orca", "sfm", str(run))):
+        out = tmp_path / f"eval_{i}"
         assert main(["eval", "--model", model, "--scenario", "circle_crossing", "--episodes",
                      "4", "--n-envs", "4", "--out", str(out), "--no-progress"]) == 0
         metrics = json.loads((out / "metrics.json").read_text())

@@ -12,21 +12,15 @@ These policies act on the simulator state, not on the observation vector:
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from sinrl.sim.config import SimConfig, check_choice, check_range
-from sinrl.sim.dynamics import model_velocities
+from sinrl.sim.dynamics import model_velocities, wrap_angle
 from sinrl.sim.state import CrowdState
 
 ROBOT_MODELS = ("orca", "sfm")
-
-
-def wrap_angle(angle: np.ndarray) -> np.ndarray:
-    """Angles wrapped to ``[-pi, pi)``."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def unicycle_action(velocity: np.ndarray, heading: np.ndarray, v_pref: np.ndarray,

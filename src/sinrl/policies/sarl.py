@@ -37,9 +37,10 @@ import numpy as np
 import torch
 from torch import nn
 
+from sinrl.envs.core import to_command
 from sinrl.envs.reward import RewardConfig, reward_terms
 from sinrl.sim.config import SimConfig, check_range
-from sinrl.sim.dynamics import COLLISION, GOAL, RUNNING
+from sinrl.sim.dynamics import COLLISION, GOAL, RUNNING, swept_distances, wrap_angle
 from sinrl.sim.state import CrowdState
 
 SELF_FEATURES, HUMAN_FEATURES = 6, 7
@@ -176,14 +177,6 @@ class ValueNetwork(nn.Module):
         return torch.softmax(rest(hidden).squeeze(-1), dim=1)
 
 
-def swept_gap(rel: np.ndarray, rel_vel: np.ndarray, dt: float) -> np.ndarray:
-    """Smallest centre distance along a step of relative motion (as the simulator checks
-    collisions): ``rel``, ``rel_vel`` ``(..., 2)``."""
-    qq = (rel_vel**2).sum(-1)
-    s = np.clip(-(rel * rel_vel).sum(-1) / np.maximum(qq, 1e-12), 0.0, dt)
-    return np.linalg.norm(rel + s[..., None] * rel_vel, axis=-1)
-
-
 def one_step_lookahead(state: CrowdState, actions: np.ndarray, sim_config: SimConfig,
                        reward_config: RewardConfig, assumed_proxemic: float
                        ) -> tuple[CrowdState, np.ndarray, np.ndarray]:
@@ -193,16 +186,17 @@ def one_step_lookahead(state: CrowdState, actions: np.ndarray, sim_config: SimCo
     rewards ``(E, A)`` and whether each step would end the episode ``(E, A)``.
     """
     e, a, n = state.n_envs, len(actions), state.n_agents
-    v = state.v_pref[:, :1] * (actions[None, :, 0] + 1.0) / 2.0  # (E, A)
-    heading = state.heading[:, None] + sim_config.max_dtheta * actions[None, :, 1]
-    heading = (heading + math.pi) % (2.0 * math.pi) - math.pi
+    command = to_command(np.tile(actions, (e, 1)), np.repeat(state.v_pref[:, 0], a),
+                         sim_config.max_dtheta).reshape(e, a, 2)  # (v, dtheta) as the env
+    v = command[..., 0]
+    heading = wrap_angle(state.heading[:, None] + command[..., 1])  # (E, A)
     robot_vel = np.stack([v * np.cos(heading), v * np.sin(heading)], -1)  # (E, A, 2)
     pred = CrowdState.zeros(e * a, n)
     pos = np.repeat(state.pos[:, None], a, axis=1)  # (E, A, N, 2)
     vel = np.repeat(state.vel[:, None], a, axis=1)
     vel[:, :, 0] = robot_vel
-    gap = swept_gap(pos[:, :, 1:] - pos[:, :, :1], vel[:, :, 1:] - vel[:, :, :1],
-                    sim_config.dt)  # (E, A, n)
+    gap = swept_distances(pos[:, :, 1:] - pos[:, :, :1], vel[:, :, 1:] - vel[:, :, :1],
+                          sim_config.dt)  # (E, A, n)
     pos = pos + vel * sim_config.dt
     pred.pos, pred.vel = pos.reshape(e * a, n, 2), vel.reshape(e * a, n, 2)
     pred.heading = heading.reshape(-1)
@@ -236,27 +230,24 @@ class SarlPolicy:
 
     @torch.no_grad()
     def values(self, joint: np.ndarray) -> np.ndarray:
-        """``V`` of ``(B, n, 13)`` joint states, ``(B,)``."""
-        return self.network(torch.from_numpy(joint)).numpy()
+        """``V`` of ``(B, n, 13)`` joint states, ``(B,)``, clipped by :meth:`bounded`."""
+        x = torch.from_numpy(joint)
+        return self.bounded(self.network(x), x).numpy()
 
     def q_values(self, state: CrowdState, sim_config: SimConfig) -> np.ndarray:
         """``(E, A)`` lookahead values ``r + gamma V(s')`` of every action."""
         pred, reward, terminal = one_step_lookahead(
             state, self.actions, sim_config, self.reward_config, self.config.assumed_proxemic)
-        e, a = reward.shape
-        joint = state_joint(pred)
-        nxt = self.bounded(self.values(joint), joint).reshape(e, a)
+        nxt = self.values(state_joint(pred)).reshape(reward.shape)
         return reward + np.where(terminal, 0.0, self.config.gamma * nxt)
 
-    def bounded(self, values, joint):
-        """``values`` clipped to the largest return the reward allows from each state, the
-        goal bonus plus the progress reward for the whole distance (every other term is a
-        penalty): beside the goal an overestimated ``V`` would otherwise make standing still
-        look better than entering the goal zone. Works on numpy arrays and tensors."""
+    def bounded(self, values: torch.Tensor, joint: torch.Tensor) -> torch.Tensor:
+        """``values`` ``(B,)`` clipped to the largest return the reward allows from each
+        state: the goal bonus plus the progress reward for the whole distance (every other
+        term is a penalty). Beside the goal an overestimated ``V`` would otherwise make
+        standing still look better than entering the goal zone."""
         c = self.reward_config
-        bound = c.goal + c.progress * joint[:, 0, 0]
-        return np.minimum(values, bound) if isinstance(values, np.ndarray) \
-            else torch.minimum(values, bound)
+        return torch.minimum(values, c.goal + c.progress * joint[:, 0, 0])
 
     def predict_state(self, state: CrowdState, sim_config: SimConfig,
                       deterministic: bool = True, epsilon: float = 0.0,

@@ -27,13 +27,18 @@ EVENT_NAMES = ("running", "goal", "collision", "timeout")
 
 
 @njit(cache=True)
+def wrap_angle(angle):
+    """Angles (a float or an array) wrapped to ``[-pi, pi)``."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True)
 def unicycle(x, y, heading, v, dtheta, dt):
     """Unicycle update: turn by ``dtheta``, then move ``v * dt`` along the new heading.
 
     Returns ``(x, y, heading, vx, vy)`` with the heading wrapped to ``[-pi, pi)``.
     """
-    th = heading + dtheta
-    th = (th + math.pi) % (2.0 * math.pi) - math.pi
+    th = wrap_angle(heading + dtheta)
     vx, vy = v * math.cos(th), v * math.sin(th)
     return x + vx * dt, y + vy * dt, th, vx, vy
 
@@ -47,6 +52,22 @@ def swept_distance(rx, ry, qx, qy, dt):
         s = min(max(-(rx * qx + ry * qy) / qq, 0.0), dt)
     dx, dy = rx + s * qx, ry + s * qy
     return math.sqrt(dx * dx + dy * dy)
+
+
+@njit(cache=True)
+def _swept_distances(rel, rel_vel, dt, out):
+    for m in range(rel.shape[0]):
+        out[m] = swept_distance(rel[m, 0], rel[m, 1], rel_vel[m, 0], rel_vel[m, 1], dt)
+
+
+def swept_distances(rel: np.ndarray, rel_vel: np.ndarray, dt: float) -> np.ndarray:
+    """:func:`swept_distance` of every relative position and velocity ``(..., 2)``: the
+    collision check of the step, for predicted motions (``(...)`` out)."""
+    rel2 = np.ascontiguousarray(rel, dtype=np.float64).reshape(-1, 2)
+    out = np.empty(len(rel2))
+    _swept_distances(rel2, np.ascontiguousarray(rel_vel, dtype=np.float64).reshape(-1, 2),
+                     dt, out)
+    return out.reshape(rel.shape[:-1])
 
 
 @njit(cache=True)

@@ -19,6 +19,9 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
 from sinrl.sim.config import check_choice, check_range
 
+#: training env ``e`` of seed ``k`` is seeded ``k * TRAIN_SEED_STRIDE + e`` (every algorithm)
+TRAIN_SEED_STRIDE = 10_000
+
 
 @dataclass(frozen=True)
 class PPOConfig:

@@ -15,62 +15,74 @@ CURVE_FIELDS = ("timesteps", "episodes", "ep_reward_mean", "ep_length_mean", "go
                 "collision_rate", "timeout_rate", "steps_per_s", "wall_time_s")
 
 
+class CurveWriter:
+    """``training_curve.csv`` and the progress bar of any trainer.
+
+    :meth:`episode` counts outcomes (rates over the last ``window`` episodes), :meth:`row`
+    appends one CSV row, shows steps/s, the mean reward and the goal rate on the bar, and
+    returns the scalars for TensorBoard.
+    """
+
+    def __init__(self, path: str | Path, total: int, start: int, progress: bool = True,
+                 window: int = 100) -> None:
+        self.path = Path(path)
+        if not self.path.exists():
+            with self.path.open("w", newline="") as f:
+                csv.writer(f).writerow(CURVE_FIELDS)
+        self.outcomes: deque[str] = deque(maxlen=window)
+        self.episodes, self.start, self.t0 = 0, start, time.perf_counter()
+        self.bar = tqdm(total=total, initial=start, unit="step", disable=not progress,
+                        dynamic_ncols=True)
+
+    def episode(self, outcome: str) -> None:
+        self.outcomes.append(outcome)
+        self.episodes += 1
+
+    def row(self, steps: int, reward: float, length: float) -> dict[str, float]:
+        n = max(len(self.outcomes), 1)
+        rates = {f"{k}_rate": sum(o == k for o in self.outcomes) / n
+                 for k in ("goal", "collision", "timeout")}
+        elapsed = time.perf_counter() - self.t0
+        speed = (steps - self.start) / max(elapsed, 1e-9)
+        with self.path.open("a", newline="") as f:
+            csv.writer(f).writerow([steps, self.episodes, reward, length, rates["goal_rate"],
+                                    rates["collision_rate"], rates["timeout_rate"], speed,
+                                    elapsed])
+        self.bar.set_postfix(steps_s=f"{speed:,.0f}", reward=f"{reward:.2f}",
+                             goal=f"{rates['goal_rate']:.0%}")
+        return {**{f"sinrl/{k}": v for k, v in rates.items()}, "sinrl/steps_per_s": speed}
+
+    def close(self) -> None:
+        self.bar.close()
+
+
 class CurveCallback(BaseCallback):
-    """Appends one row per rollout to ``training_curve.csv`` (means over the last
-    ``window`` episodes), logs the outcome rates to TensorBoard and drives a progress bar
-    showing steps/s and the mean episode reward."""
+    """SB3 callback: a :class:`CurveWriter` row per rollout (mean reward and length from
+    SB3's episode buffer), its scalars logged to TensorBoard."""
 
     def __init__(self, path: str | Path, total: int, window: int = 100,
                  progress: bool = True) -> None:
         super().__init__()
-        self.path = Path(path)
-        self.total = total
-        self.outcomes: deque[str] = deque(maxlen=window)
-        self.episodes = 0
-        self.progress = progress
-        self.bar: tqdm | None = None
+        self.path, self.total, self.window, self.progress = Path(path), total, window, progress
+        self.curve: CurveWriter | None = None
 
     def _on_training_start(self) -> None:
-        self.start_time = time.perf_counter()
-        self.start_steps = self.num_timesteps
-        if not self.path.exists():
-            with self.path.open("w", newline="") as f:
-                csv.writer(f).writerow(CURVE_FIELDS)
-        self.bar = tqdm(total=self.total, initial=self.num_timesteps, unit="step",
-                        disable=not self.progress, dynamic_ncols=True)
+        self.curve = CurveWriter(self.path, self.total, self.num_timesteps, self.progress,
+                                 self.window)
 
     def _on_step(self) -> bool:
         for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
             if done and "episode_metrics" in info:
-                self.outcomes.append(info["episode_metrics"]["outcome"])
-                self.episodes += 1
-        if self.bar is not None:
-            self.bar.update(self.training_env.num_envs)
+                self.curve.episode(info["episode_metrics"]["outcome"])
+        self.curve.bar.update(self.training_env.num_envs)
         return True
-
-    def _rates(self) -> dict[str, float]:
-        n = max(len(self.outcomes), 1)
-        return {f"{k}_rate": sum(o == k for o in self.outcomes) / n
-                for k in ("goal", "collision", "timeout")}
 
     def _on_rollout_end(self) -> None:
         buf = self.model.ep_info_buffer
         reward = float(np.mean([e["r"] for e in buf])) if buf else float("nan")
         length = float(np.mean([e["l"] for e in buf])) if buf else float("nan")
-        elapsed = time.perf_counter() - self.start_time
-        speed = (self.num_timesteps - self.start_steps) / max(elapsed, 1e-9)
-        rates = self._rates()
-        for k, v in rates.items():
-            self.logger.record(f"sinrl/{k}", v)
-        self.logger.record("sinrl/steps_per_s", speed)
-        row = [self.num_timesteps, self.episodes, reward, length, rates["goal_rate"],
-               rates["collision_rate"], rates["timeout_rate"], speed, elapsed]
-        with self.path.open("a", newline="") as f:
-            csv.writer(f).writerow(row)
-        if self.bar is not None:
-            self.bar.set_postfix(steps_s=f"{speed:,.0f}", reward=f"{reward:.2f}",
-                                 goal=f"{rates['goal_rate']:.0%}")
+        for k, v in self.curve.row(self.num_timesteps, reward, length).items():
+            self.logger.record(k, v)
 
     def _on_training_end(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
+        self.curve.close()

@@ -38,13 +38,18 @@ from sinrl.policies.sarl import SarlConfig
 from sinrl.sim import SimConfig
 from sinrl.sim.config import SCENARIOS, check_choice
 from sinrl.snn.blocks import frozen_weights
-from sinrl.train.algorithms import ALGORITHMS, get_algorithm, policy_kwargs, with_overrides
+from sinrl.train.algorithms import (
+    ALGORITHMS,
+    TRAIN_SEED_STRIDE,
+    get_algorithm,
+    policy_kwargs,
+    with_overrides,
+)
 from sinrl.train.callbacks import CurveCallback
-from sinrl.train.io import save_policy
+from sinrl.train.io import latest_checkpoint, save_policy
 from sinrl.train.sarl import SarlTrainConfig, train_sarl
 from sinrl.train.threads import batch_threads
 
-TRAIN_SEED_STRIDE = 10_000  # env e of training seed k is seeded k * 10_000 + e
 #: every algorithm ``sinrl train --algo`` accepts
 TRAINABLE = (*ALGORITHMS, "sarl")
 
@@ -125,10 +130,8 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
 
 
 def _latest_checkpoint(directory: Path) -> Path | None:
-    ckpts = sorted(directory.glob("ckpt_*_steps.zip"),
-                   key=lambda p: int(re.search(r"_(\d+)_steps", p.name).group(1)))
     final = directory / "final.zip"
-    return final if final.exists() else (ckpts[-1] if ckpts else None)
+    return final if final.exists() else latest_checkpoint(directory, "zip")
 
 
 def build_model(config: dict[str, Any], out: str | Path, resume: bool = False

@@ -32,10 +32,9 @@ from __future__ import annotations
 import copy
 import csv
 import json
-import re
-import time
+import math
 from collections import deque
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -50,10 +49,11 @@ from sinrl.policies.model_based import ModelBasedPolicy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork, state_joint
 from sinrl.sim import SimConfig
 from sinrl.sim.config import check_range
-from sinrl.train.callbacks import CURVE_FIELDS
+from sinrl.train.algorithms import TRAIN_SEED_STRIDE
+from sinrl.train.callbacks import CurveWriter
+from sinrl.train.io import latest_checkpoint, save_policy
 from sinrl.train.threads import batch_threads
 
-SEED_STRIDE = 10_000  # env e of training seed k is seeded k * 10_000 + e (as PPO)
 #: validation env ``e`` of seed ``k``: ``VALIDATION_SEED_OFFSET + k * 10_000 + e`` (disjoint
 #: from training seeds and from evaluation's 1e9 offset)
 VALIDATION_SEED_OFFSET = 500_000_000
@@ -203,61 +203,42 @@ def td_update(policy: SarlPolicy, target: ValueNetwork, optimizer, batch) -> flo
 
 
 class Curve:
-    """``training_curve.csv`` rows, TensorBoard scalars and the progress bar of a SARL run."""
+    """A SARL run's :class:`~sinrl.train.callbacks.CurveWriter` (episode returns and lengths
+    kept here, as SB3's episode buffer does for PPO), ``validation.csv`` and TensorBoard."""
 
     def __init__(self, out: Path, total: int, start: int, progress: bool) -> None:
-        self.path = out / "training_curve.csv"
-        for path, header in ((self.path, CURVE_FIELDS), (out / "validation.csv", VAL_FIELDS)):
-            if not path.exists():
-                with path.open("w", newline="") as f:
-                    csv.writer(f).writerow(header)
-        self.writer = SummaryWriter(str(out / "tb" / "sarl"))
-        self.outcomes: deque[str] = deque(maxlen=100)
+        self.writer = CurveWriter(out / "training_curve.csv", total, start, progress)
+        self.validation_path = out / "validation.csv"
+        if not self.validation_path.exists():
+            with self.validation_path.open("w", newline="") as f:
+                csv.writer(f).writerow(VAL_FIELDS)
+        self.board = SummaryWriter(str(out / "tb" / "sarl"))
         self.returns: deque[float] = deque(maxlen=100)
         self.lengths: deque[int] = deque(maxlen=100)
-        self.episodes, self.start, self.t0 = 0, start, time.perf_counter()
-        self.bar = tqdm(total=total, initial=start, unit="step", disable=not progress,
-                        dynamic_ncols=True)
 
     def episode(self, outcome: str, ret: float, length: int) -> None:
-        self.outcomes.append(outcome)
+        self.writer.episode(outcome)
         self.returns.append(ret)
         self.lengths.append(length)
-        self.episodes += 1
 
     def row(self, steps: int, loss: float, epsilon: float) -> None:
-        n = max(len(self.outcomes), 1)
-        rates = {k: sum(o == k for o in self.outcomes) / n
-                 for k in ("goal", "collision", "timeout")}
-        elapsed = time.perf_counter() - self.t0
-        speed = (steps - self.start) / max(elapsed, 1e-9)
         reward = float(np.mean(self.returns)) if self.returns else float("nan")
         length = float(np.mean(self.lengths)) if self.lengths else float("nan")
-        with self.path.open("a", newline="") as f:
-            csv.writer(f).writerow([steps, self.episodes, reward, length, rates["goal"],
-                                    rates["collision"], rates["timeout"], speed, elapsed])
-        for k, v in {**{f"sinrl/{k}_rate": v for k, v in rates.items()},
-                     "rollout/ep_rew_mean": reward, "train/loss": loss,
-                     "train/epsilon": epsilon, "sinrl/steps_per_s": speed}.items():
-            self.writer.add_scalar(k, v, steps)
-        self.bar.set_postfix(steps_s=f"{speed:,.0f}", reward=f"{reward:.2f}",
-                             goal=f"{rates['goal']:.0%}")
+        scalars = self.writer.row(steps, reward, length)
+        scalars.update({"rollout/ep_rew_mean": reward, "train/loss": loss,
+                        "train/epsilon": epsilon})
+        for k, v in scalars.items():
+            self.board.add_scalar(k, v, steps)
 
     def validation(self, steps: int, rates: dict[str, float]) -> None:
         for k, v in rates.items():
-            self.writer.add_scalar(f"validation/{k}", v, steps)
-        with (self.path.parent / "validation.csv").open("a", newline="") as f:
+            self.board.add_scalar(f"validation/{k}", v, steps)
+        with self.validation_path.open("a", newline="") as f:
             csv.writer(f).writerow([steps, *rates.values()])
 
     def close(self) -> None:
-        self.bar.close()
         self.writer.close()
-
-
-def _latest(directory: Path) -> Path | None:
-    ckpts = sorted(directory.glob("ckpt_*_steps.pt"),
-                   key=lambda p: int(re.search(r"_(\d+)_steps", p.name).group(1)))
-    return ckpts[-1] if ckpts else None
+        self.board.close()
 
 
 def epsilon_at(steps: int, cfg: SarlTrainConfig) -> float:
@@ -289,10 +270,10 @@ class Progress:
     """Everything a checkpoint holds besides the weights."""
 
     steps: int = 0
-    il_losses: tuple[float, ...] = ()
-    validation: tuple[tuple[int, float, float, float], ...] = ()  # (steps, goal, col, to)
+    il_losses: list[float] = field(default_factory=list)
+    validation: list[dict[str, float]] = field(default_factory=list)  # steps and rates
     best_step: int = -1
-    best_score: float = -np.inf
+    best_score: float = -math.inf
 
 
 def _checkpoint(out: Path, network, target, optimizer, best, progress: Progress) -> None:
@@ -313,8 +294,6 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
     env-steps, the imitation-only network included), as CrowdNav's validation does;
     ``policy.json`` records every validation and the chosen step.
     """
-    from sinrl.train.io import save_policy
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(batch_threads())  # the lookahead batches are large (E x 102 x n)
@@ -324,11 +303,11 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
     torch.manual_seed(config["seed"])
     network = ValueNetwork(sarl)
     optimizer = torch.optim.Adam(network.parameters(), lr=cfg.learning_rate)
-    env = make_vec_env(sim.scenario, cfg.n_envs, seed=config["seed"] * SEED_STRIDE,
+    env = make_vec_env(sim.scenario, cfg.n_envs, seed=config["seed"] * TRAIN_SEED_STRIDE,
                        sim_config=sim, reward_config=reward_cfg)
     val_env = make_vec_env(sim.scenario, min(cfg.n_envs, cfg.val_episodes),
                            sim_config=sim, reward_config=reward_cfg)
-    latest = _latest(out / "checkpoints") if resume else None
+    latest = latest_checkpoint(out / "checkpoints", "pt") if resume else None
     if resume and latest is None:
         raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
     if latest is not None:
@@ -338,9 +317,7 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
         target.load_state_dict(ckpt["target"])
         optimizer.load_state_dict(ckpt["optimizer"])
         best = ckpt["best"]
-        state = json.loads(ckpt["progress"])
-        run = Progress(**{k: tuple(map(tuple, v)) if k == "validation" else
-                          (tuple(v) if isinstance(v, list) else v) for k, v in state.items()})
+        run = Progress(**json.loads(ckpt["progress"]))
     # the same seeded env gives the same demonstrations again on a resume
     demos = demonstrations(env, cfg.il_episodes, sarl.gamma, progress) \
         if cfg.il_episodes > 0 and (latest is None or cfg.demo_fraction > 0) else None
@@ -348,9 +325,8 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
         (out / "config.json").write_text(json.dumps(config, indent=1))
         run = Progress()
         if demos is not None:
-            run.il_losses = tuple(fit_values(network, *demos, cfg.il_epochs,
-                                             cfg.il_learning_rate, cfg.batch_size,
-                                             config["seed"], progress))
+            run.il_losses = fit_values(network, *demos, cfg.il_epochs, cfg.il_learning_rate,
+                                       cfg.batch_size, config["seed"], progress)
         target, best = copy.deepcopy(network), copy.deepcopy(network.state_dict())
     policy = SarlPolicy(network, reward_cfg)
     best = rl_loop(env, val_env, policy, target, optimizer, cfg, run, best, config["steps"],
@@ -361,9 +337,8 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
             "sarl_train": asdict(cfg), "reward": reward_cfg.to_dict(),
             "trained_on": config["scenario"], "seed": config["seed"],
             "timesteps": config["steps"], "human_model": sim.human_model,
-            "il_losses": list(run.il_losses), "selected_step": run.best_step,
-            "validation": [dict(zip(("steps", "goal_rate", "collision_rate", "timeout_rate"),
-                                    v, strict=True)) for v in run.validation]}
+            "il_losses": run.il_losses, "selected_step": run.best_step,
+            "validation": run.validation}
     save_policy(network, out, spec)
     return out
 
@@ -371,9 +346,8 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
 def _validate_and_keep(policy, val_env, cfg, run: Progress, best, curve, seed: int) -> dict:
     """Validate the current weights; returns the best weights so far."""
     rates = validate(policy, val_env, cfg.val_episodes,
-                     VALIDATION_SEED_OFFSET + seed * SEED_STRIDE)
-    run.validation = (*run.validation, (run.steps, rates["goal_rate"],
-                                        rates["collision_rate"], rates["timeout_rate"]))
+                     VALIDATION_SEED_OFFSET + seed * TRAIN_SEED_STRIDE)
+    run.validation.append({"steps": run.steps, **rates})
     score = rates["goal_rate"] - rates["collision_rate"]
     curve.validation(run.steps, rates)
     if score >= run.best_score:  # ties: the later, longer-trained network
@@ -390,7 +364,7 @@ def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
     docstring); returns the best validated weights."""
     network, sim = policy.network, env.core.sim_config
     rng = np.random.default_rng([seed, run.steps])
-    env.seed(seed * SEED_STRIDE + 1 + run.steps)  # fresh episodes after imitation or a resume
+    env.seed(seed * TRAIN_SEED_STRIDE + 1 + run.steps)  # fresh episodes after imitation or a resume
     env.reset()
     memory = ReplayMemory(cfg.capacity, sim.agents - 1)
     curve = Curve(out, total, run.steps, progress)
@@ -416,7 +390,7 @@ def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
             ep_return[e], ep_length[e] = 0.0, 0
         prev = run.steps
         run.steps += env.num_envs
-        curve.bar.update(env.num_envs)
+        curve.writer.bar.update(env.num_envs)
         if memory.size >= cfg.batch_size:
             batch = mixed_batch(memory, demos, cfg.batch_size, cfg.demo_fraction, rng)
             loss = td_update(policy, target, optimizer, batch)
