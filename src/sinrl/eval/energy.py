@@ -84,7 +84,7 @@ def spiking_counts(policy, obs: np.ndarray, batch: int = 1024) -> EventCounts:
         x = torch.as_tensor(obs[lo:lo + batch])
         _, mask = extractor(x)
         bins = mask.sum(1).clamp(min=1).long() + heads.config.delay
-        parts.append(count_events(path, lambda x=x: heads.forward_actor(extractor(x)), bins))
+        parts.append(count_events(path, lambda x=x: heads.san(extractor(x)[0]), bins))
     return _concat(parts)
 
 

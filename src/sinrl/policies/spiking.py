@@ -31,7 +31,6 @@ from sinrl.snn.networks import (
     decode_features,
     stack_agents,
     valid_window,
-    window_mean,
 )
 
 
@@ -87,7 +86,7 @@ class SpikingActorCritic(nn.Module):
 
     def forward_actor(self, features: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
         h, mask = features
-        return window_mean(self.san(h), valid_window(mask, self.config.delay, h.shape[-1]))
+        return self.san.mean(h, valid_window(mask, self.config.delay, h.shape[-1]))
 
     def forward_critic(self, features: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
         h, mask = features

@@ -29,6 +29,7 @@ from sinrl.snn.neurons import (
     time_last,
 )
 from sinrl.snn.quantize import quantize_8bit, quantize_decay
+from sinrl.snn.windows import accumulated_mean, window_mean
 
 
 class Synapse(nn.Module):
@@ -125,6 +126,12 @@ class SDOutput(nn.Module):
         total = sigma(self.synapse(x))
         return total if self.bias is None else time_last(time_first(total) + self.bias)
 
+    def window_mean(self, x: torch.Tensor, window: torch.Tensor) -> torch.Tensor:
+        """Mean of the output over the bins where ``window`` ``(B, T)`` is 1, ``(B, out)``:
+        the block is linear, so the synapse applies once to the accumulated input mean."""
+        mean = accumulated_mean(x, window) @ self.synapse.quantized_weight().t()
+        return mean if self.bias is None else mean + self.bias
+
 
 class CubaDense(nn.Module):
     """CUBA dense block with lava-dl's one-step output delay (``delay_shift=True``)."""
@@ -173,6 +180,10 @@ class CubaReadout(nn.Module):
         v = leaky_voltage(self.synapse(x), self.current_decay, self.voltage_decay,
                           self.quantized)
         return v if self.bias is None else time_last(time_first(v) + self.bias)
+
+    def window_mean(self, x: torch.Tensor, window: torch.Tensor) -> torch.Tensor:
+        """Mean of the output over the bins where ``window`` ``(B, T)`` is 1, ``(B, out)``."""
+        return window_mean(self(x), window)
 
 
 __all__ = ["CubaDense", "CubaReadout", "SDDense", "SDInput", "SDOutput", "Synapse",

@@ -2,7 +2,8 @@
 
 The neurons are sequential in time, so in PyTorch each time bin costs several small kernel
 launches; here one compiled pass per layer walks every ``(time, neuron)`` pair. Arrays are
-time-first ``(T, N)`` (``N`` = batch × features), as stored by :mod:`sinrl.snn.neurons`. The
+time-first, as stored by :mod:`sinrl.snn.neurons`: ``(T, R, F)`` (batch rows, features) for
+the sigma-delta kernels, ``(T, N)`` (``N`` = batch × features) for the leaky integrators. The
 inner loops run over contiguous neurons without branches, so LLVM vectorizes them (about 6×
 faster than the branching version). Each function mirrors one formula of SPEC §5.
 """
@@ -18,56 +19,60 @@ CHUNK = 4096
 
 
 def sd_forward(x, bias, theta, accumulate, quantized, events, active, deltas):
-    """Sigma-delta forward.
+    """Sigma-delta forward on ``(T, R, F)`` arrays (time, batch rows, features).
 
     ``a[t] = relu(cumsum(x)[t] + bias)`` (or ``x[t]`` without ``accumulate``),
     ``d = a[t] - (events so far)``, ``y = d`` where ``|d| >= theta`` else 0, events floored to
-    1/4096 when ``quantized``. ``active`` (T, N) uint8 records ``relu' = 1``; ``deltas``
-    (T, N) the values ``d`` when it has ``T`` rows (learnable threshold), else it is ignored.
-    ``bias`` is ``(N,)`` (the per-feature bias tiled over the batch).
+    1/4096 when ``quantized``. ``bias`` is ``(F,)``. ``active`` (uint8) records ``relu' = 1``
+    and ``deltas`` the values ``d`` (learnable threshold) when they have ``T`` rows; pass
+    ``(0, 0, 0)`` arrays to skip them. One batch row at a time: its state (``F`` values)
+    stays in L1 while the row walks through time.
     """
-    steps, n = x.shape
+    steps, rows, n = x.shape
+    keep_active = active.shape[0] == steps
     keep_deltas = deltas.shape[0] == steps
     zero = np.float32(0.0)
     scale = np.float32(STATE_SCALE)
     inv = np.float32(1.0 / STATE_SCALE)
-    for c in range((n + CHUNK - 1) // CHUNK):
-        lo, hi = c * CHUNK, min((c + 1) * CHUNK, n)
-        total = np.zeros(hi - lo, np.float32)
-        recon = np.zeros(hi - lo, np.float32)
+    total = np.zeros(n, np.float32)
+    recon = np.zeros(n, np.float32)
+    for r in range(rows):
+        total[:] = zero
+        recon[:] = zero
         for t in range(steps):
-            xt, et, at, dt = x[t, lo:hi], events[t, lo:hi], active[t, lo:hi], deltas[0]
-            if keep_deltas:
-                dt = deltas[t, lo:hi]
-            for k in range(hi - lo):
+            xt, et = x[t, r], events[t, r]
+            for k in range(n):
                 if accumulate:
                     total[k] += xt[k]
-                    a = max(total[k] + bias[lo + k], zero)
-                    at[k] = np.uint8(a > zero)
+                    a = max(total[k] + bias[k], zero)
+                    if keep_active:
+                        active[t, r, k] = np.uint8(a > zero)
                 else:
                     a = xt[k]
                 d = a - recon[k]
                 if keep_deltas:
-                    dt[k] = d
+                    deltas[t, r, k] = d
                 y = d * np.float32(abs(d) >= theta)
                 recon[k] += y
                 et[k] = np.floor(y * scale) * inv if quantized else y
 
 
 def sd_backward(grad, active, accumulate, grad_x):
-    """Straight-through delta (``g[t] - g[t+1]``), ReLU mask, then reverse cumsum for sigma."""
-    steps, n = grad.shape
-    for c in range((n + CHUNK - 1) // CHUNK):
-        lo, hi = c * CHUNK, min((c + 1) * CHUNK, n)
-        acc = np.zeros(hi - lo, np.float32)
-        nxt = np.zeros(hi - lo, np.float32)
+    """Straight-through delta (``g[t] - g[t+1]``), ReLU mask, then reverse cumsum for sigma;
+    ``(T, R, F)`` arrays, one batch row at a time."""
+    steps, rows, n = grad.shape
+    acc = np.zeros(n, np.float32)
+    nxt = np.zeros(n, np.float32)
+    for r in range(rows):
+        acc[:] = np.float32(0.0)
+        nxt[:] = np.float32(0.0)
         for t in range(steps - 1, -1, -1):
-            gt, at, out = grad[t, lo:hi], active[t, lo:hi], grad_x[t, lo:hi]
-            for k in range(hi - lo):
+            gt, out = grad[t, r], grad_x[t, r]
+            for k in range(n):
                 h = gt[k] - nxt[k]
                 nxt[k] = gt[k]
                 if accumulate:
-                    acc[k] += h * np.float32(at[k])
+                    acc[k] += h * np.float32(active[t, r, k])
                     out[k] = acc[k]
                 else:
                     out[k] = h
@@ -115,7 +120,7 @@ def leaky_backward(grad, keep, grad_x):
 
 
 _OPTIONS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
-# one thread: vectorized, a layer's pass takes ~0.1 ms at batch 256; waking a thread pool
+# one thread: vectorized, a layer's pass takes ~0.08 ms at batch 256; waking a thread pool
 # would cost more than it saves, and the simulator's parallel kernels keep the other core
 sd_forward = njit(**_OPTIONS)(sd_forward)
 sd_backward = njit(**_OPTIONS)(sd_backward)

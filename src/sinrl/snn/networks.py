@@ -21,7 +21,8 @@ from torch import nn
 from sinrl.snn.blocks import CubaDense, CubaReadout, SDDense, SDInput, SDOutput
 from sinrl.snn.config import SNNConfig
 from sinrl.snn.counting import EventCounts, count_events
-from sinrl.snn.neurons import sigma, time_last
+from sinrl.snn.neurons import time_last
+from sinrl.snn.windows import accumulated_mean, valid_window, window_mean
 
 
 def stack_agents(robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor,
@@ -38,18 +39,6 @@ def stack_agents(robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor,
     if extra_bins:
         cols = torch.cat([cols, cols.new_zeros(extra_bins, b, cols.shape[2])], dim=0)
     return time_last(cols.contiguous())
-
-
-def valid_window(mask: torch.Tensor, delay: int, bins: int) -> torch.Tensor:
-    """``(B, bins)`` float weights: 1 on bins ``[delay, delay + n_valid)``, ``n_valid >= 1``."""
-    n_valid = mask.sum(dim=1, keepdim=True).clamp(min=1)
-    t = torch.arange(bins, device=mask.device, dtype=mask.dtype)[None]
-    return ((t >= delay) & (t < delay + n_valid)).to(mask.dtype)
-
-
-def window_mean(x: torch.Tensor, window: torch.Tensor) -> torch.Tensor:
-    """Mean of ``x`` ``(B, C, T)`` over the bins where ``window`` ``(B, T)`` is 1: ``(B, C)``."""
-    return (x * window[:, None]).sum(-1) / window.sum(-1, keepdim=True)
 
 
 class SpikingFeatureExtractor(nn.Module):
@@ -82,7 +71,7 @@ class SpikingFeatureExtractor(nn.Module):
 class SpikingActorNetwork(nn.Module):
     """SAN: the SFE's temporal features to ``(B, action_dim, T)`` output values per bin.
 
-    SD ends in a sigma output block, CUBA in a non-spiking leaky readout; :meth:`decode`
+    SD ends in a sigma output block, CUBA in a non-spiking leaky readout; :meth:`mean`
     averages the output over the valid window to give the action mean.
     """
 
@@ -112,6 +101,14 @@ class SpikingActorNetwork(nn.Module):
     def forward(self, features: torch.Tensor) -> torch.Tensor:
         return self.blocks(features)
 
+    def mean(self, features: torch.Tensor, window: torch.Tensor) -> torch.Tensor:
+        """``window_mean(self(features), window)`` ``(B, action_dim)``; the output block
+        averages its input first where it is linear (SD's sigma readout)."""
+        *hidden, out = self.blocks
+        for block in hidden:
+            features = block(features)
+        return out.window_mean(features, window)
+
 
 def decode_features(features: torch.Tensor, window: torch.Tensor, neuron: str) -> torch.Tensor:
     """The critic's decoder: ``(B, width)`` floats from the SFE output ``(B, width, T)``.
@@ -119,8 +116,9 @@ def decode_features(features: torch.Tensor, window: torch.Tensor, neuron: str) -
     SD: mean over the window of the reconstructed activation (``cumsum`` of the delta
     events); CUBA: mean firing rate over the window.
     """
-    values = sigma(features) if neuron == "sd" else features
-    return window_mean(values, window)
+    if neuron == "sd":
+        return accumulated_mean(features, window)
+    return window_mean(features, window)
 
 
 class SpikingActor(nn.Module):
@@ -165,3 +163,7 @@ def spiking_path(sfe: SpikingFeatureExtractor,
     """``(name, block)`` of the SFE then the SAN, in the order events flow."""
     return ([(f"sfe.{i}", m) for i, m in enumerate(sfe.blocks)]
             + [(f"san.{i}", m) for i, m in enumerate(san.blocks)])
+
+
+__all__ = ["SpikingActor", "SpikingActorNetwork", "SpikingFeatureExtractor", "decode_features",
+           "spiking_path", "stack_agents", "valid_window", "window_mean"]

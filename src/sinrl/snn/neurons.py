@@ -176,30 +176,43 @@ def sigma(x: torch.Tensor) -> torch.Tensor:
     return run_function(_Sigma, x)
 
 
+_SKIP_F32 = np.empty((0, 0, 0), np.float32)
+_SKIP_U8 = np.empty((0, 0, 0), np.uint8)
+
+
+def _features(x: torch.Tensor) -> np.ndarray:
+    """A ``(T, R, F)`` numpy view of a time-first tensor ``(T, ..., F)`` (no copy)."""
+    if x.device.type != "cpu":
+        raise ValueError(f"the spiking neurons run on CPU tensors, got device {x.device}")
+    return x.detach().numpy().reshape(x.shape[0], -1, x.shape[-1])
+
+
 def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumulate: bool,
-              quantized: bool, keep_deltas: bool = False
-              ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+              quantized: bool, keep_active: bool = True, keep_deltas: bool = False
+              ) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor | None]:
     """The sigma-delta forward kernel on time-first ``xt`` ``(T, ..., F)``.
 
-    Returns ``events`` (like ``xt``), ``active`` (uint8 ReLU mask, like ``xt``) and the raw
-    deltas (like ``xt`` when ``keep_deltas``, else empty).
+    Returns ``events`` (like ``xt``), ``active`` (uint8 ReLU mask like ``xt``, or ``None``
+    unless ``keep_active``) and the raw deltas (like ``xt``, or ``None`` unless
+    ``keep_deltas``).
     """
-    rows = math.prod(xt.shape[1:-1])
-    b = (np.zeros(xt.shape[-1], np.float32) if bias is None
+    features = xt.shape[-1]
+    b = (np.zeros(features, np.float32) if bias is None
          else bias.detach().numpy().astype(np.float32, copy=False))
-    b = np.tile(b, rows)  # the per-feature bias for every batch row
     events = torch.empty_like(xt)
-    active = torch.empty(xt.shape, dtype=torch.uint8)
-    deltas = torch.empty_like(xt) if keep_deltas else torch.empty(0, 1)
-    kernels.sd_forward(_rows(xt), b, np.float32(theta), accumulate, quantized,
-                       _rows(events), _rows(active), _rows(deltas))
+    active = torch.empty(xt.shape, dtype=torch.uint8) if keep_active else None
+    deltas = torch.empty_like(xt) if keep_deltas else None
+    kernels.sd_forward(_features(xt), b, np.float32(theta), accumulate, quantized,
+                       _features(events), _SKIP_U8 if active is None else _features(active),
+                       _SKIP_F32 if deltas is None else _features(deltas))
     return events, active, deltas
 
 
-def sd_grad(grad: torch.Tensor, active: torch.Tensor, accumulate: bool) -> torch.Tensor:
+def sd_grad(grad: torch.Tensor, active: torch.Tensor | None, accumulate: bool) -> torch.Tensor:
     """The sigma-delta backward kernel on time-first ``grad`` (gradient of the input)."""
     out = torch.empty_like(grad)
-    kernels.sd_backward(_rows(grad), _rows(active), accumulate, _rows(out))
+    mask = _features(active) if accumulate else _SKIP_U8
+    kernels.sd_backward(_features(grad), mask, accumulate, _features(out))
     return out
 
 
@@ -211,8 +224,9 @@ class _SigmaDelta(torch.autograd.Function):
                 accumulate: bool, quantized: bool):
         theta = float(threshold)
         learn = ctx.needs_input_grad[2]
+        backward = accumulate and any(ctx.needs_input_grad[:3])
         events, active, deltas = sd_events(time_first(x.float()), bias, theta, accumulate,
-                                           quantized, keep_deltas=learn)
+                                           quantized, keep_active=backward, keep_deltas=learn)
         ctx.save_for_backward(active, deltas)
         ctx.params = (theta, tau_grad, scale_grad, accumulate, learn, bias is not None)
         return time_last(events)
