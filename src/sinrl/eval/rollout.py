@@ -6,15 +6,18 @@ episodes of a seed do not depend on the policy's speed.
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+import torch
 from tqdm.auto import tqdm
 
 from sinrl.envs.vec_env import CrowdNavVecEnv
 from sinrl.sim import CrowdState, SimConfig
+from sinrl.snn.blocks import frozen_weights
 
 
 class Policy(Protocol):
@@ -102,19 +105,21 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episod
     for e in range(min(n_env, n_episodes)):
         record(e, 0, infos[e])
     bar = tqdm(total=n_episodes, desc="episodes", disable=not progress)
-    while np.any(current < n_episodes):
-        action = act(policy, env, obs, deterministic)
-        obs, _, done, infos = env.step(np.asarray(action, dtype=np.float32))
-        for e in np.flatnonzero(current < n_episodes).tolist():
-            k, info = int(current[e]), infos[e]
-            t = length[k] = length[k] + 1
-            record(k, t, info)
-            if done[e]:
-                outcome[k] = info["event"]
-                metrics[k] = info["episode_metrics"]
-                bar.update(1)
-                current[e] += n_env
-                if current[e] < n_episodes:
-                    record(int(current[e]), 0, env.reset_infos[e])
+    # torch policies keep their (quantized) weights fixed for the whole evaluation
+    with frozen_weights(policy) if isinstance(policy, torch.nn.Module) else nullcontext():
+        while np.any(current < n_episodes):
+            action = act(policy, env, obs, deterministic)
+            obs, _, done, infos = env.step(np.asarray(action, dtype=np.float32))
+            for e in np.flatnonzero(current < n_episodes).tolist():
+                k, info = int(current[e]), infos[e]
+                t = length[k] = length[k] + 1
+                record(k, t, info)
+                if done[e]:
+                    outcome[k] = info["event"]
+                    metrics[k] = info["episode_metrics"]
+                    bar.update(1)
+                    current[e] += n_env
+                    if current[e] < n_episodes:
+                        record(int(current[e]), 0, env.reset_infos[e])
     bar.close()
     return Episodes(rp, rv, hp, hv, length, outcome, goal, r_rad, h_rad, prox, h_goal, metrics)

@@ -24,7 +24,9 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
 from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig, split_observation
+from sinrl.snn.blocks import Synapse
 from sinrl.snn.config import SNNConfig
+from sinrl.snn.inference import SDInference
 from sinrl.snn.networks import (
     SpikingActorNetwork,
     SpikingFeatureExtractor,
@@ -135,6 +137,57 @@ class SpikingActorCriticPolicy(ActorCriticPolicy):
         data.update(obs_config=self.obs_config, snn_config=self.snn_config,
                     critic_arch=self.critic_arch, action_bias_init=self.action_bias_init)
         return data
+
+    # -- inference: SB3's forward / get_distribution / predict_values, with the lean SD path
+    def forward(self, obs: torch.Tensor, deterministic: bool = False
+                ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        lean = self._lean_latents(obs)
+        if lean is None:
+            return super().forward(obs, deterministic)
+        latent_pi, latent_vf = lean
+        distribution = self._get_action_dist_from_latent(latent_pi)
+        actions = distribution.get_actions(deterministic=deterministic)
+        log_prob = distribution.log_prob(actions)
+        return actions.reshape((-1, *self.action_space.shape)), self.value_net(latent_vf), log_prob
+
+    def get_distribution(self, obs: torch.Tensor):
+        lean = self._lean_latents(obs)
+        if lean is None:
+            return super().get_distribution(obs)
+        return self._get_action_dist_from_latent(lean[0])
+
+    def predict_values(self, obs: torch.Tensor) -> torch.Tensor:
+        lean = self._lean_latents(obs)
+        if lean is None:
+            return super().predict_values(obs)
+        return self.value_net(lean[1])
+
+    def _lean_latents(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
+        """``(action mean, critic latent)`` by :class:`~sinrl.snn.inference.SDInference`, or
+        ``None`` where the blocks must run: autograd on, CUBA neurons, or weights not frozen
+        (:func:`~sinrl.snn.blocks.frozen_weights`: a rollout, an evaluation)."""
+        plan = self._inference_plan()
+        if plan is None:
+            return None
+        extractor = self.features_extractor
+        robot, humans, mask = split_observation(obs.float(), extractor.obs_config)
+        mean, decoded = plan(robot, humans, mask)
+        return mean, self.mlp_extractor.critic(decoded)
+
+    def _inference_plan(self) -> SDInference | None:
+        if torch.is_grad_enabled() or self.features_extractor.snn_config.neuron != "sd":
+            return None
+        sfe, san = self.features_extractor.sfe.blocks, self.mlp_extractor.san.blocks
+        frozen = tuple(m.frozen for m in (*sfe.modules(), *san.modules())
+                       if isinstance(m, Synapse))
+        if any(w is None for w in frozen):
+            return None
+        cached = getattr(self, "_plan", None)
+        if cached is None or len(cached[0]) != len(frozen) \
+                or any(a is not b for a, b in zip(cached[0], frozen, strict=True)):
+            cached = (frozen, SDInference.from_blocks(list(sfe), list(san)))
+            self._plan = cached
+        return cached[1]
 
 
 def as_log_std(value: float | list[float] | torch.Tensor) -> float | torch.Tensor:
