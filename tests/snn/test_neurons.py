@@ -1,6 +1,9 @@
 """Analytic single-neuron cases, surrogate gradients and parameter validation."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -121,3 +124,33 @@ def test_bad_sd_parameters():
         SigmaDeltaNeuron(-0.1)
     with pytest.raises(ValueError, match="tau_grad"):
         SigmaDeltaNeuron(0.1, tau_grad=0.0)
+
+
+PARALLEL_CHECK = """
+import numpy as np
+from sinrl.snn import kernels
+rng = np.random.default_rng(0)
+x = rng.normal(0, 0.4, (7, 67, 33)).astype(np.float32)
+bias = rng.normal(0, 0.1, 33).astype(np.float32)
+skip = np.empty((0, 0, 0), np.float32)
+out = []
+for parallel in (False, True):
+    ev, act = np.empty_like(x), np.empty(x.shape, np.uint8)
+    args = (x, bias, np.float32(0.14), True, True, ev, act, skip)
+    kernels.sd_forward_parallel(*args, 2) if parallel else kernels.sd_forward(*args)
+    gx = np.empty_like(x)
+    back = (x, act, True, gx)
+    kernels.sd_backward_parallel(*back, 2) if parallel else kernels.sd_backward(*back)
+    out.append((ev, act, gx))
+assert all(np.array_equal(a, b) for a, b in zip(*out)), "parallel != serial"
+assert np.abs(out[0][0]).sum() > 0
+print("ok")
+"""
+
+
+def test_parallel_sd_kernels_equal_the_serial_ones():
+    # on two numba threads, with a row count that does not split evenly
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2"}
+    run = subprocess.run([sys.executable, "-c", PARALLEL_CHECK], env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0 and run.stdout.strip() == "ok", run.stderr

@@ -10,6 +10,7 @@ faster than the branching version). Each function mirrors one formula of SPEC §
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -18,17 +19,9 @@ SHIFT = 12  # log2(STATE_SCALE)
 CHUNK = 4096
 
 
-def sd_forward(x, bias, theta, accumulate, quantized, events, active, deltas):
-    """Sigma-delta forward on ``(T, R, F)`` arrays (time, batch rows, features).
-
-    ``a[t] = relu(cumsum(x)[t] + bias)`` (or ``x[t]`` without ``accumulate``),
-    ``d = a[t] - (events so far)``, ``y = d`` where ``|d| >= theta`` else 0, events floored to
-    1/4096 when ``quantized``. ``bias`` is ``(F,)``. ``active`` (uint8) records ``relu' = 1``
-    and ``deltas`` the values ``d`` (learnable threshold) when they have ``T`` rows; pass
-    ``(0, 0, 0)`` arrays to skip them. One batch row at a time: its state (``F`` values)
-    stays in L1 while the row walks through time.
-    """
-    steps, rows, n = x.shape
+def _sd_forward_rows(x, bias, theta, accumulate, quantized, events, active, deltas, lo, hi):
+    """Sigma-delta forward of batch rows ``[lo, hi)`` (see :func:`sd_forward`)."""
+    steps, _, n = x.shape
     keep_active = active.shape[0] == steps
     keep_deltas = deltas.shape[0] == steps
     zero = np.float32(0.0)
@@ -36,7 +29,7 @@ def sd_forward(x, bias, theta, accumulate, quantized, events, active, deltas):
     inv = np.float32(1.0 / STATE_SCALE)
     total = np.zeros(n, np.float32)
     recon = np.zeros(n, np.float32)
-    for r in range(rows):
+    for r in range(lo, hi):
         total[:] = zero
         recon[:] = zero
         for t in range(steps):
@@ -57,13 +50,35 @@ def sd_forward(x, bias, theta, accumulate, quantized, events, active, deltas):
                 et[k] = np.floor(y * scale) * inv if quantized else y
 
 
-def sd_backward(grad, active, accumulate, grad_x):
-    """Straight-through delta (``g[t] - g[t+1]``), ReLU mask, then reverse cumsum for sigma;
-    ``(T, R, F)`` arrays, one batch row at a time."""
-    steps, rows, n = grad.shape
+def sd_forward(x, bias, theta, accumulate, quantized, events, active, deltas):
+    """Sigma-delta forward on ``(T, R, F)`` arrays (time, batch rows, features).
+
+    ``a[t] = relu(cumsum(x)[t] + bias)`` (or ``x[t]`` without ``accumulate``),
+    ``d = a[t] - (events so far)``, ``y = d`` where ``|d| >= theta`` else 0, events floored to
+    1/4096 when ``quantized``. ``bias`` is ``(F,)``. ``active`` (uint8) records ``relu' = 1``
+    and ``deltas`` the values ``d`` (learnable threshold) when they have ``T`` rows; pass
+    ``(0, 0, 0)`` arrays to skip them. One batch row at a time: its state (``F`` values)
+    stays in L1 while the row walks through time.
+    """
+    _sd_forward_rows(x, bias, theta, accumulate, quantized, events, active, deltas, 0,
+                     x.shape[1])
+
+
+def sd_forward_parallel(x, bias, theta, accumulate, quantized, events, active, deltas, parts):
+    """:func:`sd_forward` with the batch rows split in ``parts`` over numba's threads."""
+    rows = x.shape[1]
+    per = (rows + parts - 1) // parts
+    for c in numba.prange(parts):
+        _sd_forward_rows(x, bias, theta, accumulate, quantized, events, active, deltas,
+                         c * per, min(rows, (c + 1) * per))
+
+
+def _sd_backward_rows(grad, active, accumulate, grad_x, lo, hi):
+    """Sigma-delta backward of batch rows ``[lo, hi)`` (see :func:`sd_backward`)."""
+    steps, _, n = grad.shape
     acc = np.zeros(n, np.float32)
     nxt = np.zeros(n, np.float32)
-    for r in range(rows):
+    for r in range(lo, hi):
         acc[:] = np.float32(0.0)
         nxt[:] = np.float32(0.0)
         for t in range(steps - 1, -1, -1):
@@ -76,6 +91,21 @@ def sd_backward(grad, active, accumulate, grad_x):
                     out[k] = acc[k]
                 else:
                     out[k] = h
+
+
+def sd_backward(grad, active, accumulate, grad_x):
+    """Straight-through delta (``g[t] - g[t+1]``), ReLU mask, then reverse cumsum for sigma;
+    ``(T, R, F)`` arrays, one batch row at a time."""
+    _sd_backward_rows(grad, active, accumulate, grad_x, 0, grad.shape[1])
+
+
+def sd_backward_parallel(grad, active, accumulate, grad_x, parts):
+    """:func:`sd_backward` with the batch rows split in ``parts`` over numba's threads."""
+    rows = grad.shape[1]
+    per = (rows + parts - 1) // parts
+    for c in numba.prange(parts):
+        _sd_backward_rows(grad, active, accumulate, grad_x, c * per,
+                          min(rows, (c + 1) * per))
 
 
 def leaky_forward(x, keep, limit, quantized, out):
@@ -120,9 +150,21 @@ def leaky_backward(grad, keep, grad_x):
 
 
 _OPTIONS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
-# one thread: vectorized, a layer's pass takes ~0.08 ms at batch 256; waking a thread pool
-# would cost more than it saves, and the simulator's parallel kernels keep the other core
+_sd_forward_rows = njit(inline="always", **_OPTIONS)(_sd_forward_rows)
+_sd_backward_rows = njit(inline="always", **_OPTIONS)(_sd_backward_rows)
+# one thread for small batches (rollouts, evaluation: waking the pool costs more than the
+# pass); the PPO update's batches (256 x 7 bins x 128 neurons) split over the cores, which
+# saves ~10 % of an update minibatch on 2 cores
 sd_forward = njit(**_OPTIONS)(sd_forward)
 sd_backward = njit(**_OPTIONS)(sd_backward)
+sd_forward_parallel = njit(parallel=True, **_OPTIONS)(sd_forward_parallel)
+sd_backward_parallel = njit(parallel=True, **_OPTIONS)(sd_backward_parallel)
+#: batch rows from which the parallel kernels pay
+PARALLEL_ROWS = 64
+
+
+def row_parts(rows: int) -> int:
+    """How many parts to split ``rows`` batch rows into (1: run the serial kernel)."""
+    return numba.get_num_threads() if rows >= PARALLEL_ROWS else 1
 leaky_forward = njit(**_OPTIONS)(leaky_forward)
 leaky_backward = njit(**_OPTIONS)(leaky_backward)

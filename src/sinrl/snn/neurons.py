@@ -202,9 +202,14 @@ def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumul
     events = torch.empty_like(xt)
     active = torch.empty(xt.shape, dtype=torch.uint8) if keep_active else None
     deltas = torch.empty_like(xt) if keep_deltas else None
-    kernels.sd_forward(_features(xt), b, np.float32(theta), accumulate, quantized,
-                       _features(events), _SKIP_U8 if active is None else _features(active),
-                       _SKIP_F32 if deltas is None else _features(deltas))
+    args = (_features(xt), b, np.float32(theta), accumulate, quantized, _features(events),
+            _SKIP_U8 if active is None else _features(active),
+            _SKIP_F32 if deltas is None else _features(deltas))
+    parts = kernels.row_parts(args[0].shape[1])
+    if parts > 1:
+        kernels.sd_forward_parallel(*args, parts)
+    else:
+        kernels.sd_forward(*args)
     return events, active, deltas
 
 
@@ -212,7 +217,12 @@ def sd_grad(grad: torch.Tensor, active: torch.Tensor | None, accumulate: bool) -
     """The sigma-delta backward kernel on time-first ``grad`` (gradient of the input)."""
     out = torch.empty_like(grad)
     mask = _features(active) if accumulate else _SKIP_U8
-    kernels.sd_backward(_features(grad), mask, accumulate, _features(out))
+    args = (_features(grad), mask, accumulate, _features(out))
+    parts = kernels.row_parts(args[0].shape[1])
+    if parts > 1:
+        kernels.sd_backward_parallel(*args, parts)
+    else:
+        kernels.sd_backward(*args)
     return out
 
 
