@@ -2,7 +2,9 @@
 
 The MLP has the same widths and is applied at every time bin (the same multiply-accumulates,
 no spiking logic), then averaged over the valid bins. Reported: inference latency at batch 1
-and 16, forward + backward time at batch 256, all with ``torch.set_num_threads(1)``.
+and 16, forward + backward time at batch 256, all with ``torch.set_num_threads(1)``; for SD
+also the lean inference path that rollouts and evaluations take
+(:class:`sinrl.snn.inference.SDInference`).
 
     python benchmarks/bench_snn.py [--json] [--repeats N] [--threads N] [--out FILE]
 """
@@ -18,6 +20,7 @@ from torch import nn
 
 from sinrl.envs import ObservationConfig
 from sinrl.snn.config import SNNConfig
+from sinrl.snn.inference import SDInference
 from sinrl.snn.networks import SpikingActor, stack_agents, valid_window, window_mean
 
 OBS = ObservationConfig(max_humans=9)
@@ -84,6 +87,11 @@ def main(argv: list[str] | None = None) -> dict:
             "cuba": SpikingActor(6, OBS.human_features, SNNConfig(neuron="cuba")),
             "mlp": PerBinMLP(SNNConfig())}
     results = {name: measure(net, args.repeats) for name, net in nets.items()}
+    lean = SDInference.from_blocks(list(nets["sd"].sfe.blocks), list(nets["sd"].san.blocks))
+    for batch in (1, 16):
+        parts = inputs(batch)
+        results["sd"][f"lean_infer_b{batch}_ms"] = timed(lambda parts=parts: lean(*parts),
+                                                         args.repeats)
     print("| network | infer b=1 (ms) | infer b=16 (ms) | fwd+bwd b=256 (ms) |")
     print("|---|---:|---:|---:|")
     for name, r in results.items():
@@ -93,6 +101,9 @@ def main(argv: list[str] | None = None) -> dict:
     summary = {**results, "threads": args.threads,
                "sd_fwd_bwd_over_mlp": round(results["sd"]["fwd_bwd_b256_ms"] / mlp, 2),
                "cuba_fwd_bwd_over_mlp": round(results["cuba"]["fwd_bwd_b256_ms"] / mlp, 2)}
+    sd = results["sd"]
+    print(f"| sd, lean inference | {sd['lean_infer_b1_ms']:.3f} | {sd['lean_infer_b16_ms']:.3f} "
+          "| — |")
     print(f"SD fwd+bwd / MLP: {summary['sd_fwd_bwd_over_mlp']}x (target <= 3); "
           f"CUBA: {summary['cuba_fwd_bwd_over_mlp']}x")
     return emit(summary, args)

@@ -1,19 +1,26 @@
 """End-to-end PPO training speed on ``circle_crossing`` for every algorithm.
 
-Each algorithm trains ``--steps`` env-steps with its paper hyperparameters (n_steps, batch
-256, 4 epochs, 16 envs) through :func:`sinrl.train.runner.learn` (model construction and one
-warm-up rollout outside the timer, for every contender); SB3's plain
-``PPO("MlpPolicy", net_arch=[128, 128, 128, 128])`` (an ANN of the SAN's widths) runs with the
-SD hyperparameters on the same batched env in the same process, one torch thread.
+Each algorithm trains with its paper hyperparameters (n_steps, batch 256, 4 epochs, 16 envs)
+through :func:`sinrl.train.runner.learn` (checkpoints, curve CSV and TensorBoard included);
+SB3's plain ``PPO("MlpPolicy", net_arch=[128, 128, 128, 128])`` (an ANN of the SAN's widths)
+runs with the SD hyperparameters on the same batched env in the same process, one torch
+thread. Every model is built and warmed up (one rollout and update) outside the timer.
 
-    python benchmarks/bench_train.py [--json] [--steps N] [--out FILE]
+This machine's speed drifts by 15-30 % over a minute, so the contenders take turns: each of
+``--rounds`` rounds trains every model ``--steps`` more steps, and the table gives each
+model's median rate and the median of its per-round ratio to the MLP measured in the same
+round.
+
+    python benchmarks/bench_train.py [--json] [--steps N] [--rounds R] [--out FILE]
 """
 
 from __future__ import annotations
 
+import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
@@ -26,43 +33,54 @@ from sinrl.train import ALGORITHMS, resolve_config
 from sinrl.train.runner import build_model, learn
 
 
-def sinrl_rate(algo: str, steps: int) -> float:
-    """Steps/s of ``sinrl.train.learn`` (checkpoints, curve CSV, TensorBoard included);
-    building the model stays outside the timer, as for the MLP."""
-    config = resolve_config(algo, "circle_crossing", 0, steps, None, "orca", None)
-    with tempfile.TemporaryDirectory() as tmp:
-        model, _ = build_model(config, Path(tmp) / algo)
-        model.learn(model.n_steps * model.n_envs)  # warm-up: compiled kernels, allocations
-        config = {**config, "steps": model.num_timesteps + steps}
-        start = time.perf_counter()
-        learn(model, config, Path(tmp) / algo, steps, progress=False)
-        return steps / (time.perf_counter() - start)
+def sinrl_trainer(algo: str, root: Path) -> Callable[[int], None]:
+    """A warmed-up ``sinrl`` run of ``algo``; calling it trains ``steps`` more."""
+    config = resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca", None)
+    out = root / algo
+    model, _ = build_model(config, out)
+    model.learn(model.n_steps * model.n_envs)  # warm-up: compiled kernels, allocations
+    return lambda steps: learn(model, config, out, steps, progress=False)
 
 
-def mlp_rate(steps: int) -> float:
+def mlp_trainer() -> Callable[[int], None]:
+    """SB3's ``PPO("MlpPolicy")`` on the same env with the SD hyperparameters, warmed up."""
     ppo = ALGORITHMS["spiking-ppo-sd"].ppo
     torch.set_num_threads(1)
     env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
     model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
                 device="cpu", seed=0, **ppo.sb3_kwargs())
     model.learn(model.n_steps * model.n_envs)  # the same warm-up
+    return lambda steps: model.learn(steps, reset_num_timesteps=False)
+
+
+def rate(train: Callable[[int], None], steps: int) -> float:
+    torch.set_num_threads(1)  # as every trainer leaves it between updates
     start = time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
+    train(steps)
     return steps / (time.perf_counter() - start)
 
 
 def main(argv: list[str] | None = None) -> dict:
     cli = parser(__doc__)
-    cli.add_argument("--steps", type=int, default=30_720)
+    cli.add_argument("--steps", type=int, default=30_720, help="steps per model per round")
+    cli.add_argument("--rounds", type=int, default=3)
     args = cli.parse_args(argv)
-    rates = {algo: sinrl_rate(algo, args.steps) for algo in ALGORITHMS}
-    rates["sb3-mlp"] = mlp_rate(args.steps)
+    with tempfile.TemporaryDirectory() as tmp:
+        trainers = {algo: sinrl_trainer(algo, Path(tmp)) for algo in ALGORITHMS}
+        trainers["sb3-mlp"] = mlp_trainer()
+        rounds = [{name: rate(train, args.steps) for name, train in trainers.items()}
+                  for _ in range(args.rounds)]
+    rates = {name: statistics.median(r[name] for r in rounds) for name in trainers}
+    ratios = {name: statistics.median(r[name] / r["sb3-mlp"] for r in rounds)
+              for name in trainers}
     print("| algorithm | env-steps/s | vs sb3-mlp |")
     print("|---|---:|---:|")
     for name, v in rates.items():
-        print(f"| {name} | {v:,.0f} | {v / rates['sb3-mlp']:.2f}x |")
+        print(f"| {name} | {v:,.0f} | {ratios[name]:.2f}x |")
     result = {"env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
-              "steps": args.steps}
+              "vs_sb3_mlp": {k: round(v, 3) for k, v in ratios.items()},
+              "steps": args.steps, "rounds": args.rounds,
+              "per_round": [{k: round(v, 1) for k, v in r.items()} for r in rounds]}
     return emit(result, args)
 
 

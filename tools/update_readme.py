@@ -51,6 +51,9 @@ def bench_snn() -> str | None:
         v = r[key]
         rows.append(f"| {label} | {v['infer_b1_ms']:.2f} | {v['infer_b16_ms']:.2f} | "
                     f"{v['fwd_bwd_b256_ms']:.2f} |")
+        if "lean_infer_b1_ms" in v:
+            rows.append(f"| {label}, lean inference (rollouts, evaluation) | "
+                        f"{v['lean_infer_b1_ms']:.2f} | {v['lean_infer_b16_ms']:.2f} | — |")
     return "\n".join(rows) + (f"\n\nSD forward+backward / MLP = {r['sd_fwd_bwd_over_mlp']}x "
                               f"(CUBA {r['cuba_fwd_bwd_over_mlp']}x), torch threads = "
                               f"{r['threads']}.")
@@ -106,10 +109,12 @@ def bench_train() -> str | None:
     path = ROOT / "benchmarks/results/bench_train.json"
     if not path.exists():
         return None
-    r = json.loads(path.read_text())["env_steps_per_s"]
+    result = json.loads(path.read_text())
+    r = result["env_steps_per_s"]
+    ratios = result.get("vs_sb3_mlp") or {k: v / r["sb3-mlp"] for k, v in r.items()}
     rows = ["| algorithm | training env-steps/s | vs SB3 MlpPolicy |", "|---|---:|---:|"]
     for name, v in r.items():
-        rows.append(f"| {name} | {v:,.0f} | {v / r['sb3-mlp']:.2f}x |")
+        rows.append(f"| {name} | {v:,.0f} | {ratios[name]:.2f}x |")
     return "\n".join(rows)
 
 

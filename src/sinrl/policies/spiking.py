@@ -120,6 +120,8 @@ class SpikingActorCriticPolicy(ActorCriticPolicy):
         kwargs.setdefault("features_extractor_class", SpikingFeaturesExtractor)
         kwargs.setdefault("features_extractor_kwargs", {"obs_config": self.obs_config,
                                                         "snn_config": self.snn_config})
+        self._synapses: tuple[Synapse, ...] | None = None  # the spiking path's, once built
+        self._plan: tuple[tuple[torch.Tensor, ...], SDInference] | None = None
         super().__init__(observation_space, action_space, lr_schedule, **kwargs)
 
     def _build_mlp_extractor(self) -> None:
@@ -178,16 +180,16 @@ class SpikingActorCriticPolicy(ActorCriticPolicy):
         if torch.is_grad_enabled() or self.features_extractor.snn_config.neuron != "sd":
             return None
         sfe, san = self.features_extractor.sfe.blocks, self.mlp_extractor.san.blocks
-        frozen = tuple(m.frozen for m in (*sfe.modules(), *san.modules())
-                       if isinstance(m, Synapse))
+        if self._synapses is None:
+            self._synapses = tuple(m for m in (*sfe.modules(), *san.modules())
+                                   if isinstance(m, Synapse))
+        frozen = tuple(s.frozen for s in self._synapses)
         if any(w is None for w in frozen):
             return None
-        cached = getattr(self, "_plan", None)
-        if cached is None or len(cached[0]) != len(frozen) \
-                or any(a is not b for a, b in zip(cached[0], frozen, strict=True)):
-            cached = (frozen, SDInference.from_blocks(list(sfe), list(san)))
-            self._plan = cached
-        return cached[1]
+        if self._plan is None or any(a is not b for a, b in zip(self._plan[0], frozen,
+                                                                strict=True)):
+            self._plan = (frozen, SDInference.from_blocks(list(sfe), list(san)))
+        return self._plan[1]
 
 
 def as_log_std(value: float | list[float] | torch.Tensor) -> float | torch.Tensor:
