@@ -33,16 +33,22 @@ from sinrl.train import ALGORITHMS, resolve_config
 from sinrl.train.runner import build_model, learn
 
 
-def sinrl_trainer(algo: str, root: Path) -> Callable[[int], None]:
-    """A warmed-up ``sinrl`` run of ``algo``; calling it trains ``steps`` more."""
+def sinrl_trainer(algo: str, root: Path) -> Callable[[int], int]:
+    """A warmed-up ``sinrl`` run of ``algo``; calling it trains ``steps`` more (whole
+    rollouts) and returns the steps it took."""
     config = resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca", None)
     out = root / algo
     model, _ = build_model(config, out)
     model.learn(model.n_steps * model.n_envs)  # warm-up: compiled kernels, allocations
-    return lambda steps: learn(model, config, out, steps, progress=False)
+
+    def train(steps: int) -> int:
+        before = model.num_timesteps
+        learn(model, config, out, steps, progress=False)
+        return model.num_timesteps - before
+    return train
 
 
-def mlp_trainer() -> Callable[[int], None]:
+def mlp_trainer() -> Callable[[int], int]:
     """SB3's ``PPO("MlpPolicy")`` on the same env with the SD hyperparameters, warmed up."""
     ppo = ALGORITHMS["spiking-ppo-sd"].ppo
     torch.set_num_threads(1)
@@ -50,29 +56,37 @@ def mlp_trainer() -> Callable[[int], None]:
     model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
                 device="cpu", seed=0, **ppo.sb3_kwargs())
     model.learn(model.n_steps * model.n_envs)  # the same warm-up
-    return lambda steps: model.learn(steps, reset_num_timesteps=False)
+
+    def train(steps: int) -> int:
+        before = model.num_timesteps
+        model.learn(steps, reset_num_timesteps=False)
+        return model.num_timesteps - before
+    return train
 
 
-def rate(train: Callable[[int], None], steps: int) -> float:
+def rate(train: Callable[[int], int], steps: int) -> float:
+    """Env-steps/s of one call (SB3 trains whole rollouts: the steps it took count)."""
     torch.set_num_threads(1)  # as every trainer leaves it between updates
     start = time.perf_counter()
-    train(steps)
-    return steps / (time.perf_counter() - start)
+    taken = train(steps)
+    return taken / (time.perf_counter() - start)
 
 
 def main(argv: list[str] | None = None) -> dict:
     cli = parser(__doc__)
-    cli.add_argument("--steps", type=int, default=30_720, help="steps per model per round")
+    cli.add_argument("--steps", type=int, default=32_768,
+                     help="steps per model per round (8 SD rollouts of 256 x 16)")
     cli.add_argument("--rounds", type=int, default=3)
     args = cli.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
-        trainers = {algo: sinrl_trainer(algo, Path(tmp)) for algo in ALGORITHMS}
-        trainers["sb3-mlp"] = mlp_trainer()
+        # the MLP first in every round, right before the spiking SD run it is compared with
+        trainers = {"sb3-mlp": mlp_trainer()}
+        trainers.update({algo: sinrl_trainer(algo, Path(tmp)) for algo in ALGORITHMS})
         rounds = [{name: rate(train, args.steps) for name, train in trainers.items()}
                   for _ in range(args.rounds)]
-    rates = {name: statistics.median(r[name] for r in rounds) for name in trainers}
-    ratios = {name: statistics.median(r[name] / r["sb3-mlp"] for r in rounds)
-              for name in trainers}
+    names = [*ALGORITHMS, "sb3-mlp"]
+    rates = {name: statistics.median(r[name] for r in rounds) for name in names}
+    ratios = {name: statistics.median(r[name] / r["sb3-mlp"] for r in rounds) for name in names}
     print("| algorithm | env-steps/s | vs sb3-mlp |")
     print("|---|---:|---:|")
     for name, v in rates.items():
