@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from sinrl.snn import CubaNeuron, SigmaDeltaNeuron, delta_encode, quantize_8bit
+from sinrl.snn.neurons import cuba_layer
 
 
 def test_cuba_constant_input_spike_times():
@@ -154,3 +155,24 @@ def test_parallel_sd_kernels_equal_the_serial_ones():
     run = subprocess.run([sys.executable, "-c", PARALLEL_CHECK], env=env, capture_output=True,
                          text=True, timeout=300)
     assert run.returncode == 0 and run.stdout.strip() == "ok", run.stderr
+
+
+@pytest.mark.parametrize("graded", [False, True])
+@pytest.mark.parametrize("quantized", [True, False])
+@pytest.mark.parametrize("delay", [True, False])
+def test_cuba_layer_equals_the_neuron_then_the_delay(graded, quantized, delay):
+    neuron = CubaNeuron(0.31, 0.77, 0.49, 0.55, 2.34, graded_spike=graded, quantized=quantized)
+    x = (torch.randn(6, 5, 12, generator=torch.Generator().manual_seed(0)) * 0.6)
+    upstream = torch.randn(6, 5, 12, generator=torch.Generator().manual_seed(1))
+    x_ref, x_new = x.clone().requires_grad_(), x.clone().requires_grad_()
+    ref = neuron(x_ref)
+    if delay:
+        ref = torch.cat([torch.zeros_like(ref[..., :1]), ref[..., :-1]], -1)
+    (ref * upstream).sum().backward()
+    out = cuba_layer(x_new, neuron, delay)
+    (out * upstream).sum().backward()
+    assert (out != 0).sum() > 10
+    assert torch.equal(out, ref)
+    torch.testing.assert_close(x_new.grad, x_ref.grad, atol=0, rtol=0)
+    with torch.no_grad():
+        assert torch.equal(cuba_layer(x, neuron, delay), ref)

@@ -22,6 +22,7 @@ from torch import nn
 from sinrl.snn.neurons import (
     CubaNeuron,
     SigmaDeltaNeuron,
+    cuba_layer,
     delta_encode,
     leaky_voltage,
     sigma,
@@ -151,11 +152,7 @@ class CubaDense(nn.Module):
         return self.synapse.weight
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        spikes = self.neuron(self.synapse(x))
-        if not self.delay_shift:
-            return spikes
-        st = time_first(spikes)
-        return time_last(torch.cat([torch.zeros_like(st[:1]), st[:-1]], dim=0))
+        return cuba_layer(self.synapse(x), self.neuron, self.delay_shift)
 
 
 class CubaReadout(nn.Module):

@@ -149,6 +149,73 @@ def leaky_backward(grad, keep, grad_x):
                 out[k] = acc[k]
 
 
+def cuba_forward(x, keep_current, keep_voltage, limit, quantized, graded, delay, out, voltage):
+    """A CUBA layer's neurons in one pass: current and voltage integrators (the voltage reset
+    where it reaches ``limit``), spikes (1, or the voltage if ``graded``) where the voltage
+    reaches ``float32(limit)``, and lava-dl's one-bin output delay when ``delay``
+    (``out[0] = 0``, ``out[t + 1] = spike[t]``). ``voltage`` gets the voltage before reset.
+    Bit for bit the chain ``leaky_forward`` -> ``leaky_forward`` -> spike -> delay."""
+    steps, n = x.shape
+    scale = np.float32(STATE_SCALE)
+    fi = np.float32(keep_current / STATE_SCALE)
+    fv = np.float32(keep_voltage / STATE_SCALE)
+    limit_q = limit * STATE_SCALE
+    limit32 = np.float32(limit)
+    one = np.float32(1.0)
+    if delay:
+        out[0, :] = np.float32(0.0)
+    for c in range((n + CHUNK - 1) // CHUNK):
+        lo, hi = c * CHUNK, min((c + 1) * CHUNK, n)
+        u = np.zeros(hi - lo, np.int64)
+        v = np.zeros(hi - lo, np.int64)
+        su = np.zeros(hi - lo, np.float32)
+        sv = np.zeros(hi - lo, np.float32)
+        for t in range(steps):
+            xt, vt = x[t, lo:hi], voltage[t, lo:hi]
+            ot = out[min(t + 1, steps - 1) if delay else t, lo:hi]
+            write = not delay or t + 1 < steps
+            for k in range(hi - lo):
+                if quantized:
+                    prod = u[k] * keep_current
+                    u[k] = ((prod + ((prod >> 63) & (STATE_SCALE - 1))) >> SHIFT) \
+                        + np.int64(xt[k] * scale)
+                    current = np.float32(u[k]) / scale
+                    prod = v[k] * keep_voltage
+                    new = ((prod + ((prod >> 63) & (STATE_SCALE - 1))) >> SHIFT) \
+                        + np.int64(current * scale)
+                    volt = np.float32(new) / scale
+                    v[k] = new * np.int64(not new >= limit_q)
+                else:
+                    su[k] = su[k] * fi + xt[k]
+                    volt = sv[k] * fv + su[k]
+                    sv[k] = volt * np.float32(not volt >= limit)
+                vt[k] = volt
+                fired = np.float32(volt >= limit32)
+                if write:
+                    ot[k] = (volt if graded else one) * fired
+
+
+def cuba_backward(grad, surrogate, keep_voltage, keep_current, delay, grad_x):
+    """The gradient of :func:`cuba_forward`'s input: the delay, the surrogate spike
+    derivative ``surrogate`` ``(T, N)``, then the voltage and current filters in reverse
+    time (reset ignored, as lava-dl), ``keep_*`` in ``[0, 1]``."""
+    steps, n = grad.shape
+    zero = np.float32(0.0)
+    for c in range((n + CHUNK - 1) // CHUNK):
+        lo, hi = c * CHUNK, min((c + 1) * CHUNK, n)
+        acc_v = np.zeros(hi - lo, np.float32)
+        acc_i = np.zeros(hi - lo, np.float32)
+        for t in range(steps - 1, -1, -1):
+            read = not delay or t + 1 < steps
+            gt = grad[min(t + 1, steps - 1) if delay else t, lo:hi]
+            st, out = surrogate[t, lo:hi], grad_x[t, lo:hi]
+            for k in range(hi - lo):
+                g = gt[k] * st[k] if read else zero
+                acc_v[k] = keep_voltage * acc_v[k] + g
+                acc_i[k] = keep_current * acc_i[k] + acc_v[k]
+                out[k] = acc_i[k]
+
+
 _OPTIONS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _sd_forward_rows = njit(inline="always", **_OPTIONS)(_sd_forward_rows)
 _sd_backward_rows = njit(inline="always", **_OPTIONS)(_sd_backward_rows)
@@ -163,8 +230,12 @@ sd_backward_parallel = njit(parallel=True, **_OPTIONS)(sd_backward_parallel)
 PARALLEL_ROWS = 64
 
 
+leaky_forward = njit(**_OPTIONS)(leaky_forward)
+leaky_backward = njit(**_OPTIONS)(leaky_backward)
+cuba_forward = njit(**_OPTIONS)(cuba_forward)
+cuba_backward = njit(**_OPTIONS)(cuba_backward)
+
+
 def row_parts(rows: int) -> int:
     """How many parts to split ``rows`` batch rows into (1: run the serial kernel)."""
     return numba.get_num_threads() if rows >= PARALLEL_ROWS else 1
-leaky_forward = njit(**_OPTIONS)(leaky_forward)
-leaky_backward = njit(**_OPTIONS)(leaky_backward)

@@ -94,12 +94,15 @@ class _Spike(torch.autograd.Function):
     @staticmethod
     def backward(ctx, grad):  # noqa: D102
         (voltage,) = ctx.saved_tensors
-        threshold, tau, scale, graded = ctx.params
-        if graded:
-            ds = scale * torch.exp(torch.clamp(voltage - threshold, max=0.0) / tau)
-        else:
-            ds = scale / (2 * tau) * torch.exp(-torch.abs(voltage - threshold) / tau)
-        return grad * ds, None, None, None, None
+        return grad * _surrogate(voltage, *ctx.params), None, None, None, None
+
+
+def _surrogate(voltage: torch.Tensor, threshold: float, tau: float, scale: float,
+               graded: bool) -> torch.Tensor:
+    """lava-dl's surrogate spike derivative at ``voltage``."""
+    if graded:
+        return scale * torch.exp(torch.clamp(voltage - threshold, max=0.0) / tau)
+    return scale / (2 * tau) * torch.exp(-torch.abs(voltage - threshold) / tau)
 
 
 class CubaNeuron(nn.Module):
@@ -144,6 +147,43 @@ class CubaNeuron(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.spike(self.dynamics(x)[1])
+
+
+class _CubaLayer(torch.autograd.Function):
+    """A CUBA neuron layer with lava-dl's output delay, in one compiled pass each way (the
+    same numbers as ``CubaNeuron`` then ``delay_shift``, without five intermediates)."""
+
+    @staticmethod
+    def forward(ctx, x, neuron: CubaNeuron, delay: bool):  # noqa: D102
+        xt = time_first(x.float())
+        out, voltage = torch.empty_like(xt), torch.empty_like(xt)
+        limit = neuron.threshold + THRESHOLD_EPS
+        kernels.cuba_forward(_rows(xt), STATE_SCALE - neuron.current_decay,
+                             STATE_SCALE - neuron.voltage_decay, limit, neuron.quantized,
+                             neuron.graded_spike, delay, _rows(out), _rows(voltage))
+        ctx.save_for_backward(voltage)
+        ctx.neuron, ctx.delay = neuron, delay
+        return time_last(out)
+
+    @staticmethod
+    def backward(ctx, grad):  # noqa: D102
+        (voltage,) = ctx.saved_tensors
+        n = ctx.neuron
+        surrogate = _surrogate(voltage, n.threshold + THRESHOLD_EPS, 100.0 * n.tau_grad *
+                               n.threshold, 0.1 * n.scale_grad, n.graded_spike)
+        gt = time_first(grad.float())
+        out = torch.empty_like(gt)
+        keep_v = np.float32(1.0 - n.voltage_decay / STATE_SCALE)
+        keep_i = np.float32(1.0 - n.current_decay / STATE_SCALE)
+        kernels.cuba_backward(_rows(gt), _rows(surrogate), keep_v, keep_i, ctx.delay,
+                              _rows(out))
+        return time_last(out), None, None
+
+
+def cuba_layer(x: torch.Tensor, neuron: CubaNeuron, delay: bool = True) -> torch.Tensor:
+    """Spikes of ``neuron`` for input ``x`` ``(B, F, T)``, shifted one bin later when
+    ``delay`` (lava-dl's ``delay_shift``); equal to ``neuron(x)`` then the shift."""
+    return run_function(_CubaLayer, x, neuron, delay)
 
 
 def leaky_voltage(x: torch.Tensor, current_decay: int, voltage_decay: int,
