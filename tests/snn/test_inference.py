@@ -5,7 +5,7 @@ import pytest
 import torch
 
 import sinrl
-from sinrl.envs import ObservationConfig, split_observation
+from sinrl.envs import ObservationConfig
 from sinrl.policies.spiking import SpikingActorCriticPolicy
 from sinrl.snn.blocks import frozen_weights
 from sinrl.snn.config import SNNConfig
@@ -16,12 +16,8 @@ OBS = ObservationConfig()
 
 
 @pytest.fixture(scope="module")
-def batch():
-    env = sinrl.make_vec_env("random", 24, seed=4)
-    obs = env.reset()
-    for _ in range(8):
-        obs, *_ = env.step(env.action_space.sample()[None].repeat(24, 0))
-    robot, humans, mask = split_observation(torch.tensor(obs), OBS)
+def batch(observation_batch):
+    robot, humans, mask = observation_batch(24, seed=4, steps=8)
     mask = mask.clone()
     mask[:6, 4:] = 0  # fewer humans (padding) in some samples, none in one
     mask[6] = 0

@@ -3,8 +3,7 @@
 import pytest
 import torch
 
-import sinrl
-from sinrl.envs import ObservationConfig, split_observation
+from sinrl.envs import ObservationConfig
 from sinrl.snn.blocks import Synapse, frozen_weights
 from sinrl.snn.config import PAPER_PARAMS, SNNConfig
 from sinrl.snn.networks import SpikingActor, decode_features, stack_agents, valid_window
@@ -13,12 +12,8 @@ OBS = ObservationConfig()
 
 
 @pytest.fixture(scope="module")
-def batch():
-    env = sinrl.make_vec_env("random", 32, seed=0)
-    obs = env.reset()
-    for _ in range(5):
-        obs, *_ = env.step(env.action_space.sample()[None].repeat(32, 0))
-    return split_observation(torch.tensor(obs), OBS)
+def batch(observation_batch):
+    return observation_batch(32, seed=0, steps=5)
 
 
 def actor(neuron, seed=0):
