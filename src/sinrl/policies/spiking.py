@@ -10,7 +10,10 @@ Plugged into Stable-Baselines3 at its two plug points:
   identity) and whose critic decodes the SFE output and runs an MLP.
 
 Every forward is a full, stateless pass over the human axis, so PPO's minibatch re-evaluation
-is exact.
+is exact. While the weights are frozen and autograd is off (rollouts, evaluations), the SD
+policy's ``forward`` / ``get_distribution`` / ``predict_values`` take
+:class:`~sinrl.snn.inference.SDInference` (the same numbers, a fraction of the torch
+operations); the PPO update runs the blocks.
 """
 
 from __future__ import annotations

@@ -61,7 +61,8 @@ def _accumulated_mean(events, n_valid):
 
 @njit(**_OPTIONS)
 def _input_events(robot, humans, mask):
-    """Delta-encoded input events ``(T, B, 6 + F)`` and valid humans per sample ``(B,)``."""
+    """The quantized input bins ``(T, B, 6 + F)`` (``T`` = the most humans present, >= 1)
+    and the valid humans per sample ``(B,)``."""
     b = robot.shape[0]
     n_valid = np.zeros(b, np.int64)
     for i in range(b):
