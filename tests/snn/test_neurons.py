@@ -143,13 +143,24 @@ for parallel in (False, True):
     back = (x, act, True, gx)
     kernels.sd_backward_parallel(*back, 2) if parallel else kernels.sd_backward(*back)
     out.append((ev, act, gx))
-assert all(np.array_equal(a, b) for a, b in zip(*out)), "parallel != serial"
+assert all(np.array_equal(a, b) for a, b in zip(*out)), "SD: parallel != serial"
 assert np.abs(out[0][0]).sum() > 0
+cols = x.reshape(7, -1)  # CUBA kernels: (T, N) columns, N = 67 * 33 in two parts
+out = []
+for parallel in (False, True):
+    spikes, volt, gx = np.empty_like(cols), np.empty_like(cols), np.empty_like(cols)
+    args = (cols * 4, 3000, 2000, 0.3125, True, False, True, spikes, volt)
+    kernels.cuba_forward_parallel(*args, 2) if parallel else kernels.cuba_forward(*args)
+    back = (cols, np.abs(cols), np.float32(0.5), np.float32(0.7), True, gx)
+    kernels.cuba_backward_parallel(*back, 2) if parallel else kernels.cuba_backward(*back)
+    out.append((spikes, volt, gx))
+assert all(np.array_equal(a, b) for a, b in zip(*out)), "CUBA: parallel != serial"
+assert out[0][0].sum() > 0
 print("ok")
 """
 
 
-def test_parallel_sd_kernels_equal_the_serial_ones():
+def test_parallel_kernels_equal_the_serial_ones():
     # on two numba threads, with a row count that does not split evenly
     env = {**os.environ, "NUMBA_NUM_THREADS": "2"}
     run = subprocess.run([sys.executable, "-c", PARALLEL_CHECK], env=env, capture_output=True,

@@ -149,13 +149,10 @@ def leaky_backward(grad, keep, grad_x):
                 out[k] = acc[k]
 
 
-def cuba_forward(x, keep_current, keep_voltage, limit, quantized, graded, delay, out, voltage):
-    """A CUBA layer's neurons in one pass: current and voltage integrators (the voltage reset
-    where it reaches ``limit``), spikes (1, or the voltage if ``graded``) where the voltage
-    reaches ``float32(limit)``, and lava-dl's one-bin output delay when ``delay``
-    (``out[0] = 0``, ``out[t + 1] = spike[t]``). ``voltage`` gets the voltage before reset.
-    Bit for bit the chain ``leaky_forward`` -> ``leaky_forward`` -> spike -> delay."""
-    steps, n = x.shape
+def _cuba_forward_cols(x, keep_current, keep_voltage, limit, quantized, graded, delay, out,
+                       voltage, lo, hi):
+    """:func:`cuba_forward` of the neurons (columns) ``[lo, hi)``, ``CHUNK`` at a time."""
+    steps = x.shape[0]
     scale = np.float32(STATE_SCALE)
     fi = np.float32(keep_current / STATE_SCALE)
     fv = np.float32(keep_voltage / STATE_SCALE)
@@ -163,18 +160,18 @@ def cuba_forward(x, keep_current, keep_voltage, limit, quantized, graded, delay,
     limit32 = np.float32(limit)
     one = np.float32(1.0)
     if delay:
-        out[0, :] = np.float32(0.0)
-    for c in range((n + CHUNK - 1) // CHUNK):
-        lo, hi = c * CHUNK, min((c + 1) * CHUNK, n)
-        u = np.zeros(hi - lo, np.int64)
-        v = np.zeros(hi - lo, np.int64)
-        su = np.zeros(hi - lo, np.float32)
-        sv = np.zeros(hi - lo, np.float32)
+        out[0, lo:hi] = np.float32(0.0)
+    for c_lo in range(lo, hi, CHUNK):
+        c_hi = min(c_lo + CHUNK, hi)
+        u = np.zeros(c_hi - c_lo, np.int64)
+        v = np.zeros(c_hi - c_lo, np.int64)
+        su = np.zeros(c_hi - c_lo, np.float32)
+        sv = np.zeros(c_hi - c_lo, np.float32)
         for t in range(steps):
-            xt, vt = x[t, lo:hi], voltage[t, lo:hi]
-            ot = out[min(t + 1, steps - 1) if delay else t, lo:hi]
+            xt, vt = x[t, c_lo:c_hi], voltage[t, c_lo:c_hi]
+            ot = out[min(t + 1, steps - 1) if delay else t, c_lo:c_hi]
             write = not delay or t + 1 < steps
-            for k in range(hi - lo):
+            for k in range(c_hi - c_lo):
                 if quantized:
                     prod = u[k] * keep_current
                     u[k] = ((prod + ((prod >> 63) & (STATE_SCALE - 1))) >> SHIFT) \
@@ -195,47 +192,91 @@ def cuba_forward(x, keep_current, keep_voltage, limit, quantized, graded, delay,
                     ot[k] = (volt if graded else one) * fired
 
 
-def cuba_backward(grad, surrogate, keep_voltage, keep_current, delay, grad_x):
-    """The gradient of :func:`cuba_forward`'s input: the delay, the surrogate spike
-    derivative ``surrogate`` ``(T, N)``, then the voltage and current filters in reverse
-    time (reset ignored, as lava-dl), ``keep_*`` in ``[0, 1]``."""
-    steps, n = grad.shape
+def cuba_forward(x, keep_current, keep_voltage, limit, quantized, graded, delay, out, voltage):
+    """A CUBA layer's neurons in one pass on ``(T, N)`` arrays: current and voltage
+    integrators (the voltage reset where it reaches ``limit``), spikes (1, or the voltage if
+    ``graded``) where the voltage reaches ``float32(limit)``, and lava-dl's one-bin output
+    delay when ``delay`` (``out[0] = 0``, ``out[t + 1] = spike[t]``). ``voltage`` gets the
+    voltage before reset. Bit for bit the chain ``leaky_forward`` -> ``leaky_forward`` ->
+    spike -> delay."""
+    _cuba_forward_cols(x, keep_current, keep_voltage, limit, quantized, graded, delay, out,
+                       voltage, 0, x.shape[1])
+
+
+def cuba_forward_parallel(x, keep_current, keep_voltage, limit, quantized, graded, delay, out,
+                          voltage, parts):
+    """:func:`cuba_forward` with the neurons split in ``parts`` over numba's threads."""
+    n = x.shape[1]
+    per = (n + parts - 1) // parts
+    for p in numba.prange(parts):
+        _cuba_forward_cols(x, keep_current, keep_voltage, limit, quantized, graded, delay, out,
+                           voltage, p * per, min(n, (p + 1) * per))
+
+
+def _cuba_backward_cols(grad, surrogate, keep_voltage, keep_current, delay, grad_x, lo, hi):
+    """:func:`cuba_backward` of the columns ``[lo, hi)``, ``CHUNK`` at a time."""
+    steps = grad.shape[0]
     zero = np.float32(0.0)
-    for c in range((n + CHUNK - 1) // CHUNK):
-        lo, hi = c * CHUNK, min((c + 1) * CHUNK, n)
-        acc_v = np.zeros(hi - lo, np.float32)
-        acc_i = np.zeros(hi - lo, np.float32)
+    for c_lo in range(lo, hi, CHUNK):
+        c_hi = min(c_lo + CHUNK, hi)
+        acc_v = np.zeros(c_hi - c_lo, np.float32)
+        acc_i = np.zeros(c_hi - c_lo, np.float32)
         for t in range(steps - 1, -1, -1):
             read = not delay or t + 1 < steps
-            gt = grad[min(t + 1, steps - 1) if delay else t, lo:hi]
-            st, out = surrogate[t, lo:hi], grad_x[t, lo:hi]
-            for k in range(hi - lo):
+            gt = grad[min(t + 1, steps - 1) if delay else t, c_lo:c_hi]
+            st, out = surrogate[t, c_lo:c_hi], grad_x[t, c_lo:c_hi]
+            for k in range(c_hi - c_lo):
                 g = gt[k] * st[k] if read else zero
                 acc_v[k] = keep_voltage * acc_v[k] + g
                 acc_i[k] = keep_current * acc_i[k] + acc_v[k]
                 out[k] = acc_i[k]
 
 
+def cuba_backward(grad, surrogate, keep_voltage, keep_current, delay, grad_x):
+    """The gradient of :func:`cuba_forward`'s input: the delay, the surrogate spike
+    derivative ``surrogate`` ``(T, N)``, then the voltage and current filters in reverse
+    time (reset ignored, as lava-dl), ``keep_*`` in ``[0, 1]``."""
+    _cuba_backward_cols(grad, surrogate, keep_voltage, keep_current, delay, grad_x, 0,
+                        grad.shape[1])
+
+
+def cuba_backward_parallel(grad, surrogate, keep_voltage, keep_current, delay, grad_x, parts):
+    """:func:`cuba_backward` with the neurons split in ``parts`` over numba's threads."""
+    n = grad.shape[1]
+    per = (n + parts - 1) // parts
+    for p in numba.prange(parts):
+        _cuba_backward_cols(grad, surrogate, keep_voltage, keep_current, delay, grad_x,
+                            p * per, min(n, (p + 1) * per))
+
+
 _OPTIONS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _sd_forward_rows = njit(inline="always", **_OPTIONS)(_sd_forward_rows)
 _sd_backward_rows = njit(inline="always", **_OPTIONS)(_sd_backward_rows)
+_cuba_forward_cols = njit(inline="always", **_OPTIONS)(_cuba_forward_cols)
+_cuba_backward_cols = njit(inline="always", **_OPTIONS)(_cuba_backward_cols)
+leaky_forward = njit(**_OPTIONS)(leaky_forward)
+leaky_backward = njit(**_OPTIONS)(leaky_backward)
 # one thread for small batches (rollouts, evaluation: waking the pool costs more than the
-# pass); the PPO update's batches (256 x 7 bins x 128 neurons) split over the cores, which
-# saves ~10 % of an update minibatch on 2 cores
+# pass); the PPO update's batches (256 samples x 128 neurons) split over the cores, which
+# saves ~7 % of an SD and ~12 % of a CUBA update on 2 cores (in-process A/B)
 sd_forward = njit(**_OPTIONS)(sd_forward)
 sd_backward = njit(**_OPTIONS)(sd_backward)
+cuba_forward = njit(**_OPTIONS)(cuba_forward)
+cuba_backward = njit(**_OPTIONS)(cuba_backward)
 sd_forward_parallel = njit(parallel=True, **_OPTIONS)(sd_forward_parallel)
 sd_backward_parallel = njit(parallel=True, **_OPTIONS)(sd_backward_parallel)
-#: batch rows from which the parallel kernels pay
+cuba_forward_parallel = njit(parallel=True, **_OPTIONS)(cuba_forward_parallel)
+cuba_backward_parallel = njit(parallel=True, **_OPTIONS)(cuba_backward_parallel)
+
+#: batch rows (samples) from which the parallel kernels pay
 PARALLEL_ROWS = 64
 
 
-leaky_forward = njit(**_OPTIONS)(leaky_forward)
-leaky_backward = njit(**_OPTIONS)(leaky_backward)
-cuba_forward = njit(**_OPTIONS)(cuba_forward)
-cuba_backward = njit(**_OPTIONS)(cuba_backward)
-
-
-def row_parts(rows: int) -> int:
-    """How many parts to split ``rows`` batch rows into (1: run the serial kernel)."""
-    return numba.get_num_threads() if rows >= PARALLEL_ROWS else 1
+def split_run(serial, parallel, rows: int, *args) -> None:
+    """``serial(*args)``, or ``parallel(*args, parts)`` over numba's threads once ``rows``
+    batch rows (samples) make it pay."""
+    parts = numba.get_num_threads() if rows >= PARALLEL_ROWS else 1
+    if parts > 1:
+        parallel(*args, parts)
+    else:
+        serial(*args)

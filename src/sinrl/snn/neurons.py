@@ -157,10 +157,11 @@ class _CubaLayer(torch.autograd.Function):
     def forward(ctx, x, neuron: CubaNeuron, delay: bool):  # noqa: D102
         xt = time_first(x.float())
         out, voltage = torch.empty_like(xt), torch.empty_like(xt)
-        limit = neuron.threshold + THRESHOLD_EPS
-        kernels.cuba_forward(_rows(xt), STATE_SCALE - neuron.current_decay,
-                             STATE_SCALE - neuron.voltage_decay, limit, neuron.quantized,
-                             neuron.graded_spike, delay, _rows(out), _rows(voltage))
+        args = (_rows(xt), STATE_SCALE - neuron.current_decay,
+                STATE_SCALE - neuron.voltage_decay, neuron.threshold + THRESHOLD_EPS,
+                neuron.quantized, neuron.graded_spike, delay, _rows(out), _rows(voltage))
+        kernels.split_run(kernels.cuba_forward, kernels.cuba_forward_parallel,
+                          math.prod(xt.shape[1:-1]), *args)
         ctx.save_for_backward(voltage)
         ctx.neuron, ctx.delay = neuron, delay
         return time_last(out)
@@ -175,8 +176,9 @@ class _CubaLayer(torch.autograd.Function):
         out = torch.empty_like(gt)
         keep_v = np.float32(1.0 - n.voltage_decay / STATE_SCALE)
         keep_i = np.float32(1.0 - n.current_decay / STATE_SCALE)
-        kernels.cuba_backward(_rows(gt), _rows(surrogate), keep_v, keep_i, ctx.delay,
-                              _rows(out))
+        args = (_rows(gt), _rows(surrogate), keep_v, keep_i, ctx.delay, _rows(out))
+        kernels.split_run(kernels.cuba_backward, kernels.cuba_backward_parallel,
+                          math.prod(gt.shape[1:-1]), *args)
         return time_last(out), None, None
 
 
@@ -245,11 +247,7 @@ def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumul
     args = (_features(xt), b, np.float32(theta), accumulate, quantized, _features(events),
             _SKIP_U8 if active is None else _features(active),
             _SKIP_F32 if deltas is None else _features(deltas))
-    parts = kernels.row_parts(args[0].shape[1])
-    if parts > 1:
-        kernels.sd_forward_parallel(*args, parts)
-    else:
-        kernels.sd_forward(*args)
+    kernels.split_run(kernels.sd_forward, kernels.sd_forward_parallel, args[0].shape[1], *args)
     return events, active, deltas
 
 
@@ -258,11 +256,8 @@ def sd_grad(grad: torch.Tensor, active: torch.Tensor | None, accumulate: bool) -
     out = torch.empty_like(grad)
     mask = _features(active) if accumulate else _SKIP_U8
     args = (_features(grad), mask, accumulate, _features(out))
-    parts = kernels.row_parts(args[0].shape[1])
-    if parts > 1:
-        kernels.sd_backward_parallel(*args, parts)
-    else:
-        kernels.sd_backward(*args)
+    kernels.split_run(kernels.sd_backward, kernels.sd_backward_parallel, args[0].shape[1],
+                      *args)
     return out
 
 
