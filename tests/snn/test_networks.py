@@ -7,6 +7,7 @@ from sinrl.envs import ObservationConfig
 from sinrl.snn.blocks import Synapse, frozen_weights
 from sinrl.snn.config import PAPER_PARAMS, SNNConfig
 from sinrl.snn.networks import SpikingActor, decode_features, stack_agents, valid_window
+from sinrl.snn.windows import accumulated_mean, window_mean
 
 OBS = ObservationConfig()
 
@@ -123,3 +124,13 @@ def test_frozen_weights_give_the_same_outputs_and_thaw_on_exit(batch, neuron):
         for p in net.parameters():
             p.add_(0.1)
         assert not torch.equal(net(robot, humans, mask), plain)  # no stale frozen weight
+
+
+def test_accumulated_mean_is_the_mean_of_sigma_and_has_its_gradient():
+    g = torch.Generator().manual_seed(0)
+    x = torch.randn(3, 4, 6, generator=g, dtype=torch.float64, requires_grad=True)
+    window = torch.tensor([[1.0, 1, 1, 0, 0, 0], [1, 1, 1, 1, 1, 1], [1, 0, 0, 0, 0, 0]],
+                          dtype=torch.float64)
+    expected = window_mean(x.cumsum(-1), window)
+    torch.testing.assert_close(accumulated_mean(x, window), expected)
+    assert torch.autograd.gradcheck(lambda v: accumulated_mean(v, window), (x,))
