@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> dict:
     cli = parser(__doc__)
     cli.add_argument("--steps", type=int, default=32_768,
                      help="steps per model per round (8 SD rollouts of 256 x 16)")
-    cli.add_argument("--rounds", type=int, default=3)
+    cli.add_argument("--rounds", type=int, default=5)
     args = cli.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         # the MLP first in every round, right before the spiking SD run it is compared with
