@@ -61,6 +61,11 @@ def check_neuron_params(threshold: float, tau_grad: float, scale_grad: float,
                          f"got {threshold!r}")
 
 
+def _keep(decay: int) -> np.float32:
+    """The fraction of a state kept per bin, ``1 - decay / 4096`` (for the backward filters)."""
+    return np.float32(1.0 - decay / STATE_SCALE)
+
+
 class _LeakyIntegrator(torch.autograd.Function):
     """lava-dl's fixed-point leaky integrator with optional reset at ``threshold``."""
 
@@ -70,7 +75,7 @@ class _LeakyIntegrator(torch.autograd.Function):
         out = torch.empty_like(xt)
         limit = -1.0 if threshold is None else float(threshold)
         kernels.leaky_forward(_rows(xt), STATE_SCALE - decay, limit, quantized, _rows(out))
-        ctx.keep = np.float32(1.0 - decay / STATE_SCALE)
+        ctx.keep = _keep(decay)
         return time_last(out)
 
     @staticmethod
@@ -139,11 +144,15 @@ class CubaNeuron(nn.Module):
                                          self.threshold + THRESHOLD_EPS, self.quantized)
         return current, voltage
 
+    def spike_params(self) -> tuple[float, float, float, bool]:
+        """``(firing limit, surrogate tau, surrogate scale, graded)``: the limit is
+        ``threshold + 0.01/4096``, ``tau = 100 tau_grad threshold``, scale ``0.1 scale_grad``."""
+        return (self.threshold + THRESHOLD_EPS, 100.0 * self.tau_grad * self.threshold,
+                0.1 * self.scale_grad, self.graded_spike)
+
     def spike(self, voltage: torch.Tensor) -> torch.Tensor:
         """Spikes (binary, or graded voltages) where ``voltage >= threshold + 0.01/4096``."""
-        tau = 100.0 * self.tau_grad * self.threshold
-        return run_function(_Spike, voltage, self.threshold + THRESHOLD_EPS, tau,
-                            0.1 * self.scale_grad, self.graded_spike)
+        return run_function(_Spike, voltage, *self.spike_params())
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.spike(self.dynamics(x)[1])
@@ -170,13 +179,11 @@ class _CubaLayer(torch.autograd.Function):
     def backward(ctx, grad):  # noqa: D102
         (voltage,) = ctx.saved_tensors
         n = ctx.neuron
-        surrogate = _surrogate(voltage, n.threshold + THRESHOLD_EPS, 100.0 * n.tau_grad *
-                               n.threshold, 0.1 * n.scale_grad, n.graded_spike)
+        surrogate = _surrogate(voltage, *n.spike_params())
         gt = time_first(grad.float())
         out = torch.empty_like(gt)
-        keep_v = np.float32(1.0 - n.voltage_decay / STATE_SCALE)
-        keep_i = np.float32(1.0 - n.current_decay / STATE_SCALE)
-        args = (_rows(gt), _rows(surrogate), keep_v, keep_i, ctx.delay, _rows(out))
+        args = (_rows(gt), _rows(surrogate), _keep(n.voltage_decay), _keep(n.current_decay),
+                ctx.delay, _rows(out))
         kernels.split_run(kernels.cuba_backward, kernels.cuba_backward_parallel,
                           math.prod(gt.shape[1:-1]), *args)
         return time_last(out), None, None
