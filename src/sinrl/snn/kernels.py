@@ -3,7 +3,9 @@
 The neurons are sequential in time, so in PyTorch each time bin costs several small kernel
 launches; here one compiled pass per layer walks every ``(time, neuron)`` pair. Arrays are
 time-first, as stored by :mod:`sinrl.snn.neurons`: ``(T, R, F)`` (batch rows, features) for
-the sigma-delta kernels, ``(T, N)`` (``N`` = batch × features) for the leaky integrators. The
+the sigma-delta kernels, ``(T, N)`` (``N`` = batch × features) for the leaky integrators and
+the fused CUBA layer. Each kernel that the PPO update's batches use has a ``*_parallel`` twin
+over numba's threads; :func:`split_run` picks one. The
 inner loops run over contiguous neurons without branches, so LLVM vectorizes them (about 6×
 faster than the branching version). Each function mirrors one formula of SPEC §5.
 """

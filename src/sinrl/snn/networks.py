@@ -145,6 +145,7 @@ class SpikingActor(nn.Module):
         """Action mean ``(B, action_dim)``."""
         features = self.features(robot, humans, mask)
         window = valid_window(mask, self.config.delay, features.shape[-1])
+        # every block runs bin by bin (not ``san.mean``): the event counters hook each block
         return window_mean(self.san(features), window)
 
     def count(self, robot: torch.Tensor, humans: torch.Tensor,

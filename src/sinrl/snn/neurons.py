@@ -38,11 +38,21 @@ def time_last(x: torch.Tensor) -> torch.Tensor:
     return x.movedim(0, -1)
 
 
-def _rows(x: torch.Tensor) -> np.ndarray:
-    """A ``(T, N)`` numpy view of a time-first tensor (no copy)."""
+def _numpy(x: torch.Tensor) -> np.ndarray:
+    """The numpy view of a CPU tensor (no copy)."""
     if x.device.type != "cpu":
         raise ValueError(f"the spiking neurons run on CPU tensors, got device {x.device}")
-    return x.detach().numpy().reshape(x.shape[0], math.prod(x.shape[1:]))
+    return x.detach().numpy()
+
+
+def _rows(x: torch.Tensor) -> np.ndarray:
+    """A ``(T, N)`` numpy view of a time-first tensor (no copy)."""
+    return _numpy(x).reshape(x.shape[0], math.prod(x.shape[1:]))
+
+
+def _features(x: torch.Tensor) -> np.ndarray:
+    """A ``(T, R, F)`` numpy view of a time-first tensor ``(T, ..., F)`` (no copy)."""
+    return _numpy(x).reshape(x.shape[0], -1, x.shape[-1])
 
 
 def check_neuron_params(threshold: float, tau_grad: float, scale_grad: float,
@@ -227,13 +237,6 @@ def sigma(x: torch.Tensor) -> torch.Tensor:
 
 _SKIP_F32 = np.empty((0, 0, 0), np.float32)
 _SKIP_U8 = np.empty((0, 0, 0), np.uint8)
-
-
-def _features(x: torch.Tensor) -> np.ndarray:
-    """A ``(T, R, F)`` numpy view of a time-first tensor ``(T, ..., F)`` (no copy)."""
-    if x.device.type != "cpu":
-        raise ValueError(f"the spiking neurons run on CPU tensors, got device {x.device}")
-    return x.detach().numpy().reshape(x.shape[0], -1, x.shape[-1])
 
 
 def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumulate: bool,
