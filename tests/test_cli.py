@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 
 from sinrl.cli import main
@@ -28,9 +29,54 @@ def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
         assert (tmp_path / name).exists(), name
     text = (tmp_path / "results.md").read_text()
     assert "Goal (%)" in text and "loihi" in text
+    assert "awareness `mixed`" in text and "| goal-seeker |" in text
 
 
 def test_reproduce_smoke(tmp_path):
     assert main(["reproduce", "--budget", "smoke", "--out", str(tmp_path), "--no-progress"]) == 0
     assert (tmp_path / "report/report.md").exists()
     assert len(list((tmp_path / "runs").rglob("policy.json"))) == 12  # 4 approaches x 3
+
+
+def test_eval_with_awareness_and_sim_overrides_records_them(tmp_path):
+    out = tmp_path / "gs"
+    assert main(["eval", "--model", "goal-seeker", "--scenario", "circle_crossing",
+                 "--episodes", "4", "--n-envs", "2", "--awareness", "invisible",
+                 "--sim", "n_agents=5", "orca.time_horizon=2.5", "--out", str(out),
+                 "--no-progress"]) == 0
+    sim = json.loads((out / "metrics.json").read_text())["sim"]
+    assert (sim["awareness"], sim["n_agents"], sim["orca"]["time_horizon"]) == (
+        "invisible", 5, 2.5)
+    assert json.loads((out / "config.json").read_text())["sim"] == sim
+    episodes = np.load(out / "episodes.npz")
+    assert episodes["awareness"].shape == (4, 4) and not episodes["awareness"].any()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--sim", "agents=5"], "unknown simulator setting 'agents'"),
+    (["--sim", "n_agents"], "--sim takes KEY=VALUE"),
+    (["--sim", "scenario=random"], "--sim cannot set the scenario"),
+    (["--sim", "awareness=shy"], "unknown awareness preset 'shy'"),
+])
+def test_bad_simulator_settings_are_one_line_errors(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "--model", "orca", "--scenario", "random", "--episodes", "2",
+              "--out", str(tmp_path / "x"), "--no-progress", *args])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_bad_awareness_preset_lists_the_choices(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "--model", "orca", "--scenario", "random", "--out", "x",
+              "--awareness", "polite"])
+    assert exc.value.code == 2
+    assert "courteous" in capsys.readouterr().err
+
+
+def test_energy_of_an_untrained_policy_is_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["energy", "--model", "goal-seeker", "--scenario", "random", "--out",
+              str(tmp_path / "e"), "--no-progress"])
+    assert exc.value.code == 2 and "goal-seeker has none" in capsys.readouterr().err

@@ -10,6 +10,8 @@ made here from a result file, never typed in:
 * ``train_results``: evaluations under ``runs/readme`` (``bash tools/readme_runs.sh``).
 * ``report_results``: ``runs/grid_report`` (``sinrl report``) next to the paper's numbers.
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
+* ``calibration``: ``docs/awareness_calibration.json`` (``tools/calibrate_awareness.py``),
+  in the README and in ``docs/awareness.md``.
 
     python tools/update_readme.py
 """
@@ -172,6 +174,17 @@ def demo() -> str | None:
     return "\n".join(lines[2:] if lines and lines[0].startswith("# ") else lines).strip()
 
 
+def calibration() -> str | None:
+    path = ROOT / "docs/awareness_calibration.json"
+    if not path.exists():
+        return None
+    from calibrate_awareness import markdown
+
+    data = json.loads(path.read_text())
+    return (markdown(data["rows"]) + f"\n\nEach cell: Goal / Col. / TO (%) / PV over "
+            f"{data['episodes']} episodes (seed {data['seed']}), ORCA humans, default crowds.")
+
+
 def replace(text: str, name: str, body: str) -> str:
     pattern = re.compile(rf"(<!-- {name}:start -->).*?(<!-- {name}:end -->)", re.S)
     return pattern.sub(lambda m: f"{m.group(1)}\n{body}\n{m.group(2)}", text)
@@ -180,8 +193,12 @@ def replace(text: str, name: str, body: str) -> str:
 def main() -> None:
     readme = ROOT / "README.md"
     text = readme.read_text()
-    makers = {"bench_sim": bench_sim, "bench_snn": bench_snn, "bench_train": bench_train,
-              "bench_baselines": bench_baselines,
+    table = calibration()
+    if table is not None:
+        doc = ROOT / "docs/awareness.md"
+        doc.write_text(replace(doc.read_text(), "calibration", table))
+    makers = {"calibration": calibration, "bench_sim": bench_sim, "bench_snn": bench_snn,
+              "bench_train": bench_train, "bench_baselines": bench_baselines,
               "train_results": train_results, "report_results": report_results,
               "demo": demo}
     for name, make in makers.items():

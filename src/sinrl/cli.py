@@ -7,8 +7,40 @@ import json
 import sys
 from pathlib import Path
 
-from sinrl.policies.model_based import ROBOT_MODELS
-from sinrl.sim import HUMAN_MODELS, SCENARIOS
+from sinrl.policies import NAMED_MODELS
+from sinrl.sim import HUMAN_MODELS, SCENARIOS, SimConfig
+from sinrl.sim.awareness import AWARENESS_PRESETS
+from sinrl.sim.config import with_overrides
+
+
+def parse_assignments(items: list[str] | None) -> dict[str, object]:
+    """``["n_agents=16", "human_model=sfm"]`` -> ``{"n_agents": 16, "human_model": "sfm"}``:
+    each value is read as JSON (numbers, lists, objects, true/false) or kept as text."""
+    values: dict[str, object] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--sim takes KEY=VALUE (e.g. n_agents=16), got {item!r}")
+        try:
+            values[key.strip()] = json.loads(text)
+        except json.JSONDecodeError:
+            values[key.strip()] = text
+    return values
+
+
+def sim_config(args: argparse.Namespace, scenario: str,
+               base: dict[str, object] | None = None) -> SimConfig:
+    """The simulator of a command: the scenario's defaults, then ``base`` (a config file's
+    ``sim`` section), then ``--human-model`` and ``--awareness`` when given, then every
+    ``--sim KEY=VALUE``."""
+    overrides = parse_assignments(getattr(args, "sim", None))
+    if "scenario" in overrides:
+        raise ValueError("--sim cannot set the scenario; use --scenario")
+    flags = {"human_model": args.human_model, "awareness": getattr(args, "awareness", None)}
+    config = SimConfig.from_dict({**SimConfig(scenario=scenario).to_dict(), **(base or {}),
+                                  "scenario": scenario})
+    return with_overrides(config, {**{k: v for k, v in flags.items() if v is not None},
+                                   **overrides})
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -21,23 +53,25 @@ def _demo(args: argparse.Namespace) -> int:
     from sinrl.envs import ObservationConfig
     from sinrl.eval.energy import ObservationRecorder, energy_of_policy
     from sinrl.eval.evaluate import evaluate, write_results
-    from sinrl.eval.report import aggregate
+    from sinrl.eval.report import UNTRAINED, aggregate, human_settings
     from sinrl.train import load_policy, resolve_config, train_run
     from sinrl.viz import plot_episode
     from sinrl.viz.energy import plot_energy
     from sinrl.viz.tables import markdown
 
+    sim = sim_config(args, args.scenario)
     config = resolve_config("spiking-ppo-sd", args.scenario, args.seed, args.steps, None,
-                            args.human_model, None)
+                            sim.human_model, {"sim": sim.to_dict()})
     print(f"[1/4] training spiking-ppo-sd on {args.scenario} for {args.steps:,} steps")
     run = train_run(config, out / "model", progress=not args.no_progress)
     policy = load_policy(run)
     obs = ObservationConfig(**policy.spec["obs_config"])
     print(f"[2/4] evaluating on {args.episodes} {args.scenario} episodes")
     recorder = ObservationRecorder(policy)  # the energy estimate uses the same inferences
-    metrics, episodes = evaluate(recorder, args.scenario, args.episodes, args.seed,
+    metrics, episodes = evaluate(recorder, sim, args.episodes, args.seed,
                                  obs_config=obs, progress=not args.no_progress)
     write_results(out / "eval", metrics, episodes, {"command": "demo", "train": config})
+    reference, _ = evaluate(load_policy("goal-seeker"), sim, args.episodes, args.seed)
     print("[3/4] drawing a trajectory")
     plot_episode(episodes, 0, out / "trajectory.png",
                  title=f"Spiking-PPO-SD on {args.scenario}: {episodes.outcome[0]} after "
@@ -47,12 +81,16 @@ def _demo(args: argparse.Namespace) -> int:
     (out / "energy.json").write_text(json.dumps(energy, indent=1))
     plot_energy({args.scenario: energy}, out / "energy.png", title="Spiking-PPO-SD")
     rows = aggregate([{"algo": "spiking-ppo-sd", "train_scenario": args.scenario,
-                       "eval_scenario": args.scenario, "seed": args.seed, "metrics": metrics}])
+                       "eval_scenario": args.scenario, "seed": args.seed, "metrics": metrics},
+                      {"algo": "goal-seeker", "train_scenario": UNTRAINED,
+                       "eval_scenario": args.scenario, "seed": args.seed,
+                       "metrics": reference}])
     energy_rows = ["| device | energy per inference (µJ) |", "|---|---:|"] + [
         f"| {k} | {v['energy_uj_mean']:.3f} ± {v['energy_uj_std']:.3f} |"
         for k, v in energy["devices"].items()]
     (out / "results.md").write_text("\n".join([
         f"# SINRL demo ({args.steps:,} training steps, seed {args.seed})", "",
+        f"Humans: {human_settings(sim)}; the blind goal-seeker is the reference row.", "",
         markdown(rows), "", "![trajectory](trajectory.png)", "", *energy_rows, "",
         "![energy](energy.png)", ""]))
     print(f"goal {metrics['goal_rate']:.1f} %, collisions {metrics['collision_rate']:.1f} %; "
@@ -67,14 +105,15 @@ def _scripted_demo(args: argparse.Namespace, out: Path) -> int:
     from sinrl.policies import GoalSeekingPolicy
     from sinrl.viz import plot_episode
 
-    env = make_vec_env(args.scenario, 1, seed=args.seed, human_model=args.human_model)
+    sim = sim_config(args, args.scenario)
+    env = make_vec_env(args.scenario, 1, seed=args.seed, sim_config=sim)
     episodes = collect_episodes(env, GoalSeekingPolicy(), 1)
     figure = plot_episode(episodes, 0, out / "trajectory.png",
-                          title=f"goal-seeking robot among {args.human_model.upper()} humans "
+                          title=f"goal-seeking robot among {sim.human_model.upper()} humans "
                                 f"({args.scenario}, seed {args.seed})")
     episodes.save(out / "episodes.npz")
     config = {"command": "demo --scripted", "scenario": args.scenario, "seed": args.seed,
-              "human_model": args.human_model, "sim": env.core.sim_config.to_dict()}
+              "human_model": sim.human_model, "sim": sim.to_dict()}
     (out / "config.json").write_text(json.dumps(config, indent=1))
     (out / "metrics.json").write_text(json.dumps(episodes.metrics[0], indent=1))
     print(f"{episodes.outcome[0]} after {episodes.length[0]} steps; wrote {figure}")
@@ -90,11 +129,13 @@ def _train(args: argparse.Namespace) -> int:
         if not path.exists():
             raise SystemExit(f"sinrl train: config file {path} does not exist")
         overrides = json.loads(path.read_text())
+    sim = sim_config(args, args.scenario, overrides.get("sim"))
+    overrides["sim"] = sim.to_dict()
     seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
     for seed in seeds:
         out = Path(args.out) / f"seed_{seed}" if args.seeds else Path(args.out)
         config = resolve_config(args.algo, args.scenario, seed, args.steps, args.n_envs,
-                                args.human_model, overrides)
+                                sim.human_model, overrides)
         print(f"training {args.algo} on {args.scenario}, seed {seed}, {args.steps:,} steps "
               f"-> {out}")
         train_run(config, out, resume=args.resume, progress=not args.no_progress)
@@ -108,10 +149,11 @@ def _eval(args: argparse.Namespace) -> int:
 
     policy = load_policy(args.model)
     obs = ObservationConfig(**policy.spec["obs_config"])
-    metrics, episodes = evaluate(policy, args.scenario, args.episodes, args.seed, args.n_envs,
-                                 args.human_model, obs, progress=not args.no_progress)
+    sim = sim_config(args, args.scenario)
+    metrics, episodes = evaluate(policy, sim, args.episodes, args.seed, args.n_envs, obs,
+                                 progress=not args.no_progress)
     config = {"command": "eval", "model": str(args.model), "scenario": args.scenario,
-              "episodes": args.episodes, "seed": args.seed, "human_model": args.human_model,
+              "episodes": args.episodes, "seed": args.seed, "sim": sim.to_dict(),
               "policy": policy.spec}
     write_results(args.out, metrics, episodes, config)
     print(json.dumps({k: metrics[k] for k in ("goal_rate", "collision_rate", "timeout_rate",
@@ -124,19 +166,20 @@ def _energy(args: argparse.Namespace) -> int:
     from sinrl.eval.energy import ObservationRecorder, energy_of_policy
     from sinrl.eval.evaluate import evaluate
     from sinrl.train import load_policy
+    from sinrl.train.algorithms import ALGORITHMS
     from sinrl.viz.energy import plot_energy
 
     policy = load_policy(args.model)
-    if not hasattr(policy, "predict"):
-        raise ValueError(f"energy estimates cover the PPO policies (spiking-ppo-sd, "
-                         f"spiking-ppo-cuba, si-ppo); {policy.spec['algo']} has none")
+    if policy.spec["algo"] not in ALGORITHMS:
+        raise ValueError(f"energy estimates cover the PPO policies ({', '.join(ALGORITHMS)}); "
+                         f"{policy.spec['algo']} has none")
     recorder = ObservationRecorder(policy)
-    evaluate(recorder, args.scenario, args.episodes, args.seed, args.n_envs,
-             obs_config=ObservationConfig(**policy.spec["obs_config"]),
-             progress=not args.no_progress)
+    sim = sim_config(args, args.scenario)
+    evaluate(recorder, sim, args.episodes, args.seed, args.n_envs,
+             ObservationConfig(**policy.spec["obs_config"]), progress=not args.no_progress)
     report = energy_of_policy(policy, recorder.observations())
     report.update(model=str(args.model), scenario=args.scenario, episodes=args.episodes,
-                  seed=args.seed)
+                  seed=args.seed, sim=sim.to_dict())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "energy.json").write_text(json.dumps(report, indent=1))
@@ -155,8 +198,9 @@ def _render(args: argparse.Namespace) -> int:
     from sinrl.viz.animation import animate_episode
 
     policy = load_policy(args.model)
-    _, episodes = evaluate(policy, args.scenario, 1, args.seed, 1,
-                           obs_config=ObservationConfig(**policy.spec["obs_config"]))
+    sim = sim_config(args, args.scenario)
+    _, episodes = evaluate(policy, sim, 1, args.seed, 1,
+                           ObservationConfig(**policy.spec["obs_config"]))
     title = (f"{policy.spec['algo']} on {args.scenario} (seed {args.seed}): "
              f"{episodes.outcome[0]} after {episodes.length[0]} steps")
     out = Path(args.out)
@@ -172,7 +216,8 @@ def _report(args: argparse.Namespace) -> int:
     from sinrl.eval.report import report
 
     path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress,
-                  baselines=args.baselines)
+                  baselines=args.baselines, awareness=args.awareness,
+                  robustness=not args.no_robustness)
     print(f"wrote {path}")
     return 0
 
@@ -191,17 +236,33 @@ def _positive_int(text: str) -> int:
     return value
 
 
+MODEL_HELP = f"a run folder written by 'sinrl train', or one of {', '.join(NAMED_MODELS)}"
+
+
+def _add_human_args(parser: argparse.ArgumentParser, sim: bool = True
+                    ) -> argparse.ArgumentParser:
+    """How the humans behave: motion model, awareness preset, any simulator setting."""
+    parser.add_argument("--human-model", choices=HUMAN_MODELS,
+                        help="the humans' motion model (default: orca)")
+    parser.add_argument("--awareness", choices=list(AWARENESS_PRESETS),
+                        help="how much the humans yield to the robot (default: mixed)")
+    if sim:
+        parser.add_argument("--sim", nargs="+", action="extend", metavar="KEY=VALUE",
+                            help="any simulator setting on top of the scenario, e.g. "
+                                 "n_agents=16 orca.time_horizon=3 (values read as JSON)")
+    return parser
+
+
 def _add_episode_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The arguments of every command that runs a trained policy for some episodes."""
-    parser.add_argument("--model", required=True,
-                        help="a run folder written by 'sinrl train', or orca / sfm")
+    parser.add_argument("--model", required=True, help=MODEL_HELP)
     parser.add_argument("--scenario", required=True, choices=SCENARIOS)
     parser.add_argument("--episodes", type=_positive_int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", required=True)
     parser.add_argument("--n-envs", type=_positive_int, default=16)
     parser.add_argument("--no-progress", action="store_true")
-    return parser
+    return _add_human_args(parser)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -211,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
                                        "estimate its energy under --out")
     demo.add_argument("--out", default="runs/demo")
     demo.add_argument("--scenario", default="circle_crossing", choices=SCENARIOS)
-    demo.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
+    _add_human_args(demo)
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--steps", type=_positive_int, default=250_000)
     demo.add_argument("--episodes", type=_positive_int, default=200)
@@ -231,13 +292,12 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--out", required=True)
     train.add_argument("--n-envs", type=_positive_int)
     train.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy")
-    train.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
+    _add_human_args(train)
     train.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     train.add_argument("--no-progress", action="store_true")
     train.set_defaults(func=_train)
 
     ev = _add_episode_args(sub.add_parser("eval", help="evaluate a trained policy"))
-    ev.add_argument("--human-model", default="orca", choices=HUMAN_MODELS)
     ev.set_defaults(func=_eval)
 
     en = _add_episode_args(sub.add_parser(
@@ -245,12 +305,12 @@ def build_parser() -> argparse.ArgumentParser:
     en.set_defaults(func=_energy)
 
     re_ = sub.add_parser("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
-    re_.add_argument("--model", required=True,
-                     help="a run folder written by 'sinrl train', or orca / sfm")
+    re_.add_argument("--model", required=True, help=MODEL_HELP)
     re_.add_argument("--scenario", required=True, choices=SCENARIOS)
     re_.add_argument("--seed", type=int, default=0)
     re_.add_argument("--out", required=True, help="file: .png/.pdf, or .gif/.mp4 with --video")
     re_.add_argument("--video", action="store_true")
+    _add_human_args(re_)
     re_.set_defaults(func=_render)
 
     rp = sub.add_parser("report", help="evaluate all runs on all scenarios; tables, figures")
@@ -258,9 +318,13 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", required=True)
     rp.add_argument("--episodes", type=_positive_int, default=200)
     rp.add_argument("--seed", type=int, default=0)
-    rp.add_argument("--baselines", nargs="*", default=["orca", "sfm"], choices=ROBOT_MODELS,
-                    help="model-based robot policies evaluated beside the runs (default: "
-                         "orca sfm; none with an empty list)")
+    rp.add_argument("--baselines", nargs="*", default=list(NAMED_MODELS), choices=NAMED_MODELS,
+                    help="untrained reference policies evaluated beside the runs (default: "
+                         f"{' '.join(NAMED_MODELS)}; none with an empty list)")
+    rp.add_argument("--awareness", choices=list(AWARENESS_PRESETS), default="mixed",
+                    help="the humans of the cross-validation table (default: mixed)")
+    rp.add_argument("--no-robustness", action="store_true",
+                    help="skip the awareness presets x scenarios table and the density sweep")
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)
 

@@ -4,7 +4,8 @@ seed, then :func:`sinrl.eval.report.report` (``sinrl reproduce``).
 Budgets: ``full`` is the paper's (PPO approaches: 6e6 steps on the circle scenarios, 1e7 on
 ``random``, 10 seeds; SARL: 3,000 imitation episodes + 1e6 RL steps, 5 seeds as in the paper;
 200 evaluation episodes; the ORCA and SFM robots are evaluated beside them); ``smoke`` is a
-tiny grid that checks the whole pipeline in minutes.
+tiny grid that checks the whole pipeline in minutes (without the robustness table and the
+density sweep, which ``tests/eval/test_report.py`` covers).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ class Budget:
     sarl_steps: int = 1_000_000
     sarl_seeds: int = 5
     sarl_overrides: dict | None = None
+    robustness: bool = True
 
     def plan(self, algo: str, scenario: str) -> tuple[int, int, dict | None]:
         """``(steps, seeds, overrides)`` of one approach on one scenario."""
@@ -46,7 +48,8 @@ BUDGETS = {
                     sarl_steps=64, sarl_seeds=1,
                     sarl_overrides={"sarl_train": {"il_episodes": 4, "il_epochs": 1,
                                                    "n_envs": 4, "batch_size": 32,
-                                                   "val_episodes": 4}}),
+                                                   "val_episodes": 4}},
+                    robustness=False),
 }
 
 
@@ -67,4 +70,5 @@ def reproduce(budget: str, out: str | Path, progress: bool = True) -> Path:
                 config = resolve_config(algo, scenario, seed, steps, None, "orca", overrides)
                 train_run(config, run, resume=(run / "checkpoints").exists(),
                           progress=progress)
-    return report(out / "runs", out / "report", b.episodes, progress=progress)
+    return report(out / "runs", out / "report", b.episodes, progress=progress,
+                  robustness=b.robustness)

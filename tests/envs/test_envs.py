@@ -10,7 +10,7 @@ import sinrl
 from sinrl.envs import TERMS, CrowdNavEnv, make_vec_env
 
 ROBOT_KEYS = {"position", "velocity", "heading", "goal", "v_pref", "radius"}
-HUMAN_KEYS = {"position", "velocity", "radius", "proxemic_radius", "goal"}
+HUMAN_KEYS = {"awareness", "position", "velocity", "radius", "proxemic_radius", "goal"}
 METRIC_KEYS = {"outcome", "steps", "path_length", "distance_ratio", "proxemic_violations",
                "min_distance", "human_speed_deviation"}
 
@@ -138,3 +138,15 @@ def test_sfm_env_runs():
     for a in actions(30):
         obs, *_ = vec.step(np.tile(a, (4, 1)))
     assert np.all(np.isfinite(obs))
+
+
+def test_awareness_reaches_both_env_kinds():
+    env = gym.make("sinrl/CircleCrossing-v0", awareness="invisible")
+    _, info = env.reset(seed=0)
+    assert env.unwrapped.core.sim_config.awareness == "invisible"
+    np.testing.assert_array_equal(info["humans"]["awareness"], np.zeros(7))
+    vec = make_vec_env("random", 3, seed=1, awareness="courteous")
+    vec.reset()
+    assert all(np.all(i["humans"]["awareness"] == 0.5) for i in vec.reset_infos)
+    with pytest.raises(ValueError, match="valid presets: courteous, mixed, invisible"):
+        make_vec_env("random", 2, awareness="polite")

@@ -1,5 +1,7 @@
 """Metrics on hand-made trajectories, and agreement with the simulator's own counters."""
 
+from dataclasses import fields
+
 import numpy as np
 import pytest
 
@@ -20,8 +22,8 @@ def hand_made(robot_x, human=(2.0, 0.0), outcome="goal", goal=(4.3, 0.0)):
     hp[0, : n + 1, 0] = human
     vel = np.zeros_like(rp)
     return Episodes(rp, vel, hp, np.zeros_like(hp), np.array([n]), np.array([outcome]),
-                    np.array([goal]), np.array([0.3]), np.array([[0.3]]), np.array([[0.5]]),
-                    np.array([[[0.0, 0.0]]]), [{}])
+                    np.array([goal]), np.array([0.3]), np.array([1.0]), np.array([[0.3]]),
+                    np.array([[0.5]]), np.array([[[0.0, 0.0]]]), np.array([[0.5]]), [{}])
 
 
 def test_pv_counts_entries_not_steps():
@@ -45,9 +47,8 @@ def test_distance_ratio_of_a_straight_and_a_detour_path():
 
 def test_outcome_rates():
     eps = [hand_made([0.0, 1.0], outcome=o) for o in ("goal", "goal", "collision", "timeout")]
-    merged = Episodes(*[np.concatenate([getattr(e, f) for e in eps]) for f in (
-        "robot_pos", "robot_vel", "human_pos", "human_vel", "length", "outcome", "goal",
-        "robot_radius", "human_radius", "proxemic_radius", "human_goal")], [{}] * 4)
+    arrays = [f.name for f in fields(Episodes) if f.name != "metrics"]
+    merged = Episodes(*[np.concatenate([getattr(e, f) for e in eps]) for f in arrays], [{}] * 4)
     m = summarize(merged)
     assert (m["goal_rate"], m["collision_rate"], m["timeout_rate"]) == (50.0, 25.0, 25.0)
     assert m["episodes"] == 4
@@ -59,3 +60,44 @@ def test_trajectory_metrics_agree_with_the_simulator_counters():
     for k in range(12):
         assert proxemic_violations(ep, k) == ep.metrics[k]["proxemic_violations"]
         assert distance_ratio(ep, k, 0.3) == pytest.approx(ep.metrics[k]["distance_ratio"])
+
+
+def crossing(robot_y: float, human_first: bool):
+    """The robot drives along x through the origin; a human walks along y and reaches the
+    origin before (``human_first``) or after the robot: it passes behind or in front."""
+    n, s = 40, 200
+    t = np.arange(n + 1) * 0.25
+    rp = np.full((1, s + 1, 2), np.nan)
+    rp[0, : n + 1] = np.stack([-2.5 + 0.5 * t, np.full(n + 1, robot_y)], -1)
+    rv = np.full_like(rp, np.nan)
+    rv[0, : n + 1] = [0.5, 0.0]
+    offset = 1.0 if human_first else -1.0  # the human crosses y = robot_y 2 s early / late
+    hp = np.full((1, s + 1, 1, 2), np.nan)
+    hp[0, : n + 1, 0] = np.stack([np.zeros(n + 1), robot_y - 2.5 + offset + 0.5 * t], -1)
+    hv = np.full_like(hp, np.nan)
+    hv[0, : n + 1, 0] = [0.0, 0.5]
+    return Episodes(rp, rv, hp, hv, np.array([n]), np.array(["goal"]), np.array([[9.0, 0.0]]),
+                    np.array([0.3]), np.array([1.0]), np.array([[0.3]]), np.array([[0.5]]),
+                    np.array([[[0.0, 9.0]]]), np.array([[0.5]]), [{}])
+
+
+def test_passing_behind_and_in_front():
+    from sinrl.eval.metrics import behaviour, encounter_list
+
+    behind = crossing(0.0, human_first=True)  # the human is past: the robot goes behind it
+    ((human, t, passed_behind),) = encounter_list(behind, 0)
+    assert human == 0 and passed_behind and 15 <= t <= 25
+    assert not encounter_list(crossing(0.0, human_first=False), 0)[0][2]
+    stats = behaviour(behind)
+    assert stats["encounters"] == 1 and stats["pass_behind_rate"] == 100.0
+    assert stats["speed_near_humans"] == pytest.approx(0.5)  # v_pref 1, speed 0.5
+
+
+def test_far_humans_are_no_encounter():
+    from sinrl.eval.metrics import behaviour
+
+    far = crossing(0.0, human_first=True)
+    far.human_pos[0, :, 0, 0] = 6.0  # walks along x = 6, never close
+    stats = behaviour(far)
+    assert stats["encounters"] == 0 and np.isnan(stats["pass_behind_rate"])
+    assert np.isnan(stats["speed_near_humans"]) and stats["speed_away"] == pytest.approx(0.5)

@@ -39,17 +39,27 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     path = report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     for name in ("report.md", "results.csv", "results.md", "results.tex",
                  "training_rewards.png", "energy.json", "energy_spiking-ppo-sd.png",
-                 "energy_si-ppo.png"):
+                 "energy_si-ppo.png", "robustness.csv", "robustness.md", "density.csv",
+                 "density.png", "claims.json"):
         assert (out / name).exists(), name
     rows = (out / "results.csv").read_text().splitlines()
-    assert len(rows) == 1 + 4 * 3  # (2 approaches + orca + sfm) x 3 evaluation scenarios
+    assert len(rows) == 1 + 5 * 3  # (2 approaches + orca, sfm, goal-seeker) x 3 scenarios
     assert sum(r.startswith("none (model-based),orca,") for r in rows) == 3
+    assert sum(r.startswith("none (model-based),goal-seeker,") for r in rows) == 3
+    robust = (out / "robustness.csv").read_text().splitlines()
+    assert len(robust) == 1 + 5 * 3 * 3  # approaches x presets x scenarios
+    assert {r.split(",")[3] for r in robust[1:]} == {"courteous", "mixed", "invisible"}
+    density = (out / "density.csv").read_text().splitlines()
+    assert {r.split(",")[3] for r in density[1:]} == {"8", "12", "16", "20"}
+    text = path.read_text()
+    assert "awareness `mixed`" in text and "Density sweep" in text and "claims" in text
     energy = json.loads((out / "energy.json").read_text())
     assert set(energy["spiking-ppo-sd"]) == {"circle_interaction", "circle_crossing", "random"}
-    assert "Cross-validation" in path.read_text()
-    # a second report reuses the cached evaluations
+    assert "Cross-validation" in text
+    # a second report reuses the cached evaluations: per run 3 scenarios x 3 presets and
+    # 3 more crowd sizes (the mixed cells and 8 agents are the cross-validation's)
     cached = list((tmp_path / "runs").rglob("eval_cache/*.json"))
-    assert len(cached) == 9
+    assert len(cached) == 3 * 12
     report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     assert sorted((tmp_path / "runs").rglob("eval_cache/*.json")) == sorted(cached)
 

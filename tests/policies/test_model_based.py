@@ -72,3 +72,19 @@ def test_unknown_model_and_negative_margin():
         ModelBasedPolicy("rvo")
     with pytest.raises(ValueError, match="safety_space"):
         ModelBasedPolicy("orca", safety_space=-0.1)
+
+
+def test_planners_do_not_read_the_humans_awareness():
+    from sinrl.envs import make_vec_env
+    from sinrl.policies import SarlPolicy, ValueNetwork
+
+    env = make_vec_env("circle_crossing", 8, seed=4)
+    env.reset()
+    state = env.core.sim.state
+    other = state.copy()
+    other.awareness[:, 1:] = np.where(state.awareness[:, 1:] > 0, 0.0, 0.5)
+    config = env.core.sim_config
+    for policy in (ModelBasedPolicy("orca"), ModelBasedPolicy("sfm"),
+                   SarlPolicy(ValueNetwork())):
+        np.testing.assert_array_equal(policy.predict_state(state, config),
+                                      policy.predict_state(other, config))

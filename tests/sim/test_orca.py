@@ -45,8 +45,9 @@ def pyrvo_velocities(pos, vel, pref, speed, radius):
 def sinrl_velocities(pos, vel, pref, speed, radius, first=0, proxemic=0.0):
     n_env, n = pos.shape[:2]
     out = vel.copy()
-    orca_velocities(pos, vel, np.full((n_env, n), radius), np.full((n_env, n), proxemic), pref,
-                    speed, first, NEIGHBOR_DIST, MAX_NEIGHBORS, HORIZON, DT, out)
+    orca_velocities(pos, vel, np.full((n_env, n), radius), np.full((n_env, n), proxemic),
+                    np.full((n_env, n), 0.5), pref, speed, first, NEIGHBOR_DIST, MAX_NEIGHBORS,
+                    HORIZON, DT, out)
     return out
 
 
@@ -109,8 +110,9 @@ def test_proxemic_radius_keeps_humans_farther_from_a_standing_robot():
             pref = np.zeros((1, 2, 2))
             pref[0, 1] = d / np.linalg.norm(d)
             out = vel.copy()
-            orca_velocities(pos, vel, np.full((1, 2), 0.3), np.array([[0.0, proxemic]]), pref,
-                            np.ones((1, 2)), 1, NEIGHBOR_DIST, MAX_NEIGHBORS, HORIZON, DT, out)
+            orca_velocities(pos, vel, np.full((1, 2), 0.3), np.array([[0.0, proxemic]]),
+                            np.full((1, 2), 0.5), pref, np.ones((1, 2)), 1, NEIGHBOR_DIST,
+                            MAX_NEIGHBORS, HORIZON, DT, out)
             vel = out
             pos = pos + vel * DT
             best = min(best, np.linalg.norm(pos[0, 1] - pos[0, 0]))

@@ -9,8 +9,8 @@ def test_free_human_relaxes_to_preferred_velocity():
     vel = np.zeros((1, 2, 2))
     pref = np.array([[[0.0, 0.0], [0.8, 0.0]]])
     out = vel.copy()
-    sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.zeros((1, 2)), pref, np.ones((1, 2)), 1,
-                   0.5, 4.0, 0.3, 0.35, 10.0, 0.25, out)
+    sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.zeros((1, 2)), np.full((1, 2), 0.5), pref,
+                   np.ones((1, 2)), 1, 0.5, 4.0, 0.3, 0.35, 10.0, 0.25, out)
     # beyond neighbor_dist there is no repulsion: v = 0 + (0.8 - 0) / 0.5 * 0.25 = 0.4
     np.testing.assert_allclose(out[0, 1], [0.4, 0.0])
 
@@ -22,8 +22,9 @@ def test_repulsion_points_away_and_grows_with_proxemic_radius():
 
     def push(proxemic):
         out = vel.copy()
-        sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.array([[0.0, proxemic]]), pref,
-                       np.full((1, 2), 5.0), 1, 0.5, 4.0, 0.3, 0.35, 10.0, 0.25, out)
+        sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.array([[0.0, proxemic]]),
+                       np.full((1, 2), 0.5), pref, np.full((1, 2), 5.0), 1, 0.5, 4.0, 0.3, 0.35,
+                       10.0, 0.25, out)
         return out[0, 1]
 
     small, large = push(0.0), push(0.6)

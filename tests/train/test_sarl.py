@@ -10,8 +10,9 @@ from sinrl.cli import main
 from sinrl.envs import make_vec_env
 from sinrl.policies.sarl import SarlPolicy, ValueNetwork
 from sinrl.train import load_policy, resolve_config, train_run
+from sinrl.train.imitation import discounted_returns
 from sinrl.train.io import save_policy
-from sinrl.train.sarl import demonstrations, discounted_returns, fit_values
+from sinrl.train.sarl import demonstrations, fit_values
 
 TINY = {"sarl_train": {"il_episodes": 4, "il_epochs": 2, "n_envs": 4, "batch_size": 32,
                        "epsilon_decay": 64, "target_update": 64, "val_every": 64,

@@ -162,7 +162,7 @@ def test_cli_train_several_seeds_and_eval(tmp_path, capsys):
     ep = np.load(out / "episodes.npz")
     assert ep["robot_pos"].shape == (5, 201, 2) and ep["human_pos"].shape == (5, 201, 9, 2)
     for key in ("robot_vel", "human_vel", "length", "outcome", "goal", "robot_radius",
-                "human_radius", "proxemic_radius"):
+                "human_radius", "proxemic_radius", "awareness"):
         assert key in ep.files
     assert np.isnan(ep["robot_pos"][0, ep["length"][0] + 1:]).all()
 

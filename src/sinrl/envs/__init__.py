@@ -9,7 +9,7 @@ from sinrl.envs.gym_env import CrowdNavEnv
 from sinrl.envs.observation import ObservationConfig, split_observation
 from sinrl.envs.reward import TERMS, RewardConfig, reward_terms
 from sinrl.envs.vec_env import CrowdNavVecEnv
-from sinrl.sim import SimConfig
+from sinrl.sim import AwarenessMix, SimConfig
 
 #: Registered Gymnasium ids and their scenarios.
 ENV_IDS = {
@@ -20,20 +20,22 @@ ENV_IDS = {
 
 
 def make_vec_env(scenario: str, n_envs: int, seed: int | None = None, human_model: str = "orca",
-                 max_humans: int = 9, n_agents: int | None = None,
+                 awareness: str | AwarenessMix = "mixed", max_humans: int = 9,
+                 n_agents: int | None = None,
                  render_mode: str | None = None, sim_config: SimConfig | None = None,
                  obs_config: ObservationConfig | None = None,
                  reward_config: RewardConfig | None = None) -> CrowdNavVecEnv:
     """A batched SB3 VecEnv of ``n_envs`` environments of ``scenario``.
 
     Environment ``e`` is seeded with ``seed + e`` on the first ``reset()`` (SB3 convention).
-    ``sim_config``/``obs_config`` override ``scenario``, ``human_model``, ``n_agents`` and
-    ``max_humans`` when given.
+    ``awareness`` is how much the humans yield to the robot (:mod:`sinrl.sim.awareness`).
+    ``sim_config``/``obs_config`` override ``scenario``, ``human_model``, ``awareness``,
+    ``n_agents`` and ``max_humans`` when given.
     """
     if not isinstance(n_envs, int) or n_envs < 1:
         raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
     sim_config = sim_config or SimConfig(scenario=scenario, human_model=human_model,
-                                         n_agents=n_agents)
+                                         awareness=awareness, n_agents=n_agents)
     obs_config = obs_config or ObservationConfig(max_humans=max_humans)
     env = CrowdNavVecEnv(sim_config, n_envs, obs_config, reward_config, render_mode)
     if seed is not None:

@@ -83,6 +83,13 @@ class CrowdNavCore:
     def seed(self, seeds: Sequence[int | None]) -> None:
         self.sim.seed(seeds)
 
+    def set_sim_config(self, config: SimConfig) -> None:
+        """Use ``config`` from the next reset on (a curriculum); the crowd size must stay."""
+        if config.agents != self.sim_config.agents:
+            raise ValueError(f"set_sim_config cannot change the agents ({self.sim_config.agents}"
+                             f" -> {config.agents}) of a running env")
+        self.sim_config = self.sim.config = config
+
     def reset(self, envs: Sequence[int] | np.ndarray | None = None) -> None:
         """New episodes in ``envs`` (all when ``None``); their frame history restarts."""
         envs = np.arange(self.n_envs) if envs is None else np.asarray(envs, dtype=np.int64)
@@ -136,8 +143,10 @@ class CrowdNavCore:
         Keys: ``event``, ``reward_terms`` (:data:`TERMS`), ``robot`` (``position``,
         ``velocity``, ``heading``, ``goal``, ``v_pref``, ``radius``) and ``humans``
         (``position`` (n, 2), ``velocity`` (n, 2), ``radius`` (n,), ``proxemic_radius`` (n,),
-        ``goal`` (n, 2)). The three nested entries are read-only :class:`RowView` mappings of
-        this step's arrays, which the simulator never modifies afterwards (it replaces them).
+        ``goal`` (n, 2), ``awareness`` (n,): each human's hidden share of the avoidance toward
+        the robot, :mod:`sinrl.sim.awareness`). The three nested entries are read-only
+        :class:`RowView` mappings of this step's arrays, which the simulator never modifies
+        afterwards (it replaces them).
         """
         s = self.sim.state
         n = self.n_envs
@@ -147,7 +156,8 @@ class CrowdNavCore:
         robot = {"position": s.pos[:, 0], "velocity": s.vel[:, 0], "heading": s.heading,
                  "goal": s.goal[:, 0], "v_pref": s.v_pref[:, 0], "radius": s.radius[:, 0]}
         humans = {"position": s.pos[:, 1:], "velocity": s.vel[:, 1:], "radius": s.radius[:, 1:],
-                  "proxemic_radius": s.proxemic[:, 1:], "goal": s.goal[:, 1:]}
+                  "proxemic_radius": s.proxemic[:, 1:], "goal": s.goal[:, 1:],
+                  "awareness": s.awareness[:, 1:]}
         columns = {name: terms[:, k] for k, name in enumerate(TERMS)}
         for arr in (*robot.values(), *humans.values(), *columns.values()):
             arr.flags.writeable = False

@@ -17,7 +17,7 @@ from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.render import render_frame
 from sinrl.envs.reward import RewardConfig
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
-from sinrl.sim import RUNNING, TIMEOUT, SimConfig
+from sinrl.sim import RUNNING, TIMEOUT, AwarenessMix, SimConfig
 
 
 class CrowdNavEnv(gym.Env):
@@ -26,6 +26,8 @@ class CrowdNavEnv(gym.Env):
     Args:
         scenario: ``circle_interaction``, ``circle_crossing`` or ``random``.
         human_model: ``orca`` or ``sfm``.
+        awareness: how much the humans yield to the robot, a preset name (``courteous``,
+            ``mixed``, ``invisible``) or an :class:`~sinrl.sim.awareness.AwarenessMix`.
         max_humans: observation slots (padding is masked).
         n_agents: robot + humans; ``None`` for the scenario's default.
         render_mode: ``None`` or ``"rgb_array"``.
@@ -35,14 +37,14 @@ class CrowdNavEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, scenario: str = "circle_crossing", human_model: str = "orca",
-                 max_humans: int = 9, n_agents: int | None = None,
-                 render_mode: str | None = None, sim_config: SimConfig | None = None,
-                 obs_config: ObservationConfig | None = None,
+                 awareness: str | AwarenessMix = "mixed", max_humans: int = 9,
+                 n_agents: int | None = None, render_mode: str | None = None,
+                 sim_config: SimConfig | None = None, obs_config: ObservationConfig | None = None,
                  reward_config: RewardConfig | None = None) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         sim_config = sim_config or SimConfig(scenario=scenario, human_model=human_model,
-                                             n_agents=n_agents)
+                                             awareness=awareness, n_agents=n_agents)
         obs_config = obs_config or ObservationConfig(max_humans=max_humans)
         self.core = CrowdNavCore(sim_config, 1, obs_config, reward_config)
         self.observation_space = observation_space(obs_config)

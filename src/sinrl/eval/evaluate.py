@@ -8,22 +8,29 @@ from typing import Any
 
 from sinrl.envs import ObservationConfig, make_vec_env
 from sinrl.eval.metrics import summarize
-from sinrl.eval.rollout import Episodes, Policy, collect_episodes
+from sinrl.eval.rollout import Episodes, Policy, StatePolicy, collect_episodes
 from sinrl.sim import SimConfig
 
 #: Evaluation env ``e`` of seed ``k`` is seeded ``EVAL_SEED_OFFSET + k * 10_000 + e``.
 EVAL_SEED_OFFSET = 1_000_000_000
 
 
-def evaluate(policy: Policy, scenario: str, episodes: int, seed: int = 0, n_envs: int = 16,
-             human_model: str = "orca", obs_config: ObservationConfig | None = None,
+def evaluate(policy: Policy | StatePolicy, sim: SimConfig | str, episodes: int, seed: int = 0,
+             n_envs: int = 16, obs_config: ObservationConfig | None = None,
              progress: bool = False) -> tuple[dict[str, Any], Episodes]:
-    """Run ``episodes`` deterministic episodes; returns ``(metrics, trajectories)``."""
-    sim = SimConfig(scenario=scenario, human_model=human_model)
-    env = make_vec_env(scenario, min(n_envs, episodes), seed=EVAL_SEED_OFFSET + seed * 10_000,
-                       sim_config=sim, obs_config=obs_config or ObservationConfig())
+    """Run ``episodes`` deterministic episodes; returns ``(metrics, trajectories)``.
+
+    ``sim``: the full simulator configuration, or a scenario name (default humans: ORCA,
+    ``mixed`` awareness).
+    """
+    sim = SimConfig(scenario=sim) if isinstance(sim, str) else sim
+    env = make_vec_env(sim.scenario, min(n_envs, episodes),
+                       seed=EVAL_SEED_OFFSET + seed * 10_000, sim_config=sim,
+                       obs_config=obs_config or ObservationConfig())
     ep = collect_episodes(env, policy, episodes, deterministic=True, progress=progress)
-    return summarize(ep, sim.goal_tolerance, sim.dt), ep
+    metrics = summarize(ep, sim.goal_tolerance, sim.dt, sim.interaction_radius)
+    metrics["sim"] = sim.to_dict()  # under which humans the numbers were made
+    return metrics, ep
 
 
 def write_results(out: str | Path, metrics: dict[str, Any], ep: Episodes,

@@ -7,6 +7,11 @@
 * DR: path length / (start-goal distance - goal tolerance), mean and std over all episodes
   (and over successful ones).
 * Also: time to goal, min distance to humans, robot jerk (mean |d^2 v / dt^2|).
+* Behaviour (the paper's "slows down and passes behind"): the robot's speed as a fraction of
+  its ``v_pref`` on steps with a human centre within the interaction radius (2 m) and on
+  steps without; and, over the encounters (a human whose body-edge gap to the robot drops
+  below :data:`ENCOUNTER_GAP`), the share where the robot passes *behind* the human: at the
+  closest approach the robot lies behind the walking human (``(p_0 - p_i) . v_i < 0``).
 """
 
 from __future__ import annotations
@@ -45,14 +50,64 @@ def jerk(ep: Episodes, k: int, dt: float) -> float:
     return float(np.linalg.norm(np.diff(v, n=2, axis=0), axis=1).mean() / dt**2)
 
 
+#: body-edge gap (m) under which a human and the robot count as an encounter
+ENCOUNTER_GAP = 1.0
+#: a human slower than this (m/s) at the closest approach has no front or back
+WALKING = 0.1
+
+
+def speed_profile(ep: Episodes, k: int, near: float) -> tuple[np.ndarray, np.ndarray]:
+    """Episode ``k``'s robot speed over ``v_pref`` per step ``(n,)`` and whether a human
+    centre was within ``near`` metres at that step ``(n,)``."""
+    n = int(ep.length[k])
+    speed = np.linalg.norm(ep.robot_vel[k, 1:n + 1], axis=-1) / ep.robot_v_pref[k]
+    dist = np.linalg.norm(ep.human_pos[k, 1:n + 1] - ep.robot_pos[k, 1:n + 1, None], axis=-1)
+    return speed, (dist < near).any(axis=1) if dist.size else np.zeros(n, bool)
+
+
+def encounter_list(ep: Episodes, k: int) -> list[tuple[int, int, bool]]:
+    """Episode ``k``'s encounters (see the module docstring) as ``(human, step of the
+    closest approach, the robot passed behind)``."""
+    n = int(ep.length[k])
+    rel = ep.robot_pos[k, :n + 1, None] - ep.human_pos[k, :n + 1]  # (n+1, humans, 2)
+    gap = np.linalg.norm(rel, axis=-1) - ep.robot_radius[k] - ep.human_radius[k]
+    found = []
+    for i in range(gap.shape[1]):
+        t = int(np.argmin(gap[:, i]))
+        v = ep.human_vel[k, t, i]
+        if gap[t, i] < ENCOUNTER_GAP and np.hypot(*v) >= WALKING:
+            found.append((i, t, bool(rel[t, i] @ v < 0.0)))
+    return found
+
+
+def encounters(ep: Episodes, k: int) -> tuple[int, int]:
+    """``(encounters, passed behind)`` of episode ``k``."""
+    found = encounter_list(ep, k)
+    return len(found), sum(behind for _, _, behind in found)
+
+
+def behaviour(ep: Episodes, near: float = 2.0) -> dict[str, float | int]:
+    """Speeds near and away from humans and the pass-behind share over all episodes."""
+    profiles = [speed_profile(ep, k, near) for k in range(len(ep.length))]
+    speed = np.concatenate([p[0] for p in profiles]) if profiles else np.zeros(0)
+    close = np.concatenate([p[1] for p in profiles]) if profiles else np.zeros(0, bool)
+    pairs = np.array([encounters(ep, k) for k in range(len(ep.length))]).reshape(-1, 2)
+    met, behind = (int(x) for x in pairs.sum(axis=0))
+    return {"speed_near_humans": _mean(speed[close]), "speed_away": _mean(speed[~close]),
+            "encounters": met,
+            "pass_behind_rate": 100.0 * behind / met if met else float("nan")}
+
+
 def _mean(values) -> float:
     arr = np.asarray(values, dtype=float)
     arr = arr[np.isfinite(arr)]
     return float(arr.mean()) if arr.size else float("nan")
 
 
-def summarize(ep: Episodes, goal_tolerance: float = 0.3, dt: float = 0.25) -> dict[str, Any]:
-    """The metrics of all episodes of ``ep`` as a JSON-ready dict."""
+def summarize(ep: Episodes, goal_tolerance: float = 0.3, dt: float = 0.25,
+              near: float = 2.0) -> dict[str, Any]:
+    """The metrics of all episodes of ``ep`` as a JSON-ready dict (``near``: the radius of
+    the speed-near-humans measure, the simulator's interaction radius)."""
     n = len(ep.length)
     outcome = np.asarray(ep.outcome)
     success = outcome == "goal"
@@ -73,4 +128,5 @@ def summarize(ep: Episodes, goal_tolerance: float = 0.3, dt: float = 0.25) -> di
         "min_distance_mean": _mean(gaps),
         "human_speed_deviation_mean": _mean(dev),
         "jerk_mean": float(np.mean([jerk(ep, k, dt) for k in range(n)])),
+        **behaviour(ep, near),
     }

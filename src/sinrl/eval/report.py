@@ -1,10 +1,19 @@
 """``sinrl report``: evaluate every trained run on every scenario and aggregate over seeds.
 
-Runs are found by their ``policy.json`` under a folder; each is evaluated on all three
-scenarios (cached in ``<run>/eval_cache/`` by model hash and evaluation settings), the
-metrics are aggregated per (approach, training scenario, evaluation scenario) as mean ± std
-across seeds (DR: pooled over all episodes of all seeds, as the paper's μ ± σ), and the table,
-the training-reward figure, the energy figure and a Markdown report are written.
+Runs are found by their ``policy.json`` under a folder. Every run and every untrained
+reference policy (the ORCA and SFM robots, the blind goal-seeker) is evaluated
+
+* on all three scenarios under one awareness preset (the cross-validation table);
+* on all three scenarios under every preset of
+  :data:`~sinrl.sim.awareness.ROBUSTNESS_PRESETS` (the robustness table);
+* on ``circle_crossing`` with 8, 12, 16 and 20 agents (the density sweep; the arena grows
+  with :func:`~sinrl.sim.scenarios.fitted_arena`).
+
+Each cell is cached in ``<run>/eval_cache/`` (``<out>/eval_cache/<name>/`` for the reference
+policies) by model hash, simulator settings, episodes and seed. Metrics are aggregated per
+cell as mean ± std across seeds (DR: pooled over all episodes of all seeds, as the paper's
+μ ± σ), and the tables, the training-reward figure, the density figure, the behaviour
+figure, the energy figure, the paper's claims and a Markdown report are written.
 """
 
 from __future__ import annotations
@@ -23,16 +32,31 @@ from tqdm.auto import tqdm
 
 from sinrl.envs import ObservationConfig
 from sinrl.eval.evaluate import evaluate
-from sinrl.sim import SCENARIOS
+from sinrl.policies import NAMED_MODELS
+from sinrl.sim import SCENARIOS, SimConfig
+from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
+from sinrl.sim.scenarios import fitted_arena
+
+#: the training-scenario label of the untrained rows
+UNTRAINED = "none (model-based)"
+#: crowd sizes (robot + humans) of the density sweep on circle_crossing
+DENSITIES = (8, 12, 16, 20)
 
 
 @dataclass(frozen=True)
 class Run:
-    path: Path
+    """A policy of the report: a trained run (``path``) or a named one (``path=None``)."""
+
+    path: Path | None
     algo: str
     train_scenario: str
     seed: int
     sha256: str
+
+    @property
+    def label(self) -> str:
+        return self.algo if self.train_scenario in ("circle_crossing", UNTRAINED) else (
+            f"{self.algo} ({self.train_scenario.replace('_', ' ')})")
 
 
 def find_runs(root: str | Path) -> list[Run]:
@@ -46,36 +70,57 @@ def find_runs(root: str | Path) -> list[Run]:
     return runs
 
 
-def cached_evaluation(run: Run, scenario: str, episodes: int, seed: int) -> dict[str, Any]:
-    """The metrics of ``run`` on ``scenario``, from the cache when the model and settings
-    are unchanged."""
+def named_run(name: str) -> Run:
+    return Run(None, name, UNTRAINED, 0, name)
+
+
+def human_settings(sim: SimConfig, agents: bool = True) -> str:
+    """One line saying how the humans of ``sim`` behave, for table captions."""
+    mix = sim.awareness_mix
+    name = sim.awareness if isinstance(sim.awareness, str) else "custom"
+    text = f"{sim.human_model.upper()} humans, awareness `{name}` ({mix.describe()})"
+    return text + (f", {sim.agents} agents" if agents else "")
+
+
+def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
+                      cache: Path) -> dict[str, Any]:
+    """The metrics of ``run`` under ``sim``, from the cache when the model and settings are
+    unchanged (``cache``: the folder of a named policy's cells)."""
     from sinrl.train import load_policy
 
-    key = hashlib.sha256(json.dumps([run.sha256, scenario, episodes, seed]).encode())
-    path = run.path / "eval_cache" / f"{scenario}_{key.hexdigest()[:16]}.json"
+    settings = {**sim.to_dict(), "n_agents": sim.agents}  # the default count, spelt out
+    key = hashlib.sha256(json.dumps([run.sha256, settings, episodes, seed]).encode())
+    folder = run.path / "eval_cache" if run.path is not None else cache / run.algo
+    path = folder / f"{sim.scenario}_{key.hexdigest()[:16]}.json"
     if path.exists():
         return json.loads(path.read_text())
-    policy = load_policy(run.path)
-    metrics, _ = evaluate(policy, scenario, episodes, seed,
+    policy = load_policy(run.path if run.path is not None else run.algo)
+    metrics, _ = evaluate(policy, sim, episodes, seed,
                           obs_config=ObservationConfig(**policy.spec["obs_config"]))
-    path.parent.mkdir(exist_ok=True)
+    folder.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(metrics, indent=1))
     return metrics
 
 
 def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Rows of mean ± std across seeds; each result has algo, train/eval scenario, metrics."""
-    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
+    """Rows of mean ± std across seeds. Each result has ``algo``, ``train_scenario``,
+    ``eval_scenario``, ``seed`` and ``metrics``; results that agree on every other key
+    (e.g. ``awareness``, ``n_agents``) form one row."""
+    groups: dict[tuple, list[dict[str, Any]]] = defaultdict(list)
     for r in results:
-        groups[(r["train_scenario"], r["algo"], r["eval_scenario"])].append(r["metrics"])
+        key = tuple(sorted((k, v) for k, v in r.items() if k not in ("metrics", "seed")))
+        groups[key].append(r["metrics"])
     rows = []
-    for (train, algo, ev), ms in sorted(groups.items()):
-        row: dict[str, Any] = {"train_scenario": train, "algo": algo, "eval_scenario": ev,
-                               "seeds": len(ms), "episodes": sum(m["episodes"] for m in ms)}
-        for key, name in (("goal", "goal_rate"), ("collision", "collision_rate"),
-                          ("timeout", "timeout_rate"), ("pv", "pv")):
-            values = np.array([m[name] for m in ms], dtype=float)
-            row[f"{key}_mean"], row[f"{key}_std"] = float(values.mean()), float(values.std())
+    for key, ms in sorted(groups.items(), key=lambda kv: [str(v) for _, v in kv[0]]):
+        row: dict[str, Any] = {**dict(key), "seeds": len(ms),
+                               "episodes": sum(m["episodes"] for m in ms)}
+        for name, metric in (("goal", "goal_rate"), ("collision", "collision_rate"),
+                             ("timeout", "timeout_rate"), ("pv", "pv")):
+            values = np.array([m[metric] for m in ms], dtype=float)
+            row[f"{name}_mean"], row[f"{name}_std"] = float(values.mean()), float(values.std())
+        for metric in ("speed_near_humans", "speed_away", "pass_behind_rate"):
+            values = np.array([m.get(metric, np.nan) for m in ms], dtype=float)
+            row[metric] = float(np.nanmean(values)) if np.isfinite(values).any() else math.nan
         n = np.array([m["episodes"] for m in ms], dtype=float)
         mu = np.array([m["dr_mean"] for m in ms])
         sd = np.array([m["dr_std"] for m in ms])
@@ -86,72 +131,145 @@ def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
-#: the training-scenario label of the model-based rows
-UNTRAINED = "none (model-based)"
+def _evaluate_grid(runs: list[Run], cells: list[tuple[dict[str, Any], SimConfig]],
+                   episodes: int, seed: int, cache: Path, desc: str,
+                   progress: bool) -> list[dict[str, Any]]:
+    """Every run under every cell's simulator; ``cells``: (labels of the result, sim)."""
+    results = []
+    jobs = [(run, labels, sim) for run in runs for labels, sim in cells]
+    for run, labels, sim in tqdm(jobs, desc=desc, disable=not progress):
+        results.append({"algo": run.algo, "train_scenario": run.train_scenario,
+                        "seed": run.seed, **labels,
+                        "metrics": cached_evaluation(run, sim, episodes, seed, cache)})
+    return results
 
 
 def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0,
            energy_episodes: int = 50, progress: bool = True,
-           baselines: Sequence[str] = ("orca", "sfm")) -> Path:
+           baselines: Sequence[str] = NAMED_MODELS, awareness: str = "mixed",
+           robustness: bool = True) -> Path:
     """Evaluate, aggregate and write every artefact under ``out``; returns ``report.md``.
 
-    ``baselines``: model-based robot policies evaluated beside the runs (no training).
+    ``baselines``: untrained reference policies evaluated beside the runs;
+    ``awareness``: the humans of the cross-validation table; ``robustness``: also the
+    presets table and the density sweep.
     """
-    from sinrl.eval.energy import ObservationRecorder, energy_of_policy
-    from sinrl.train import load_policy
-    from sinrl.viz import plot_training_curves
-    from sinrl.viz.energy import plot_energy
+    from sinrl.eval.claims import check_claims, claims_markdown
     from sinrl.viz.tables import latex, markdown, write_csv
 
+    resolve_awareness(awareness)
     runs = find_runs(root)
     if not runs:
         raise FileNotFoundError(f"no trained runs (policy.json) under {str(root)!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    results = []
-    jobs = [(run, sc) for run in runs for sc in SCENARIOS]
-    for run, scenario in tqdm(jobs, desc="evaluating", disable=not progress):
-        results.append({"algo": run.algo, "train_scenario": run.train_scenario,
-                        "eval_scenario": scenario, "seed": run.seed,
-                        "metrics": cached_evaluation(run, scenario, episodes, seed)})
-    for name in tqdm(baselines, desc="model-based baselines", disable=not progress):
-        policy = load_policy(name)
-        for scenario in SCENARIOS:
-            metrics, _ = evaluate(policy, scenario, episodes, seed)
-            results.append({"algo": name, "train_scenario": UNTRAINED, "eval_scenario": scenario,
-                            "seed": seed, "metrics": metrics})
-    rows = aggregate(results)
-    write_csv(rows, out / "results.csv")
-    (out / "results.md").write_text(markdown(rows) + "\n")
-    (out / "results.tex").write_text(latex(rows) + "\n")
+    everyone = runs + [named_run(name) for name in baselines]
+    cache = out / "eval_cache"
+
+    def sim(scenario: str, preset: str = awareness, **kw: Any) -> SimConfig:
+        return SimConfig(scenario=scenario, awareness=preset, **kw)
+
+    main = aggregate(_evaluate_grid(
+        everyone, [({"eval_scenario": sc}, sim(sc)) for sc in SCENARIOS], episodes, seed,
+        cache, "cross-validation", progress))
+    write_csv(main, out / "results.csv")
+    (out / "results.md").write_text(markdown(main) + "\n")
+    (out / "results.tex").write_text(latex(main) + "\n")
+    caption = human_settings(sim("circle_crossing"), agents=False) + \
+        "; the scenarios' crowds: " + ", ".join(
+            f"{sc.replace('_', ' ')} {sim(sc).agents} agents" for sc in SCENARIOS)
+    lines = ["# SINRL report", "", f"Runs under `{root}`: {len(runs)}; {episodes} evaluation "
+             f"episodes per policy and cell (seed {seed}); reference policies: "
+             f"{', '.join(baselines) or 'none'}.", "", "## Cross-validation", "",
+             f"Humans: {caption}.", "", markdown(main), "",
+             "CSV: `results.csv`, LaTeX: `results.tex`.", ""]
+    robust: list[dict[str, Any]] = []
+    density: list[dict[str, Any]] = []
+    if robustness:
+        robust = aggregate(_evaluate_grid(
+            everyone, [({"eval_scenario": sc, "awareness": p}, sim(sc, p))
+                       for p in ROBUSTNESS_PRESETS for sc in SCENARIOS],
+            episodes, seed, cache, "robustness", progress))
+        density = aggregate(_evaluate_grid(
+            everyone, [({"eval_scenario": "circle_crossing", "n_agents": n},
+                        fitted_arena(sim("circle_crossing", n_agents=n))) for n in DENSITIES],
+            episodes, seed, cache, "density", progress))
+        write_csv(robust, out / "robustness.csv", extra=("awareness",))
+        write_csv(density, out / "density.csv", extra=("n_agents",))
+        lines += _robustness_section(robust, density, sim, out)
+    lines += _training_section(runs, out)
+    claims = check_claims(main, runs)
+    (out / "claims.json").write_text(json.dumps(claims, indent=1))
+    lines += ["## The paper's claims, checked", "", claims_markdown(claims), ""]
+    lines += _behaviour_section(runs, sim("circle_crossing"), episodes, seed, out)
+    lines += _energy_section(runs, sim, energy_episodes, seed, out)
+    (out / "rows.json").write_text(json.dumps({"main": main, "robustness": robust,
+                                               "density": density}, indent=1))
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def _robustness_section(robust, density, sim, out: Path) -> list[str]:
+    from sinrl.viz.curves import plot_density
+    from sinrl.viz.tables import robustness_markdown
+
+    (out / "robustness.md").write_text(robustness_markdown(robust) + "\n")
+    plot_density(density, out / "density.png")
+    radius = {n: fitted_arena(sim("circle_crossing", n_agents=n)).circle_radius
+              for n in DENSITIES}
+    sizes = ", ".join(f"{n} agents: circle radius {r:.1f} m" for n, r in radius.items())
+    return ["## Robustness: how much the humans yield", "",
+            "Goal / Col. / TO (%) / PV under each awareness preset (ORCA humans; "
+            + "; ".join(f"`{p}`: {resolve_awareness(p).describe()}" for p in ROBUSTNESS_PRESETS)
+            + ").", "", robustness_markdown(robust), "",
+            "## Density sweep", "",
+            f"circle_crossing under {human_settings(sim('circle_crossing'), agents=False)}; "
+            f"{sizes}.", "", "![goal rate vs crowd size](density.png)", ""]
+
+
+def _training_section(runs: list[Run], out: Path) -> list[str]:
+    from sinrl.viz import plot_training_curves
+
     curves: dict[str, dict[str, list[Path]]] = defaultdict(lambda: defaultdict(list))
     for run in runs:
-        if (run.path / "training_curve.csv").exists():
+        if run.path is not None and (run.path / "training_curve.csv").exists():
             curves[run.train_scenario][run.algo].append(run.path / "training_curve.csv")
     plot_training_curves(curves, out / "training_rewards.png")
+    return ["## Training rewards", "", "![training rewards](training_rewards.png)", ""]
+
+
+def _behaviour_section(runs: list[Run], sim: SimConfig, episodes: int, seed: int,
+                       out: Path) -> list[str]:
+    from sinrl.eval.behaviour import behaviour_figure
+
+    picked = behaviour_figure(runs, sim, episodes, seed, out / "behaviour.png")
+    if picked is None:
+        return []
+    return ["## Behaviour", "", picked, "", "![behaviour](behaviour.png)", ""]
+
+
+def _energy_section(runs: list[Run], sim, energy_episodes: int, seed: int,
+                    out: Path) -> list[str]:
+    from sinrl.eval.energy import ObservationRecorder, energy_of_policy
+    from sinrl.train import load_policy
+    from sinrl.train.algorithms import ALGORITHMS
+    from sinrl.viz.energy import plot_energy
+
     energy: dict[str, dict[str, Any]] = {}
-    for algo in sorted({r.algo for r in runs}):
+    lines = ["## Energy per inference", ""]
+    for algo in sorted({r.algo for r in runs if r.algo in ALGORITHMS}):
         first = min((r for r in runs if r.algo == algo), key=lambda r: r.seed)
         policy = load_policy(first.path)
-        if not hasattr(policy, "predict"):  # SARL: no spiking path, no energy model
-            continue
         per_scenario = {}
         for scenario in SCENARIOS:
             rec = ObservationRecorder(policy)
-            evaluate(rec, scenario, energy_episodes, seed,
+            evaluate(rec, sim(scenario), energy_episodes, seed,
                      obs_config=ObservationConfig(**policy.spec["obs_config"]))
             per_scenario[scenario] = energy_of_policy(policy, rec.observations())
         energy[algo] = per_scenario
         plot_energy(per_scenario, out / f"energy_{algo}.png",
                     title=f"{algo} (trained on {first.train_scenario}, seed {first.seed})")
-    (out / "energy.json").write_text(json.dumps(energy, indent=1))
-    lines = ["# SINRL report", "", f"Runs under `{root}`: {len(runs)}; {episodes} evaluation "
-             f"episodes per run and scenario (seed {seed}).", "", "## Cross-validation", "",
-             markdown(rows), "", "CSV: `results.csv`, LaTeX: `results.tex`.", "",
-             "## Training rewards", "", "![training rewards](training_rewards.png)", "",
-             "## Energy per inference", ""]
-    for algo in energy:
         lines += [f"![energy {algo}](energy_{algo}.png)", ""]
-    path = out / "report.md"
-    path.write_text("\n".join(lines))
-    return path
+    (out / "energy.json").write_text(json.dumps(energy, indent=1))
+    return lines

@@ -50,8 +50,9 @@ class Episodes:
         robot_pos, robot_vel: ``(K, S+1, 2)`` from the reset state on, NaN after the end.
         human_pos, human_vel: ``(K, S+1, n, 2)`` likewise.
         length: ``(K,)`` steps taken.  outcome: ``(K,)`` ``goal|collision|timeout``.
-        goal: ``(K, 2)`` robot goal.  robot_radius: ``(K,)``.
+        goal: ``(K, 2)`` robot goal.  robot_radius, robot_v_pref: ``(K,)``.
         human_radius, proxemic_radius, human_goal: ``(K, n)``, ``(K, n)``, ``(K, n, 2)``.
+        awareness: ``(K, n)`` each human's share of the avoidance toward the robot.
         metrics: the env's ``episode_metrics`` of each episode.
     """
 
@@ -63,9 +64,11 @@ class Episodes:
     outcome: np.ndarray
     goal: np.ndarray
     robot_radius: np.ndarray
+    robot_v_pref: np.ndarray
     human_radius: np.ndarray
     proxemic_radius: np.ndarray
     human_goal: np.ndarray
+    awareness: np.ndarray
     metrics: list[dict[str, Any]]
 
     def save(self, path: str | Path) -> None:
@@ -86,9 +89,10 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episod
     hv = hp.copy()
     length = np.zeros(n_episodes, np.int64)
     outcome = np.empty(n_episodes, dtype="<U9")
-    goal, r_rad = np.zeros((n_episodes, 2)), np.zeros(n_episodes)
+    goal, r_rad, r_vp = np.zeros((n_episodes, 2)), np.zeros(n_episodes), np.ones(n_episodes)
     h_rad, prox = np.zeros((n_episodes, n_hum)), np.zeros((n_episodes, n_hum))
     h_goal = np.zeros((n_episodes, n_hum, 2))
+    aware = np.zeros((n_episodes, n_hum))
     metrics: list[dict[str, Any]] = [{} for _ in range(n_episodes)]
     current = np.arange(n_env)  # episode index each env is running (>= n: idle)
     obs = env.reset()
@@ -99,8 +103,9 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episod
         hp[k, t], hv[k, t] = info["humans"]["position"], info["humans"]["velocity"]
         if t == 0:
             goal[k], r_rad[k] = info["robot"]["goal"], info["robot"]["radius"]
+            r_vp[k] = info["robot"]["v_pref"]
             h_rad[k], prox[k] = info["humans"]["radius"], info["humans"]["proxemic_radius"]
-            h_goal[k] = info["humans"]["goal"]
+            h_goal[k], aware[k] = info["humans"]["goal"], info["humans"]["awareness"]
 
     for e in range(min(n_env, n_episodes)):
         record(e, 0, infos[e])
@@ -122,4 +127,5 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episod
                     if current[e] < n_episodes:
                         record(int(current[e]), 0, env.reset_infos[e])
     bar.close()
-    return Episodes(rp, rv, hp, hv, length, outcome, goal, r_rad, h_rad, prox, h_goal, metrics)
+    return Episodes(rp, rv, hp, hv, length, outcome, goal, r_rad, r_vp, h_rad, prox, h_goal,
+                    aware, metrics)

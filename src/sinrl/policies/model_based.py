@@ -3,7 +3,8 @@
 :class:`ModelBasedPolicy` ``("orca" | "sfm")`` computes the velocity the motion model would
 give the robot (agent 0) toward its goal at ``v_pref``, from what a robot can observe: the
 humans' positions, velocities and body radii (not their goals or proxemic radii: the planner
-treats every proxemic radius as 0 and keeps its own ``safety_space`` instead, PD 0.1 m).
+treats every proxemic radius as 0 and keeps its own ``safety_space`` instead, PD 0.1 m; nor
+how much each human yields to it: the planner assumes every human is reciprocal, 0.5).
 :func:`unicycle_action` converts that holonomic velocity to the unicycle action space.
 
 These policies act on the simulator state, not on the observation vector:
@@ -16,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.config import SimConfig, check_choice, check_range
 from sinrl.sim.dynamics import model_velocities, wrap_angle
 from sinrl.sim.state import CrowdState
@@ -38,12 +40,16 @@ def unicycle_action(velocity: np.ndarray, heading: np.ndarray, v_pref: np.ndarra
     return np.stack([2.0 * v / v_pref - 1.0, dtheta / max_dtheta], axis=1).astype(np.float32)
 
 
-def observed_state(state: CrowdState, safety_space: float) -> CrowdState:
+def observed_state(state: CrowdState, safety_space: float,
+                   responsibility: float = RECIPROCAL) -> CrowdState:
     """The state as the robot may use it: humans' proxemic radii unknown (0), the robot's
-    own margin ``safety_space`` in their place."""
+    own margin ``safety_space`` in their place, every human assumed reciprocal (its hidden
+    awareness replaced by 0.5), the robot taking ``responsibility`` of each avoidance."""
     seen = state.copy()
     seen.proxemic[:] = 0.0
     seen.proxemic[:, 0] = safety_space
+    seen.awareness[:] = RECIPROCAL
+    seen.awareness[:, 0] = responsibility
     return seen
 
 
@@ -53,23 +59,30 @@ class ModelBasedPolicy:
     Args:
         model: ``orca`` or ``sfm``.
         safety_space: extra clearance in metres the robot keeps from humans' bodies.
+        responsibility: the robot's share of each avoidance (0.5: reciprocal, as the humans'
+            model; 1: it expects no human to avoid it).
     """
 
-    def __init__(self, model: str = "orca", safety_space: float = 0.1) -> None:
+    def __init__(self, model: str = "orca", safety_space: float = 0.1,
+                 responsibility: float = RECIPROCAL) -> None:
         check_choice("robot model", model, ROBOT_MODELS)
         check_range("safety_space", safety_space, 0.0)
+        check_range("responsibility", responsibility, 0.0, 1.0, low_open=True)
         self.model = model
         self.safety_space = safety_space
+        self.responsibility = responsibility
         self.spec: dict[str, Any] = {"algo": model, "obs_config": {},
-                                     "safety_space": safety_space}
+                                     "safety_space": safety_space,
+                                     "responsibility": responsibility}
 
     def predict_state(self, state: CrowdState, sim_config: SimConfig,
                       deterministic: bool = True) -> np.ndarray:
         """``(E, 2)`` normalized actions for the robots of ``state``."""
-        vel = model_velocities(observed_state(state, self.safety_space), sim_config,
-                               self.model, first=0)
+        seen = observed_state(state, self.safety_space, self.responsibility)
+        vel = model_velocities(seen, sim_config, self.model, first=0)
         return unicycle_action(vel[:, 0], state.heading, state.v_pref[:, 0],
                                sim_config.max_dtheta)
 
     def __repr__(self) -> str:
-        return f"ModelBasedPolicy({self.model!r}, safety_space={self.safety_space})"
+        return (f"ModelBasedPolicy({self.model!r}, safety_space={self.safety_space}, "
+                f"responsibility={self.responsibility})")

@@ -10,6 +10,10 @@ from sinrl.envs.observation import ROBOT_FEATURES
 class GoalSeekingPolicy:
     """Drive at ``speed`` (fraction of ``v_pref``) while turning toward the goal; ignores humans.
 
+    The blind goal-seeker (``sinrl.load_policy("goal-seeker")``) is the canary of a saturated
+    benchmark: where it reaches its goals, the humans do all the avoiding and a result says
+    nothing about social navigation, so every results table carries it as a reference row.
+
     ``predict`` follows SB3: ``(B, D)`` observations in, ``((B, 2) actions, None)`` out;
     ``frame`` is the observation's frame (``robot`` or ``world``).
     """
@@ -19,6 +23,7 @@ class GoalSeekingPolicy:
         self.speed = speed
         self.max_dtheta = max_dtheta
         self.frame = frame
+        self.spec = {"algo": "goal-seeker", "obs_config": {"frame": frame}, "speed": speed}
 
     def predict(self, obs: np.ndarray, state=None, episode_start=None,
                 deterministic: bool = True) -> tuple[np.ndarray, None]:

@@ -3,6 +3,7 @@
 Arrays are ``(E, N, ...)``: ``E`` environments, ``N`` agents, the robot at index 0.
 """
 
+from sinrl.sim.awareness import AWARENESS_PRESETS, AwarenessMix
 from sinrl.sim.config import (
     DEFAULT_AGENTS,
     HUMAN_MODELS,
@@ -17,7 +18,7 @@ from sinrl.sim.simulator import CrowdSim
 from sinrl.sim.state import CrowdState
 
 __all__ = [
-    "COLLISION", "DEFAULT_AGENTS", "EVENT_NAMES", "GOAL", "HUMAN_MODELS", "RUNNING", "SCENARIOS",
-    "TIMEOUT", "CrowdSim", "CrowdState", "Layout", "OrcaConfig", "SfmConfig", "SimConfig",
-    "sample_layout", "step",
+    "AWARENESS_PRESETS", "COLLISION", "DEFAULT_AGENTS", "EVENT_NAMES", "GOAL", "HUMAN_MODELS",
+    "RUNNING", "SCENARIOS", "TIMEOUT", "AwarenessMix", "CrowdSim", "CrowdState", "Layout",
+    "OrcaConfig", "SfmConfig", "SimConfig", "sample_layout", "step",
 ]

@@ -8,8 +8,11 @@ naming the field, the value and the valid range or choices.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
+
+from sinrl.sim.awareness import AwarenessMix, resolve_awareness
 
 HUMAN_MODELS = ("orca", "sfm")
 SCENARIOS = ("circle_interaction", "circle_crossing", "random")
@@ -86,11 +89,15 @@ class SimConfig:
     """Simulator configuration; ``n_agents`` counts the robot and the humans.
 
     Lengths in metres, speeds in m/s, angles in radians, ``time_limit`` in steps of ``dt``.
+    ``awareness`` is how much the humans yield to the robot: a preset name of
+    :data:`~sinrl.sim.awareness.AWARENESS_PRESETS` (``courteous``, ``mixed``, ``invisible``)
+    or an :class:`~sinrl.sim.awareness.AwarenessMix`.
     """
 
     scenario: str = "circle_crossing"
     n_agents: int | None = None
     human_model: str = "orca"
+    awareness: str | AwarenessMix = "mixed"
     dt: float = 0.25
     time_limit: int = 200
     radius: float = 0.3
@@ -109,6 +116,9 @@ class SimConfig:
     def __post_init__(self) -> None:
         check_choice("scenario", self.scenario, SCENARIOS)
         check_choice("human_model", self.human_model, HUMAN_MODELS)
+        if not isinstance(self.awareness, str):  # a mapping becomes a mix (or an error)
+            object.__setattr__(self, "awareness", resolve_awareness(self.awareness))
+        resolve_awareness(self.awareness)
         if self.n_agents is not None:
             check_range("n_agents", self.n_agents, 2)
         check_range("dt", self.dt, 0.0, low_open=True)
@@ -130,6 +140,11 @@ class SimConfig:
         """Number of agents ``N`` (robot + humans) actually simulated."""
         return self.n_agents if self.n_agents is not None else DEFAULT_AGENTS[self.scenario]
 
+    @property
+    def awareness_mix(self) -> AwarenessMix:
+        """The distribution of the humans' awareness of the robot."""
+        return resolve_awareness(self.awareness)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of every field (nested configs included)."""
         return asdict(self)
@@ -144,3 +159,23 @@ class SimConfig:
             if key in data:
                 data[key] = tuple(data[key])
         return cls(**data)
+
+
+def with_overrides(config: SimConfig, values: Mapping[str, Any]) -> SimConfig:
+    """``config`` with settings replaced, validated; ``values`` maps field names (dotted for
+    the nested ones: ``orca.time_horizon``) to JSON-like values (lists become tuples).
+
+    Raises:
+        ValueError: an unknown setting (the message lists the valid ones) or a bad value.
+    """
+    data = config.to_dict()
+    nested = {"orca": OrcaConfig, "sfm": SfmConfig}
+    valid = [f.name for f in fields(SimConfig) if f.name not in nested] + [
+        f"{section}.{f.name}" for section, cls in nested.items() for f in fields(cls)]
+    for key, value in values.items():
+        if key not in valid:
+            raise ValueError(f"unknown simulator setting {key!r}; valid: {', '.join(valid)}")
+        section, _, name = key.rpartition(".")
+        target = data[section] if section else data
+        target[name] = value
+    return SimConfig.from_dict(data)

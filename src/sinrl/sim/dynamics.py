@@ -156,11 +156,12 @@ def model_velocities(state: CrowdState, config: SimConfig, model: str | None = N
     """``(E, N, 2)`` new velocities of agents ``first..N-1`` under a motion model (``orca``
     or ``sfm``; the config's human model by default); rows below ``first`` keep their current
     velocity. Each agent heads for its goal at ``v_pref`` and keeps ``radius + proxemic``
-    from the others' bodies."""
+    from the others' bodies; each human yields to the robot by its ``awareness``."""
     pref = np.empty_like(state.pos)
     preferred_velocities(state.pos, state.goal, state.v_pref, config.dt, pref)
     out = state.vel.copy()
-    args = (state.pos, state.vel, state.radius, state.proxemic, pref, state.v_pref, first)
+    args = (state.pos, state.vel, state.radius, state.proxemic, state.awareness, pref,
+            state.v_pref, first)
     if (model or config.human_model) == "orca":
         o = config.orca
         orca_velocities(*args, o.neighbor_dist, o.max_neighbors, o.time_horizon, config.dt, out)

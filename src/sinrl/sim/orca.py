@@ -10,6 +10,13 @@ preferred one. ``pyrvo`` is the test oracle (``tests/sim/test_orca.py``).
 Social extension (SPEC §1): agent ``i`` avoids agent ``j`` with the combined radius
 ``r_i + r_prox_i + r_j``, so every human keeps its own proxemic radius; with ``r_prox = 0`` it
 is plain ORCA.
+
+Awareness of the robot (:mod:`sinrl.sim.awareness`): human ``i`` takes the share
+``c = awareness[e, i]`` of the avoidance toward the robot (agent 0) instead of RVO2's fixed
+half, and keeps the proxemic zone ``2 c r_prox_i`` from it (its full zone at 0.5); at 0 the
+robot is not one of its neighbours at all. Human-human pairs take half. When the robot plans
+with ORCA (``first=0``), ``awareness[e, 0]`` is its own share toward every human (0.5:
+reciprocal; 1: it assumes the humans will not avoid it).
 """
 
 from __future__ import annotations
@@ -109,13 +116,15 @@ def _lp3(px, py, dx, dy, m, begin, radius, rx, ry, qpx, qpy, qdx, qdy):
 
 
 @njit(cache=True)
-def _nearest(pos, i, neighbor_dist, nb_d, nb_j):
-    """RVO2's sorted insertion of the nearest neighbours of agent ``i``; returns the count."""
+def _nearest(pos, i, neighbor_dist, nb_d, nb_j, skip_robot):
+    """RVO2's sorted insertion of the nearest neighbours of agent ``i``; returns the count.
+
+    ``skip_robot``: agent 0 is not a neighbour (a human that does not see the robot)."""
     count = 0
     cap = nb_d.shape[0]
     range_sq = neighbor_dist * neighbor_dist
     for j in range(pos.shape[0]):
-        if j == i:
+        if j == i or (skip_robot and j == 0):
             continue
         ddx = pos[i, 0] - pos[j, 0]
         ddy = pos[i, 1] - pos[j, 1]
@@ -136,8 +145,9 @@ def _nearest(pos, i, neighbor_dist, nb_d, nb_j):
 
 
 @njit(cache=True)
-def _orca_line(pix, piy, vix, viy, pjx, pjy, vjx, vjy, combined, inv_th, inv_dt):
-    """ORCA half-plane of one neighbour: ``(point_x, point_y, dir_x, dir_y)``."""
+def _orca_line(pix, piy, vix, viy, pjx, pjy, vjx, vjy, combined, share, inv_th, inv_dt):
+    """ORCA half-plane of one neighbour: ``(point_x, point_y, dir_x, dir_y)``; ``share`` is
+    agent ``i``'s part of the avoidance (RVO2: 0.5)."""
     rpx, rpy = pjx - pix, pjy - piy
     rvx, rvy = vix - vjx, viy - vjy
     dist_sq = rpx * rpx + rpy * rpy
@@ -169,17 +179,19 @@ def _orca_line(pix, piy, vix, viy, pjx, pjy, vjx, vjy, combined, inv_th, inv_dt)
         ldx, ldy = uy, -ux
         scale = combined * inv_dt - w_len
         u_x, u_y = scale * ux, scale * uy
-    return vix + 0.5 * u_x, viy + 0.5 * u_y, ldx, ldy
+    return vix + share * u_x, viy + share * u_y, ldx, ldy
 
 
 @njit(cache=True, parallel=True)
-def orca_velocities(pos, vel, radius, proxemic, pref_vel, max_speed, first,
+def orca_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, first,
                     neighbor_dist, max_neighbors, time_horizon, dt, out):
     """New ORCA velocities of agents ``first..N-1`` of every environment, written to ``out``.
 
     Args:
         pos, vel, pref_vel: ``(E, N, 2)`` positions, current and preferred velocities.
         radius, proxemic, max_speed: ``(E, N)`` body radius, proxemic radius, speed limit.
+        awareness: ``(E, N)`` each human's share of the avoidance toward agent 0; column 0:
+            agent 0's own share toward the humans.
         first: agents with a smaller index (the robot, ``first=1``) are avoided, not moved.
         out: ``(E, N, 2)``; only ``out[:, first:]`` is written.
     """
@@ -195,13 +207,18 @@ def orca_velocities(pos, vel, radius, proxemic, pref_vel, max_speed, first,
         qdx, qdy = np.empty(max_neighbors), np.empty(max_neighbors)
         p, v = pos[e], vel[e]
         for i in range(first, n_agents):
-            count = _nearest(p, i, neighbor_dist, nb_d, nb_j)
+            to_robot = awareness[e, i]  # agent 0 (the robot, when it plans): its own share
+            count = _nearest(p, i, neighbor_dist, nb_d, nb_j, to_robot <= 0.0)
             reach = radius[e, i] + proxemic[e, i]
             for n in range(count):
                 j = nb_j[n]
+                share, combined = 0.5 if i > 0 else to_robot, reach + radius[e, j]
+                if j == 0:  # the robot: the human's share, and its zone scaled alike
+                    share = to_robot
+                    combined = radius[e, i] + proxemic[e, i] * (2.0 * to_robot) + radius[e, 0]
                 px[n], py[n], dx[n], dy[n] = _orca_line(
                     p[i, 0], p[i, 1], v[i, 0], v[i, 1], p[j, 0], p[j, 1], v[j, 0], v[j, 1],
-                    reach + radius[e, j], inv_th, inv_dt)
+                    combined, share, inv_th, inv_dt)
             speed = max_speed[e, i]
             fail, rx, ry = _lp2(px, py, dx, dy, count, speed,
                                 pref_vel[e, i, 0], pref_vel[e, i, 1], False)

@@ -17,11 +17,12 @@ swapped to index 0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit
 
+from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.config import SCENARIOS, SimConfig
 
 SCENARIO_CODES = {name: code for code, name in enumerate(SCENARIOS)}
@@ -40,12 +41,15 @@ class Layout:
         start, goal: ``(n, 2)`` positions in metres.
         v_pref: ``(n,)`` preferred speeds (the robot's too).
         proxemic: ``(n,)`` proxemic radii measured from the body edge (0 for the robot).
+        awareness: ``(n,)`` each human's share of the avoidance toward the robot
+            (:mod:`sinrl.sim.awareness`; 0.5 for the robot, unused).
     """
 
     start: np.ndarray
     goal: np.ndarray
     v_pref: np.ndarray
     proxemic: np.ndarray
+    awareness: np.ndarray
 
 
 @njit(cache=True)
@@ -128,4 +132,24 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
     order = np.arange(n)
     order[[0, robot]] = order[[robot, 0]]
     proxemic[robot] = 0.0
-    return Layout(start[order], goal[order], v_pref[order], proxemic[order])
+    awareness = config.awareness_mix.sample(rng, n)  # last: constant mixes draw nothing
+    awareness[robot] = RECIPROCAL
+    return Layout(start[order], goal[order], v_pref[order], proxemic[order], awareness[order])
+
+
+def fitted_arena(config: SimConfig) -> SimConfig:
+    """``config`` with an arena grown where ``config.agents`` need it, never shrunk.
+
+    Random sequential placement jams near 75 % of a circle's length, so ``circle_crossing``
+    keeps at least twice ``min_spacing`` of circumference per agent
+    (``R >= N min_spacing / pi``); ``circle_interaction`` spaces its agents evenly
+    (``R >= N min_spacing / (2 pi)``); ``random`` keeps a square of ``(2 sqrt(N)
+    min_spacing)^2`` or more. The density sweep of ``sinrl report`` uses it (8 -> 20 agents:
+    4 m -> 6.4 m on circle_crossing).
+    """
+    n, s = config.agents, config.min_spacing
+    if config.scenario == "circle_crossing":
+        return replace(config, circle_radius=max(config.circle_radius, n * s / math.pi))
+    if config.scenario == "circle_interaction":
+        return replace(config, circle_radius=max(config.circle_radius, n * s / (2 * math.pi)))
+    return replace(config, square_size=max(config.square_size, 2.0 * math.sqrt(n) * s))

@@ -5,7 +5,10 @@ implementations (e.g. PySocialForce) step one scene at a time in Python. Each hu
 driven toward its preferred velocity and repelled by every agent ``j`` within
 ``neighbor_dist`` with ``A exp((r_ij - d_ij) / B)``, ``r_ij = r_i + r_prox_i + r_j``, weighted
 by an anisotropy factor that favours agents ahead. The force is integrated with explicit Euler
-over ``dt`` and the speed clipped to ``v_pref``.
+over ``dt`` and the speed clipped to ``v_pref``. The robot's (agent 0's) repulsion on human
+``i`` is scaled by ``awareness[e, i] / 0.5`` (:mod:`sinrl.sim.awareness`; 0: the human does
+not see the robot); when the robot plans with the model (``first=0``), every human's force on
+it is scaled by ``awareness[e, 0] / 0.5``, its own share.
 """
 
 from __future__ import annotations
@@ -16,8 +19,8 @@ from numba import njit, prange
 
 
 @njit(cache=True, parallel=True)
-def sfm_velocities(pos, vel, radius, proxemic, pref_vel, max_speed, first, tau, strength,
-                   force_range, anisotropy, neighbor_dist, dt, out):
+def sfm_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, first, tau,
+                   strength, force_range, anisotropy, neighbor_dist, dt, out):
     """New social-force velocities of agents ``first..N-1``, written to ``out`` ``(E, N, 2)``.
 
     Shapes as in :func:`sinrl.sim.orca.orca_velocities`.
@@ -31,7 +34,8 @@ def sfm_velocities(pos, vel, radius, proxemic, pref_vel, max_speed, first, tau, 
             h_norm = math.sqrt(hx * hx + hy * hy)
             reach = radius[e, i] + proxemic[e, i]
             for j in range(n_agents):
-                if j == i:
+                scale = 2.0 * awareness[e, i] if i == 0 or j == 0 else 1.0
+                if j == i or scale <= 0.0:
                     continue
                 ddx = pos[e, i, 0] - pos[e, j, 0]
                 ddy = pos[e, i, 1] - pos[e, j, 1]
@@ -44,6 +48,7 @@ def sfm_velocities(pos, vel, radius, proxemic, pref_vel, max_speed, first, tau, 
                     cos_phi = -(nx * hx + ny * hy) / h_norm
                     weight = anisotropy + (1.0 - anisotropy) * 0.5 * (1.0 + cos_phi)
                 mag = strength * math.exp((reach + radius[e, j] - dist) / force_range) * weight
+                mag *= scale
                 fx += mag * nx
                 fy += mag * ny
             vx = vel[e, i, 0] + fx * dt

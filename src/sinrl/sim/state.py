@@ -9,6 +9,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.scenarios import Layout
 
 
@@ -20,6 +21,8 @@ class CrowdState:
         pos, vel, goal: ``(E, N, 2)`` positions, velocities (m/s) and goals.
         radius, proxemic, v_pref: ``(E, N)`` body radius, proxemic radius (0 for the robot),
             preferred speed.
+        awareness: ``(E, N)`` each human's share of the avoidance toward the robot
+            (:mod:`sinrl.sim.awareness`; hidden from the robot; 0.5 at index 0, unused).
         heading: ``(E,)`` robot heading in ``[-pi, pi)``.
         steps: ``(E,)`` steps taken in the current episode.
         start_dist: ``(E,)`` straight-line start-goal distance of the robot.
@@ -38,6 +41,7 @@ class CrowdState:
     radius: np.ndarray
     proxemic: np.ndarray
     v_pref: np.ndarray
+    awareness: np.ndarray
     heading: np.ndarray
     steps: np.ndarray
     start_dist: np.ndarray
@@ -56,11 +60,11 @@ class CrowdState:
         return cls(
             pos=np.zeros((e, n, 2)), vel=np.zeros((e, n, 2)), goal=np.zeros((e, n, 2)),
             radius=np.zeros((e, n)), proxemic=np.zeros((e, n)), v_pref=np.ones((e, n)),
-            heading=np.zeros(e), steps=np.zeros(e, np.int64), start_dist=np.ones(e),
-            path_length=np.zeros(e), min_gap=np.full(e, np.inf),
-            pv_count=np.zeros(e, np.int64), inside=np.zeros((e, n), np.bool_),
-            speed_dev_sum=np.zeros(e), speed_dev_n=np.zeros(e, np.int64),
-            human_overlaps=np.zeros(e, np.int64))
+            awareness=np.full((e, n), RECIPROCAL), heading=np.zeros(e),
+            steps=np.zeros(e, np.int64), start_dist=np.ones(e), path_length=np.zeros(e),
+            min_gap=np.full(e, np.inf), pv_count=np.zeros(e, np.int64),
+            inside=np.zeros((e, n), np.bool_), speed_dev_sum=np.zeros(e),
+            speed_dev_n=np.zeros(e, np.int64), human_overlaps=np.zeros(e, np.int64))
 
     @property
     def n_envs(self) -> int:
@@ -84,6 +88,7 @@ class CrowdState:
         self.radius[envs] = radius
         self.proxemic[envs] = np.stack([lay.proxemic for lay in layouts])
         self.v_pref[envs] = np.stack([lay.v_pref for lay in layouts])
+        self.awareness[envs] = np.stack([lay.awareness for lay in layouts])
         to_goal = goal[:, 0] - start[:, 0]
         self.heading[envs] = np.arctan2(to_goal[:, 1], to_goal[:, 0])
         self.start_dist[envs] = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)

@@ -11,7 +11,7 @@ hyperparameters with an LSTM of 128 units and tanh MLPs of 128-128.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from stable_baselines3.common.policies import ActorCriticPolicy
@@ -59,12 +59,16 @@ class PPOConfig:
 
 @dataclass(frozen=True)
 class Algorithm:
-    """One trainable approach: ``policy`` class, JSON-able ``policy_kwargs``, PPO defaults."""
+    """One trainable approach: ``policy`` class, JSON-able ``policy_kwargs``, PPO defaults,
+    the defaults of the imitation that gives the initial policy (:mod:`sinrl.train.imitation`)
+    and of the awareness curriculum (:mod:`sinrl.train.curriculum`)."""
 
     name: str
     policy: type[ActorCriticPolicy]
     policy_kwargs: dict[str, Any]
     ppo: PPOConfig
+    curriculum: dict[str, Any] = field(default_factory=dict)
+    imitation: dict[str, Any] = field(default_factory=dict)
 
 
 ALGORITHMS = {

@@ -21,7 +21,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.reward import RewardConfig
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
-from sinrl.policies.model_based import ROBOT_MODELS, ModelBasedPolicy
+from sinrl.policies import NAMED_MODELS, GoalSeekingPolicy, ModelBasedPolicy, named_policy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
 from sinrl.train.algorithms import get_algorithm, policy_kwargs, with_overrides
 
@@ -73,23 +73,25 @@ def save_policy(policy: torch.nn.Module, directory: str | Path, spec: dict[str, 
     return directory
 
 
-def load_policy(directory: str | Path) -> ActorCriticPolicy | SarlPolicy | ModelBasedPolicy:
-    """Rebuild a saved policy, or name a model-based one (``orca``, ``sfm``).
+def load_policy(directory: str | Path
+                ) -> ActorCriticPolicy | SarlPolicy | ModelBasedPolicy | GoalSeekingPolicy:
+    """Rebuild a saved policy, or name one that needs no training (``orca``, ``sfm``,
+    ``goal-seeker``).
 
-    PPO policies have ``predict(obs, deterministic=True)``; SARL and the model-based policies
-    plan on the simulator state with ``predict_state(state, sim_config)``.
+    PPO policies and the goal-seeker have ``predict(obs, deterministic=True)``; SARL and the
+    model-based policies plan on the simulator state with ``predict_state(state, sim_config)``.
 
     Raises:
         FileNotFoundError: no such directory or no saved model in it.
         ValueError: a corrupt or mismatched model file (the message says which).
     """
-    if str(directory) in ROBOT_MODELS and not Path(directory).is_dir():
-        return ModelBasedPolicy(str(directory))
+    if str(directory) in NAMED_MODELS and not Path(directory).is_dir():
+        return named_policy(str(directory))
     directory = Path(directory)
     if not directory.is_dir():
         raise FileNotFoundError(f"model directory {str(directory)!r} does not exist (give a "
                                 f"run folder written by 'sinrl train', or one of "
-                                f"{', '.join(ROBOT_MODELS)})")
+                                f"{', '.join(NAMED_MODELS)})")
     spec_path, weights = directory / SPEC, directory / WEIGHTS
     for path in (spec_path, weights):
         if not path.exists():

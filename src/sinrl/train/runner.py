@@ -46,9 +46,11 @@ from sinrl.train.algorithms import (
     with_overrides,
 )
 from sinrl.train.callbacks import CurveCallback
+from sinrl.train.curriculum import CurriculumCallback, CurriculumConfig
+from sinrl.train.imitation import IMITATION_SEED_OFFSET, ImitationConfig, imitate
 from sinrl.train.io import latest_checkpoint, save_policy
 from sinrl.train.sarl import SarlTrainConfig, train_sarl
-from sinrl.train.threads import batch_threads
+from sinrl.train.threads import batch_threads, torch_threads
 
 #: every algorithm ``sinrl train --algo`` accepts
 TRAINABLE = (*ALGORITHMS, "sarl")
@@ -63,12 +65,8 @@ class SinrlPPO(PPO):
             return super().collect_rollouts(*args, **kwargs)
 
     def train(self) -> None:
-        before = torch.get_num_threads()
-        torch.set_num_threads(batch_threads())
-        try:
+        with torch_threads(batch_threads()):
             super().train()
-        finally:
-            torch.set_num_threads(before)
 
 
 def versions() -> dict[str, str]:
@@ -101,8 +99,8 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
     if not isinstance(steps, int) or steps <= 0:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
     overrides = dict(overrides or {})
-    sections = ({"sarl", "sarl_train"} if algo == "sarl" else {"ppo", "policy"}) \
-        | {"sim", "reward", "obs"}
+    sections = ({"sarl", "sarl_train"} if algo == "sarl"
+                else {"ppo", "policy", "curriculum", "imitation"}) | {"sim", "reward", "obs"}
     unknown = set(overrides) - sections
     if unknown:
         raise ValueError(f"unknown config section(s) {sorted(unknown)} for {algo}; valid: "
@@ -125,8 +123,11 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
     if n_envs is not None:
         ppo_values["n_envs"] = n_envs
     ppo = with_overrides(spec.ppo, ppo_values)
+    curriculum = CurriculumConfig(**{**spec.curriculum, **overrides.get("curriculum", {})})
+    imitation = ImitationConfig(**{**spec.imitation, **overrides.get("imitation", {})})
     return {**common, "ppo": asdict(ppo),
-            "policy": {**spec.policy_kwargs, **overrides.get("policy", {})}}
+            "policy": {**spec.policy_kwargs, **overrides.get("policy", {})},
+            "imitation": imitation.to_dict(), "curriculum": curriculum.to_dict()}
 
 
 def _latest_checkpoint(directory: Path) -> Path | None:
@@ -134,10 +135,10 @@ def _latest_checkpoint(directory: Path) -> Path | None:
     return final if final.exists() else latest_checkpoint(directory, "zip")
 
 
-def build_model(config: dict[str, Any], out: str | Path, resume: bool = False
-                ) -> tuple[SinrlPPO, int]:
-    """The PPO model of a run (fresh, or loaded from its last checkpoint when ``resume``)
-    and the steps still to train."""
+def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
+                progress: bool = False) -> tuple[SinrlPPO, int]:
+    """The PPO model of a run (fresh, its initial policy imitated when the config asks for
+    it; or loaded from its last checkpoint when ``resume``) and the steps still to train."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
@@ -160,6 +161,15 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False
         model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
                          device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
                          **ppo.sb3_kwargs())
+        imitation = ImitationConfig(**config.get("imitation", {}))
+        if imitation.episodes > 0:
+            teacher_env = make_vec_env(
+                sim.scenario, ppo.n_envs,
+                seed=IMITATION_SEED_OFFSET + config["seed"] * TRAIN_SEED_STRIDE,
+                sim_config=sim, obs_config=obs, reward_config=RewardConfig(**config["reward"]))
+            with torch_threads(batch_threads()):
+                imitate(model.policy, teacher_env, imitation, ppo.gamma, config["seed"], out,
+                        progress)
     return model, config["steps"] - model.num_timesteps
 
 
@@ -169,13 +179,17 @@ def learn(model: SinrlPPO, config: dict[str, Any], out: str | Path, remaining: i
     out = Path(out)
     if remaining <= 0:
         return
-    callbacks = CallbackList([
+    callbacks = [
         CheckpointCallback(max(checkpoint_every // model.n_envs, 1), str(out / "checkpoints"),
                            "ckpt"),
         CurveCallback(out / "training_curve.csv", config["steps"], progress=progress),
-    ])
-    model.learn(remaining, callback=callbacks, reset_num_timesteps=model.num_timesteps == 0,
-                tb_log_name="ppo")
+    ]
+    curriculum = CurriculumConfig(**config.get("curriculum", {}))
+    if curriculum.fraction > 0.0:
+        callbacks.append(CurriculumCallback(curriculum, SimConfig.from_dict(config["sim"]),
+                                            config["steps"]))
+    model.learn(remaining, callback=CallbackList(callbacks),
+                reset_num_timesteps=model.num_timesteps == 0, tb_log_name="ppo")
 
 
 def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
@@ -195,6 +209,6 @@ def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
     """Train one run described by :func:`resolve_config` into ``out``; returns ``out``."""
     if config["algo"] == "sarl":
         return train_sarl(config, out, resume, progress, checkpoint_every)
-    model, remaining = build_model(config, out, resume)
+    model, remaining = build_model(config, out, resume, progress)
     learn(model, config, out, remaining, progress, checkpoint_every)
     return finish(model, config, out)

@@ -51,6 +51,7 @@ from sinrl.sim import SimConfig
 from sinrl.sim.config import check_range
 from sinrl.train.algorithms import TRAIN_SEED_STRIDE
 from sinrl.train.callbacks import CurveWriter
+from sinrl.train.imitation import teacher_rollouts
 from sinrl.train.io import latest_checkpoint, save_policy
 from sinrl.train.threads import batch_threads
 
@@ -89,44 +90,14 @@ class SarlTrainConfig:
             check_range(f"sarl_train.{name}", getattr(self, name), 0.0, 1.0)
 
 
-def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
-    """``G_t = r_t + discount G_{t+1}`` of one episode's rewards ``(L,)``."""
-    out = np.empty(len(rewards))
-    total = 0.0
-    for t in range(len(rewards) - 1, -1, -1):
-        total = rewards[t] + discount * total
-        out[t] = total
-    return out
-
-
 def demonstrations(env: CrowdNavVecEnv, n_episodes: int, gamma: float,
                    progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Joint states ``(M, n, 13)`` and discounted returns ``(M,)`` of ``n_episodes`` ORCA-robot
     episodes (env already seeded)."""
-    orca = ModelBasedPolicy("orca")
-    config = env.core.sim_config
-    env.reset()
-    states: list[list[np.ndarray]] = [[] for _ in range(env.num_envs)]
-    rewards: list[list[float]] = [[] for _ in range(env.num_envs)]
-    out_states, out_values = [], []
-    done_episodes = 0
-    bar = tqdm(total=n_episodes, desc="ORCA demonstrations", disable=not progress)
-    while done_episodes < n_episodes:
-        state = env.core.sim.state
-        joint = state_joint(state)
-        _, reward, done, _ = env.step(orca.predict_state(state, config))
-        for e in range(env.num_envs):
-            states[e].append(joint[e])
-            rewards[e].append(float(reward[e]))
-            if done[e]:
-                if done_episodes < n_episodes:
-                    out_states.append(np.stack(states[e]))
-                    out_values.append(discounted_returns(np.array(rewards[e]), gamma))
-                    done_episodes += 1
-                    bar.update(1)
-                states[e], rewards[e] = [], []
-    bar.close()
-    return np.concatenate(out_states), np.concatenate(out_values).astype(np.float32)
+    states, _, returns = teacher_rollouts(
+        env, ModelBasedPolicy("orca"), n_episodes, gamma,
+        lambda e, _obs: state_joint(e.core.sim.state), progress, "ORCA demonstrations")
+    return states, returns
 
 
 def fit_values(network: ValueNetwork, states: np.ndarray, targets: np.ndarray, epochs: int,

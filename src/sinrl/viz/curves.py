@@ -1,4 +1,5 @@
-"""Training-reward curves: mean ± std band over seeds, one panel per scenario."""
+"""Training-reward curves (mean ± std band over seeds, one panel per scenario) and the goal
+rate against crowd size (the density sweep)."""
 
 from __future__ import annotations
 
@@ -52,4 +53,31 @@ def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
+    return save_figure(fig, path)
+
+
+def plot_density(rows: Sequence[Mapping], path: str | Path) -> Path:
+    """Goal rate (mean ± std over seeds) against ``n_agents``, one line per approach;
+    ``rows`` are aggregated density-sweep rows (``algo``, ``train_scenario``, ``n_agents``,
+    ``goal_mean``, ``goal_std``)."""
+    plt = pyplot()
+
+    lines: dict[tuple[str, str], list[Mapping]] = {}
+    for r in rows:
+        lines.setdefault((r["train_scenario"], r["algo"]), []).append(r)
+    fig, ax = plt.subplots(figsize=(5.2, 3.6), layout="constrained")
+    for (train, algo), points in sorted(lines.items(), key=lambda kv: (
+            kv[0][0].startswith("none"), kv[0])):
+        points = sorted(points, key=lambda r: r["n_agents"])
+        x = [r["n_agents"] for r in points]
+        label = algo if train in ("circle_crossing",) or train.startswith("none") else (
+            f"{algo} ({train.replace('_', ' ')})")
+        style = "--" if train.startswith("none") else "-"
+        ax.errorbar(x, [r["goal_mean"] for r in points], yerr=[r["goal_std"] for r in points],
+                    ls=style, marker="o", ms=4, capsize=3, label=label)
+    ax.set_xlabel("agents (robot + humans)")
+    ax.set_ylabel("goal rate (%)")
+    ax.set_ylim(0, 102)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
     return save_figure(fig, path)

@@ -39,8 +39,11 @@ def _lookup(rows, train, algo, ev):
     return None
 
 
-def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
-    fields = ["train_scenario", "algo", "eval_scenario", "seeds", "episodes"] + [
+def write_csv(rows: Sequence[dict[str, Any]], path: str | Path,
+              extra: Sequence[str] = ()) -> Path:
+    """One line per row; ``extra``: the columns that tell the row's cell apart beside the
+    scenarios (``awareness``, ``n_agents``)."""
+    fields = ["train_scenario", "algo", "eval_scenario", *extra, "seeds", "episodes"] + [
         f"{k}_{s}" for k in COLUMNS for s in ("mean", "std")]
     with Path(path).open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
@@ -81,3 +84,30 @@ def latex(rows: Sequence[dict[str, Any]]) -> str:
         out.append(" & ".join(cells) + r" \\")
     out += [r"\hline", r"\end{tabular}"]
     return "\n".join(out)
+
+
+def _outcome(entry: dict[str, Any]) -> str:
+    """``Goal / Col. / TO / PV`` of one cell (means over seeds)."""
+    return (f"{entry['goal_mean']:.1f} / {entry['collision_mean']:.1f} / "
+            f"{entry['timeout_mean']:.1f} / {entry['pv_mean']:.0f}")
+
+
+def robustness_markdown(rows: Sequence[dict[str, Any]]) -> str:
+    """Rows (approach, training scenario, awareness preset) x evaluation scenarios, each
+    cell ``Goal / Col. / TO (%) / PV`` (means over seeds)."""
+    from sinrl.sim.awareness import ROBUSTNESS_PRESETS
+
+    order = {p: k for k, p in enumerate(ROBUSTNESS_PRESETS)}
+    keys = sorted({(r["train_scenario"], r["algo"], r["awareness"]) for r in rows},
+                  key=lambda k: (k[0].startswith("none"), k[0], k[1], order.get(k[2], 99)))
+    evals = sorted({r["eval_scenario"] for r in rows})
+    head = ["approach", "training scenario", "awareness", "seeds"] + [
+        f"{ev.replace('_', ' ')}: Goal / Col. / TO / PV" for ev in evals]
+    lines = ["| " + " | ".join(head) + " |", "|---|---|---|---:|" + "---|" * len(evals)]
+    for train, algo, preset in keys:
+        cells = {r["eval_scenario"]: r for r in rows
+                 if (r["train_scenario"], r["algo"], r["awareness"]) == (train, algo, preset)}
+        seeds = max(r["seeds"] for r in cells.values())
+        lines.append("| " + " | ".join([algo, train.replace("_", " "), preset, str(seeds)] + [
+            _outcome(cells[ev]) if ev in cells else "–" for ev in evals]) + " |")
+    return "\n".join(lines)

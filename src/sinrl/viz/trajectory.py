@@ -1,11 +1,14 @@
-"""Trajectory figure in the style of the paper's qualitative figures.
+"""Trajectory figures in the style of the paper's qualitative figures.
 
 All agents' paths, their positions marked every few steps with step numbers, each human's
-proxemic zone at the marks, and the robot's speed profile below.
+proxemic zone at the marks, and the robot's speed profile below. Humans are coloured by their
+awareness of the robot ``c_i`` (:mod:`sinrl.sim.awareness`: 0 = the robot is invisible to
+them, dashed; 0.5 = reciprocal), which the robot never observes.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -14,26 +17,29 @@ from sinrl.eval.rollout import Episodes
 from sinrl.viz.figures import pyplot, save_figure
 
 ROBOT_COLOR = "#d62728"
+AWARENESS_CMAP = "viridis"
 
 
-def plot_episode(episodes: Episodes, index: int, path: str | Path, every: int = 10,
-                 title: str | None = None) -> Path:
-    """Draw episode ``index`` of ``episodes`` to ``path`` (PNG or PDF, by suffix)."""
+def _marks(n: int, every: int) -> list[int]:
+    marks = list(range(0, n + 1, every))
+    return marks if marks[-1] == n else [*marks, n]
+
+
+def draw_trajectory(ax, episodes: Episodes, index: int, every: int = 10):
+    """Episode ``index`` on ``ax``; returns the awareness colour map's mappable."""
     plt = pyplot()
+    from matplotlib.colors import Normalize
     from matplotlib.patches import Circle
 
     n = int(episodes.length[index])
-    robot = episodes.robot_pos[index, : n + 1]
-    humans = episodes.human_pos[index, : n + 1]
-    fig, (ax, ax_v) = plt.subplots(2, 1, figsize=(6, 7.5), height_ratios=[4, 1],
-                                   layout="constrained")
-    palette = [c for k, c in enumerate(plt.get_cmap("tab10").colors) if k != 3]  # no red
-    marks = list(range(0, n + 1, every))
-    if marks[-1] != n:
-        marks.append(n)
+    robot, humans = episodes.robot_pos[index, : n + 1], episodes.human_pos[index, : n + 1]
+    cmap, norm = plt.get_cmap(AWARENESS_CMAP), Normalize(0.0, 0.5)
+    marks = _marks(n, every)
     for i in range(humans.shape[1]):
-        c = palette[i % len(palette)]
-        ax.plot(humans[:, i, 0], humans[:, i, 1], color=c, lw=1.0, alpha=0.8)
+        aware = float(episodes.awareness[index, i])
+        c = cmap(norm(min(aware, 0.5)))
+        ax.plot(humans[:, i, 0], humans[:, i, 1], color=c, lw=1.0,
+                ls="--" if aware <= 0.0 else "-")
         for t in marks:
             ax.add_patch(Circle(humans[t, i], episodes.human_radius[index, i], color=c,
                                 alpha=0.15 + 0.6 * t / max(n, 1), lw=0))
@@ -50,12 +56,44 @@ def plot_episode(episodes: Episodes, index: int, path: str | Path, every: int = 
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(title or f"episode {index}: {episodes.outcome[index]} after {n} steps")
     ax.legend(loc="upper right", fontsize=8)
+    return plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+
+
+def draw_speed(ax, episodes: Episodes, index: int, steps: int | None = None) -> None:
+    """Episode ``index``'s robot speed over the steps, ``v_pref`` dotted."""
+    n = int(episodes.length[index])
     speed = np.linalg.norm(episodes.robot_vel[index, 1 : n + 1], axis=-1)
-    ax_v.plot(np.arange(1, n + 1), speed, color=ROBOT_COLOR)
-    ax_v.set_xlabel("step")
-    ax_v.set_ylabel("robot speed (m/s)")
-    ax_v.set_xlim(0, max(n, 1))
-    ax_v.set_ylim(0, None)
+    ax.plot(np.arange(1, n + 1), speed, color=ROBOT_COLOR)
+    ax.axhline(episodes.robot_v_pref[index], color="0.5", ls=":", lw=0.8)
+    ax.set_xlabel("step")
+    ax.set_ylabel("robot speed (m/s)")
+    ax.set_xlim(0, max(steps or n, 1))
+    ax.set_ylim(0, None)
+
+
+def plot_episode(episodes: Episodes, index: int, path: str | Path, every: int = 10,
+                 title: str | None = None) -> Path:
+    """Draw episode ``index`` of ``episodes`` to ``path`` (PNG or PDF, by suffix)."""
+    return plot_episodes([(title or f"episode {index}: {episodes.outcome[index]} after "
+                           f"{int(episodes.length[index])} steps", episodes, index)],
+                         path, every)
+
+
+def plot_episodes(panels: Sequence[tuple[str, Episodes, int]], path: str | Path,
+                  every: int = 10, suptitle: str | None = None) -> Path:
+    """Episodes side by side, each ``(title, episodes, index)``: trajectory above, speed
+    below, one awareness colour bar; the speed axes share their step range."""
+    plt = pyplot()
+    fig, axes = plt.subplots(2, len(panels), figsize=(6 * len(panels), 7.5),
+                             height_ratios=[4, 1], squeeze=False, layout="constrained")
+    steps = max(int(ep.length[k]) for _, ep, k in panels)
+    for col, (title, episodes, index) in enumerate(panels):
+        mappable = draw_trajectory(axes[0, col], episodes, index, every)
+        axes[0, col].set_title(title, fontsize=10)
+        draw_speed(axes[1, col], episodes, index, steps)
+    fig.colorbar(mappable, ax=axes[0, :].tolist(), shrink=0.6,
+                 label="human awareness of the robot c_i (0: blind, dashed)")
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=10)
     return save_figure(fig, path)

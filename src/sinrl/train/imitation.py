@@ -1,0 +1,152 @@
+"""Imitation of a model-based teacher: the initial policy of the PPO algorithms.
+
+1. ``episodes`` episodes of the teacher (the ORCA robot, by default the cautious variant that
+   takes all of each avoidance, ``responsibility`` 1) in the run's own scenario and crowd,
+   on seeds of their own; every visited observation is kept with the teacher's normalized
+   action and the discounted return of the socially integrated reward that followed it.
+2. ``epochs`` epochs of supervised learning on them (Adam, ``learning_rate``, minibatches of
+   ``batch_size``): the policy's action mean regresses onto the teacher's actions and its
+   value onto the returns (MSE each, summed), through the same spiking blocks and
+   surrogate gradients as PPO's updates.
+3. PPO starts from there.
+
+Why (measured, ``docs/training.md``): among humans that often do not yield, PPO from the
+paper's initial policy (drive straight at ``v_pref``) learns to drive straight faster
+(32 % goal after 1.3M steps under ``mixed``); with more steering or speed noise it settles on
+standing still (99 % timeouts); a curriculum from yielding humans loses its goal rate as the
+blind share grows. Avoiding a human that does not yield means slowing, waiting or turning
+well before the encounter, a behaviour too far from driving straight to be found by local
+exploration; the teacher shows it, and PPO then improves on the teacher.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from sinrl.envs.vec_env import CrowdNavVecEnv
+from sinrl.policies.model_based import ROBOT_MODELS, ModelBasedPolicy
+from sinrl.sim.config import check_choice, check_range
+
+#: imitation env ``e`` of seed ``k``: ``IMITATION_SEED_OFFSET + k * 10_000 + e`` (disjoint from
+#: training, validation and evaluation seeds)
+IMITATION_SEED_OFFSET = 700_000_000
+
+
+@dataclass(frozen=True)
+class ImitationConfig:
+    """The teacher and the supervised fit (``episodes = 0``: no imitation)."""
+
+    episodes: int = 0
+    teacher: str = "orca"
+    responsibility: float = 1.0
+    epochs: int = 20
+    batch_size: int = 256
+    learning_rate: float = 1e-3
+    value_weight: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_range("imitation.episodes", self.episodes, 0)
+        check_choice("imitation teacher", self.teacher, ROBOT_MODELS)
+        check_range("imitation.responsibility", self.responsibility, 0.0, 1.0, low_open=True)
+        for name in ("epochs", "batch_size"):
+            check_range(f"imitation.{name}", getattr(self, name), 1)
+        check_range("imitation.learning_rate", self.learning_rate, 0.0, low_open=True)
+        check_range("imitation.value_weight", self.value_weight, 0.0)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
+    """``G_t = r_t + discount G_{t+1}`` of one episode's rewards ``(L,)``."""
+    out = np.empty(len(rewards))
+    total = 0.0
+    for t in range(len(rewards) - 1, -1, -1):
+        total = rewards[t] + discount * total
+        out[t] = total
+    return out
+
+
+def teacher_rollouts(env: CrowdNavVecEnv, teacher: ModelBasedPolicy, n_episodes: int,
+                     gamma: float, record: Callable[[CrowdNavVecEnv, np.ndarray], np.ndarray],
+                     progress: bool = False, desc: str = "teacher episodes"
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``n_episodes`` episodes of ``teacher`` (env seeded, not yet reset).
+
+    Returns ``record(env, obs)``'s per-env rows stacked over every visited step ``(M, ...)``,
+    the teacher's actions ``(M, 2)`` and the discounted returns that followed ``(M,)``.
+    """
+    config = env.core.sim_config
+    obs = env.reset()
+    rows: list[list[tuple[np.ndarray, np.ndarray, float]]] = [[] for _ in range(env.num_envs)]
+    kept: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    bar = tqdm(total=n_episodes, desc=desc, disable=not progress)
+    while len(kept) < n_episodes:
+        seen = record(env, obs)
+        action = teacher.predict_state(env.core.sim.state, config)
+        obs, reward, done, _ = env.step(action)
+        for e in range(env.num_envs):
+            rows[e].append((seen[e], action[e], float(reward[e])))
+            if done[e]:
+                if len(kept) < n_episodes:
+                    states, actions, rewards = zip(*rows[e], strict=True)
+                    kept.append((np.stack(states), np.stack(actions),
+                                 discounted_returns(np.array(rewards), gamma)))
+                    bar.update(1)
+                rows[e] = []
+    bar.close()
+    return (np.concatenate([k[0] for k in kept]), np.concatenate([k[1] for k in kept]),
+            np.concatenate([k[2] for k in kept]).astype(np.float32))
+
+
+def fit_policy(policy, obs: np.ndarray, actions: np.ndarray, returns: np.ndarray,
+               config: ImitationConfig, seed: int = 0, progress: bool = False
+               ) -> list[dict[str, float]]:
+    """Regress an SB3 ``ActorCriticPolicy``'s action mean onto ``actions`` and its value onto
+    ``returns``; returns each epoch's mean losses."""
+    policy.set_training_mode(True)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=config.learning_rate)
+    x, a = torch.as_tensor(obs, dtype=torch.float32), torch.as_tensor(actions)
+    g = torch.as_tensor(returns)
+    generator = torch.Generator().manual_seed(seed)
+    history = []
+    for epoch in tqdm(range(config.epochs), desc="imitation", disable=not progress):
+        order = torch.randperm(len(x), generator=generator)
+        sums = np.zeros(2)
+        for lo in range(0, len(x), config.batch_size):
+            idx = order[lo:lo + config.batch_size]
+            latent_pi, latent_vf = policy.mlp_extractor(policy.extract_features(x[idx]))
+            mean = policy.action_net(latent_pi)
+            value = policy.value_net(latent_vf).squeeze(-1)
+            pi_loss = torch.mean((mean - a[idx]) ** 2)
+            vf_loss = torch.mean((value - g[idx]) ** 2)
+            optimizer.zero_grad()
+            (pi_loss + config.value_weight * vf_loss).backward()
+            optimizer.step()
+            sums += [pi_loss.item() * len(idx), vf_loss.item() * len(idx)]
+        history.append({"epoch": epoch + 1, "action_mse": sums[0] / len(x),
+                        "value_mse": sums[1] / len(x)})
+    policy.set_training_mode(False)
+    return history
+
+
+def imitate(policy, env: CrowdNavVecEnv, config: ImitationConfig, gamma: float, seed: int,
+            out: Path, progress: bool = False) -> list[dict[str, float]]:
+    """Steps 1-2 of the module docstring on ``policy``; writes ``out/imitation.csv``."""
+    teacher = ModelBasedPolicy(config.teacher, responsibility=config.responsibility)
+    obs, actions, returns = teacher_rollouts(env, teacher, config.episodes, gamma,
+                                             lambda _env, o: o, progress, "teacher episodes")
+    history = fit_policy(policy, obs, actions, returns, config, seed, progress)
+    with (out / "imitation.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=["epoch", "action_mse", "value_mse"])
+        writer.writeheader()
+        writer.writerows(history)
+    return history

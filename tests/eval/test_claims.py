@@ -1,0 +1,34 @@
+"""The paper's claims on synthetic report rows."""
+
+from sinrl.eval.claims import check_claims, claims_markdown, lowest_pv, sd_generalizes
+
+
+def row(algo, ev, goal, pv, train="circle_crossing", **extra):
+    return {"algo": algo, "train_scenario": train, "eval_scenario": ev, "goal_mean": goal,
+            "pv_mean": pv, **extra}
+
+
+SCENARIOS = ("circle_interaction", "circle_crossing", "random")
+
+
+def test_generalization_compares_the_unseen_scenarios_only():
+    rows = [row("spiking-ppo-sd", sc, g, 10) for sc, g in zip(SCENARIOS, (90, 10, 80), strict=True)]
+    rows += [row(a, sc, 70, 10) for a in ("si-ppo", "sarl") for sc in SCENARIOS]
+    claim = sd_generalizes(rows)
+    assert claim["holds"] is True and "spiking-ppo-sd 85.0 %" in claim["ours"]
+    rows[0]["goal_mean"] = 40  # (40 + 80) / 2 = 60 < 70
+    assert sd_generalizes(rows)["holds"] is False
+
+
+def test_lowest_pv_needs_every_scenario():
+    rows = [row("si-ppo", sc, 90, 20) for sc in SCENARIOS]
+    rows += [row("orca", sc, 90, 30, train="none (model-based)") for sc in SCENARIOS]
+    assert lowest_pv(rows)["holds"] is True
+    rows[-1]["pv_mean"] = 5  # ORCA lower on random
+    assert lowest_pv(rows)["holds"] is False
+
+
+def test_missing_policies_are_not_measured():
+    claims = check_claims([], [])
+    assert all(c["holds"] is None for c in claims) and len(claims) == 4
+    assert "not measured" in claims_markdown(claims)
