@@ -59,9 +59,10 @@ def _demo(args: argparse.Namespace) -> int:
     from sinrl.viz.energy import plot_energy
     from sinrl.viz.tables import markdown
 
-    sim = sim_config(args, args.scenario)
+    overrides = read_config(args.config)
+    sim = sim_config(args, args.scenario, overrides.get("sim"))
     config = resolve_config("spiking-ppo-sd", args.scenario, args.seed, args.steps, None,
-                            sim.human_model, {"sim": sim.to_dict()})
+                            sim.human_model, {**overrides, "sim": sim.to_dict()})
     print(f"[1/4] training spiking-ppo-sd on {args.scenario} for {args.steps:,} steps")
     run = train_run(config, out / "model", progress=not args.no_progress)
     policy = load_policy(run)
@@ -120,15 +121,22 @@ def _scripted_demo(args: argparse.Namespace, out: Path) -> int:
     return 0
 
 
+def read_config(path: str | None) -> dict:
+    """The overrides of a ``--config`` JSON file (none without one)."""
+    if not path:
+        return {}
+    if not Path(path).exists():
+        raise FileNotFoundError(f"config file {path} does not exist")
+    try:
+        return json.loads(Path(path).read_text())
+    except json.JSONDecodeError as err:
+        raise ValueError(f"config file {path} is not valid JSON: {err}") from err
+
+
 def _train(args: argparse.Namespace) -> int:
     from sinrl.train import parse_seeds, resolve_config, train_run
 
-    overrides = {}
-    if args.config:
-        path = Path(args.config)
-        if not path.exists():
-            raise SystemExit(f"sinrl train: config file {path} does not exist")
-        overrides = json.loads(path.read_text())
+    overrides = read_config(args.config)
     sim = sim_config(args, args.scenario, overrides.get("sim"))
     overrides["sim"] = sim.to_dict()
     seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
@@ -276,6 +284,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--steps", type=_positive_int, default=250_000)
     demo.add_argument("--episodes", type=_positive_int, default=200)
+    demo.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy/"
+                                        "imitation/curriculum of the training")
     demo.add_argument("--scripted", action="store_true",
                       help="only run a goal-seeking robot and draw its trajectory")
     demo.add_argument("--no-progress", action="store_true")
@@ -291,7 +301,8 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--steps", type=_positive_int, required=True)
     train.add_argument("--out", required=True)
     train.add_argument("--n-envs", type=_positive_int)
-    train.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy")
+    train.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy/"
+                                         "imitation/curriculum (sarl: sarl/sarl_train/...)")
     _add_human_args(train)
     train.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     train.add_argument("--no-progress", action="store_true")

@@ -29,7 +29,8 @@ def test_aggregate_over_seeds_on_synthetic_metrics():
 
 
 def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
-    small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4}}
+    small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
+             "imitation": {"episodes": 2, "epochs": 1}}
     for algo, seeds in (("spiking-ppo-sd", (0, 1)), ("si-ppo", (0,))):
         for seed in seeds:
             config = resolve_config(algo, "circle_crossing", seed, 128, None, "orca", small)

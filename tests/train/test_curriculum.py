@@ -33,7 +33,7 @@ def test_training_envs_follow_the_curriculum(tmp_path, monkeypatch):
     monkeypatch.setattr(CrowdNavCore, "set_sim_config",
                         lambda self, c: (seen.append(c.awareness_mix.blind), original(self, c)))
     small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-             "curriculum": {"start": "courteous", "fraction": 0.5}}
+             "imitation": {"episodes": 0}, "curriculum": {"start": "courteous", "fraction": 0.5}}
     config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 512, None, "orca", small)
     assert config["curriculum"] == {"start": "courteous", "fraction": 0.5}
     train_run(config, tmp_path / "run", progress=False)

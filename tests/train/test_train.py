@@ -11,7 +11,8 @@ from sinrl.cli import main
 from sinrl.train import load_policy, parse_seeds, resolve_config, train_run
 
 ALGOS = ["spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo"]
-SMALL = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4}}
+SMALL = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
+         "imitation": {"episodes": 4, "epochs": 1}}
 
 
 def small_run(tmp_path, algo, steps=512, scenario="circle_crossing", resume=False, out=None):

@@ -5,8 +5,10 @@ Defaults are the paper's (Table "PPO Hyperparameters"); PD where the paper is si
 action layer starts at zero weights with bias ``(1, 0)`` (drive at ``v_pref``, no turn) and
 log-std ``(-1, -3)`` (std 0.37 on the speed, 0.05 on the turn): heading noise integrates
 through the unicycle, and with a larger one the first policies never reach the 0.3 m goal
-zone and PPO settles on standing aside from the crowd. SI-PPO uses the SD
-hyperparameters with an LSTM of 128 units and tanh MLPs of 128-128.
+zone and PPO settles on standing aside from the crowd. Then the policy imitates 1,000
+episodes of the cautious ORCA robot (:mod:`sinrl.train.imitation`): among humans that do not
+always yield, PPO from the straight-driving policy alone never learns to avoid them. SI-PPO
+uses the SD hyperparameters with an LSTM of 128 units and tanh MLPs of 128-128.
 """
 
 from __future__ import annotations
@@ -71,16 +73,21 @@ class Algorithm:
     imitation: dict[str, Any] = field(default_factory=dict)
 
 
+#: every PPO approach starts from an imitation of the cautious ORCA robot (PD, measured:
+#: ``docs/training.md``)
+IMITATION = {"episodes": 1000}
+
 ALGORITHMS = {
     "spiking-ppo-sd": Algorithm("spiking-ppo-sd", SpikingActorCriticPolicy,
                                 {"snn_config": {"neuron": "sd"}, "critic_arch": [128, 128]},
-                                PPOConfig()),
+                                PPOConfig(), imitation=IMITATION),
     "spiking-ppo-cuba": Algorithm("spiking-ppo-cuba", SpikingActorCriticPolicy,
                                   {"snn_config": {"neuron": "cuba"}, "critic_arch": [128, 128]},
-                                  PPOConfig(learning_rate=9e-5, n_steps=128)),
+                                  PPOConfig(learning_rate=9e-5, n_steps=128),
+                                  imitation=IMITATION),
     "si-ppo": Algorithm("si-ppo", SIPPOPolicy,
                         {"lstm_hidden": 128, "net_arch": {"pi": [128, 128], "vf": [128, 128]}},
-                        PPOConfig()),
+                        PPOConfig(), imitation=IMITATION),
 }
 
 
