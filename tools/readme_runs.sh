@@ -1,24 +1,30 @@
 #!/usr/bin/env bash
-# The README's results table: each approach on circle_crossing (seed 0), evaluated on 200
-# circle_crossing episodes. PPO algorithms train 2e6 steps; SARL imitates 3,000 ORCA episodes
-# then trains 1e6 RL steps; orca and sfm need no training. Then `make readme` renders them.
-#   bash tools/readme_runs.sh [APPROACH ...]
+# The README's results: every approach trained on circle_crossing under the default humans
+# (ORCA, awareness `mixed`), then `sinrl report` (cross-validation on the three scenarios,
+# robustness over the awareness presets, density sweep, the paper's claims, the behaviour
+# figure) beside the ORCA, SFM and blind goal-seeker references. `make readme` renders it.
+#   bash tools/readme_runs.sh [APPROACH ...]        (default: all four)
+# PPO approaches: seeds 0-2, imitation of the cautious ORCA robot + STEPS PPO steps each;
+# SARL: seed 0, 3,000 imitation episodes + SARL_STEPS RL steps. JOBS trainings run at once,
+# each on one thread (two single-threaded runs on two cores beat one two-threaded run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
-STEPS=${STEPS:-2000000}
+STEPS=${STEPS:-4000000}
 SARL_STEPS=${SARL_STEPS:-1000000}
-for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl orca sfm}; do
-  run="runs/readme/$a/circle_crossing/seed_0"
-  model="$run"
-  case "$a" in
-    orca|sfm) model="$a" ;;
-    sarl) steps=$SARL_STEPS ;;
-    *) steps=$STEPS ;;
-  esac
-  if [ "$model" = "$run" ] && [ ! -f "$run/policy.json" ]; then
-    $SINRL train --algo "$a" --scenario circle_crossing --seed 0 --steps "$steps" --out "$run" --no-progress
-  fi
-  $SINRL eval --model "$model" --scenario circle_crossing --episodes 200 --seed 0 \
-    --out "$run/eval_circle_crossing" --no-progress
+JOBS=${JOBS:-2}
+jobs=()
+for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do
+  seeds="0 1 2"; steps=$STEPS
+  if [ "$a" = sarl ]; then seeds="0"; steps=$SARL_STEPS; fi
+  for s in $seeds; do
+    run="runs/grid/$a/circle_crossing/seed_$s"
+    [ -f "$run/policy.json" ] && continue
+    resume=""; [ -d "$run/checkpoints" ] && resume="--resume"
+    jobs+=("$SINRL train --algo $a --scenario circle_crossing --seed $s --steps $steps --out $run $resume --no-progress")
+  done
 done
+if [ ${#jobs[@]} -gt 0 ]; then
+  printf '%s\n' "${jobs[@]}" | NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 xargs -P "$JOBS" -I{} sh -c '{} > /dev/null'
+fi
+$SINRL report runs/grid --out runs/grid_report --no-progress

@@ -7,8 +7,9 @@ made here from a result file, never typed in:
 * ``bench_snn``: the table of ``benchmarks/results/bench_snn.json`` (``make bench``).
 * ``bench_train``: ``benchmarks/results/bench_train.json`` (``make bench``).
 * ``bench_baselines``: ``benchmarks/results/bench_baselines.json`` (``make bench``).
-* ``train_results``: evaluations under ``runs/readme`` (``bash tools/readme_runs.sh``).
-* ``report_results``: ``runs/grid_report`` (``sinrl report``) next to the paper's numbers.
+* ``report_results``: ``runs/grid_report`` (``bash tools/readme_runs.sh``: the grid under
+  ``runs/grid`` and ``sinrl report``) next to the paper's numbers; each approach's best seed
+  is kept under ``docs/results/``.
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
 * ``calibration``: ``docs/awareness_calibration.json`` (``tools/calibrate_awareness.py``),
   in the README and in ``docs/awareness.md``.
@@ -62,49 +63,40 @@ def bench_snn() -> str | None:
 
 
 def _budget(run: Path) -> str:
-    """The training a row's policy had: RL env-steps (and SARL's imitation episodes)."""
-    spec_path = run / "policy.json"
-    if not spec_path.exists():
-        return "none (model-based)"
-    spec = json.loads(spec_path.read_text())
+    """The training a run had: imitation episodes and RL env-steps."""
+    spec = json.loads((run / "policy.json").read_text())
     text = f"{spec['timesteps']:.0e}".replace("e+0", "e") + " steps"
-    il = spec.get("sarl_train", {}).get("il_episodes")
-    return f"IL {il:,} ORCA episodes + {text}" if il else text
+    config = json.loads((run / "config.json").read_text()) if (run / "config.json").exists() \
+        else {}
+    il = spec.get("sarl_train", {}).get("il_episodes") or config.get("imitation", {}).get(
+        "episodes")
+    return f"imitation of {il:,} ORCA episodes + {text}" if il else text
 
 
-def train_results() -> str | None:
-    root = ROOT / "runs/readme"
-    runs = sorted(root.glob("*/circle_crossing/seed_0/eval_circle_crossing/metrics.json"))
-    if not runs:
-        return None
-    from sinrl.viz import plot_training_curves
-
-    rows = ["| approach (trained on circle crossing, seed 0) | training | Goal % | Col. % | "
-            "TO % | PV | DR (mean ± std) | training env-steps/s |",
-            "|---|---|---:|---:|---:|---:|---:|---:|"]
-    curves = {}
-    for path in runs:
-        algo, run = path.parents[3].name, path.parents[1]
-        m = json.loads(path.read_text())
-        curve = run / "training_curve.csv"
-        keep = ROOT / "docs/results" / algo  # the files behind the row, kept in the repo
-        keep.mkdir(parents=True, exist_ok=True)
-        speed = "—"
-        if curve.exists():
-            speed = f"{float(curve.read_text().splitlines()[-1].split(',')[7]):,.0f}"
-            curves[algo] = [curve]
-        for src in (path, curve, run / "config.json", run / "policy.json",
-                    run / "model.safetensors"):
-            if src.exists():
-                shutil.copy(src, keep / src.name)
-        rows.append(f"| {algo} | {_budget(run)} | {m['goal_rate']:.1f} | "
-                    f"{m['collision_rate']:.1f} | {m['timeout_rate']:.1f} | {m['pv']} | "
-                    f"{m['dr_mean']:.2f} ± {m['dr_std']:.2f} | {speed} |")
-    figure = plot_training_curves({"circle_crossing": curves},
-                                  ROOT / "docs/training_circle_crossing.png")
-    rows.append("")
-    rows.append(f"![training curves]({figure.relative_to(ROOT)})")
-    return "\n".join(rows)
+def keep_best(runs: list[dict]) -> dict[str, dict]:
+    """Copy, per approach, the seed trained on circle_crossing with the highest goal rate on
+    circle_crossing (fewest collisions on ties) to ``docs/results/<algo>/`` (loadable with
+    ``sinrl.load_policy``); returns the chosen rows."""
+    chosen: dict[str, dict] = {}
+    for r in runs:
+        if "path" not in r or r["train_scenario"] != "circle_crossing" or (
+                r["eval_scenario"] != "circle_crossing"):
+            continue
+        best = chosen.get(r["algo"])
+        if best is None or (r["goal_rate"], -r["collision_rate"]) > (
+                best["goal_rate"], -best["collision_rate"]):
+            chosen[r["algo"]] = r
+    for algo, r in chosen.items():
+        run, keep = Path(r["path"]), ROOT / "docs/results" / algo
+        if keep.exists():
+            shutil.rmtree(keep)
+        keep.mkdir(parents=True)
+        for name in ("policy.json", "model.safetensors", "config.json", "training_curve.csv",
+                     "imitation.csv", "validation.csv"):
+            if (run / name).exists():
+                shutil.copy(run / name, keep / name)
+        (keep / "metrics.json").write_text(json.dumps(r, indent=1))
+    return chosen
 
 
 def bench_train() -> str | None:
@@ -134,15 +126,57 @@ def bench_baselines() -> str | None:
 
 
 def report_results() -> str | None:
-    """The cross-validation table of ``sinrl report runs/grid --out runs/grid_report`` next
-    to the paper's rows for the same training scenario."""
-    ours = ROOT / "runs/grid_report/results.md"
-    if not ours.exists():
+    """``sinrl report runs/grid --out runs/grid_report`` (``tools/readme_runs.sh``): the
+    cross-validation beside the references, robustness, density, the paper's claims and the
+    behaviour figure, then the paper's own table."""
+    root = ROOT / "runs/grid_report"
+    if not (root / "results.md").exists():
         return None
-    for name in ("training_rewards.png", "energy_spiking-ppo-sd.png"):
-        if (ROOT / "runs/grid_report" / name).exists():
-            shutil.copy(ROOT / "runs/grid_report" / name, ROOT / f"docs/report_{name}")
-    shutil.copy(ours, ROOT / "docs/report_results.md")
+    figures = {}
+    for name in ("training_rewards.png", "density.png", "behaviour.png",
+                 "energy_spiking-ppo-sd.png"):
+        if (root / name).exists():
+            shutil.copy(root / name, ROOT / f"docs/report_{name}")
+            figures[name] = f"docs/report_{name}"
+    for name in ("results.md", "robustness.md", "report.md", "claims.json"):
+        if (root / name).exists():
+            shutil.copy(root / name, ROOT / f"docs/report_{name}")
+    meta = json.loads((root / "report.json").read_text())
+    runs = json.loads((root / "runs.json").read_text())
+    chosen = keep_best(runs)
+    budgets = {}
+    for r in runs:
+        if "path" in r and r["algo"] not in budgets:
+            seeds = len({x["seed"] for x in runs if x["algo"] == r["algo"] and "path" in x})
+            budgets[r["algo"]] = f"{r['algo']}: {seeds} seed{'s' * (seeds > 1)}, " + \
+                _budget(Path(r["path"]))
+    from sinrl.eval.claims import claims_markdown
+
+    claims = json.loads((root / "claims.json").read_text())
+    out = [f"Humans: {meta['humans']}. Trained on circle crossing ({'; '.join(budgets.values())})"
+           f"; {meta['episodes']} evaluation episodes per seed and scenario (evaluation seed "
+           f"{meta['seed']}); mean ± std over seeds. The blind goal-seeker is the reference "
+           "of a saturated benchmark.", "", (root / "results.md").read_text().strip(), ""]
+    if (root / "robustness.md").exists():
+        out += ["Robustness: the same policies under each awareness preset (Goal / Col. / TO "
+                "(%) / PV, means over seeds):", "", (root / "robustness.md").read_text().strip(),
+                ""]
+    if "density.png" in figures:
+        out += ["Density sweep (circle crossing, the arena grows from 8 to 20 agents, "
+                f"`mixed`): ![goal rate vs crowd size]({figures['density.png']})", ""]
+    out += ["The paper's claims, checked on these numbers (`claims.json`):", "",
+            claims_markdown(claims), ""]
+    if "behaviour.png" in figures:
+        out += [f"Behaviour: {meta['behaviour']}", "",
+                f"![behaviour]({figures['behaviour.png']})", ""]
+    for name, label in (("training_rewards.png", "training rewards"),
+                        ("energy_spiking-ppo-sd.png", "energy")):
+        if name in figures:
+            out += [f"![{label}]({figures[name]})", ""]
+    out += ["`docs/results/<approach>/` keeps each approach's best seed (by goal rate on circle "
+            "crossing): " + ", ".join(f"{a} seed {r['seed']}" for a, r in sorted(
+                chosen.items())) + " (`sinrl.load_policy(\"docs/results/spiking-ppo-sd\")`).",
+            ""]
     paper = json.loads((ROOT / "src/sinrl/eval/paper_results.json").read_text())
     head = ["approach", *(f"{ev.replace('_', ' ')}: Goal / Col. / TO / PV / DR"
                           for ev in ("circle_interaction", "circle_crossing", "random"))]
@@ -153,13 +187,8 @@ def report_results() -> str | None:
             g, c, t, pv, dr, sd = evals[ev]
             cells.append(f"{g:.2f} / {c:.2f} / {t:.2f} / {pv} / {dr:.2f} ± {sd:.2f}")
         rows.append("| " + " | ".join(cells) + " |")
-    return "\n".join([
-        "Ours (`sinrl report runs/grid --out runs/grid_report`; mean ± std over seeds):", "",
-        ours.read_text().strip(), "",
-        "![training rewards](docs/report_training_rewards.png)", "",
-        "![energy](docs/report_energy_spiking-ppo-sd.png)", "",
-        "The paper (Table \"Evaluation results\", trained on circle crossing, 10 seeds):", "",
-        *rows])
+    return "\n".join([*out, "The paper (Table \"Evaluation results\", trained on circle "
+                      "crossing, 10 seeds, its own humans):", "", *rows])
 
 
 def demo() -> str | None:
@@ -199,7 +228,7 @@ def main() -> None:
         doc.write_text(replace(doc.read_text(), "calibration", table))
     makers = {"calibration": calibration, "bench_sim": bench_sim, "bench_snn": bench_snn,
               "bench_train": bench_train, "bench_baselines": bench_baselines,
-              "train_results": train_results, "report_results": report_results,
+              "report_results": report_results,
               "demo": demo}
     for name, make in makers.items():
         body = make()

@@ -79,6 +79,7 @@ def test_resume_continues_the_step_count(tmp_path):
     rows = (run / "training_curve.csv").read_text().splitlines()
     assert rows[: len(first)] == first and len(rows) > len(first)
     assert int(rows[-1].split(",")[0]) == 512
+    assert json.loads((run / "config.json").read_text())["steps"] == 512  # the longer target
 
 
 def test_resume_without_checkpoint_fails(tmp_path):

@@ -104,11 +104,12 @@ def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
 
 def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Rows of mean ± std across seeds. Each result has ``algo``, ``train_scenario``,
-    ``eval_scenario``, ``seed`` and ``metrics``; results that agree on every other key
-    (e.g. ``awareness``, ``n_agents``) form one row."""
+    ``eval_scenario``, ``seed`` and ``metrics`` (and maybe the run's ``path``); results that
+    agree on every other key (e.g. ``awareness``, ``n_agents``) form one row."""
     groups: dict[tuple, list[dict[str, Any]]] = defaultdict(list)
     for r in results:
-        key = tuple(sorted((k, v) for k, v in r.items() if k not in ("metrics", "seed")))
+        key = tuple(sorted((k, v) for k, v in r.items()
+                           if k not in ("metrics", "seed", "path")))
         groups[key].append(r["metrics"])
     rows = []
     for key, ms in sorted(groups.items(), key=lambda kv: [str(v) for _, v in kv[0]]):
@@ -131,6 +132,11 @@ def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
+def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
+    return {k: metrics[k] for k in ("goal_rate", "collision_rate", "timeout_rate", "pv",
+                                    "dr_mean", "dr_std")}
+
+
 def _evaluate_grid(runs: list[Run], cells: list[tuple[dict[str, Any], SimConfig]],
                    episodes: int, seed: int, cache: Path, desc: str,
                    progress: bool) -> list[dict[str, Any]]:
@@ -141,6 +147,8 @@ def _evaluate_grid(runs: list[Run], cells: list[tuple[dict[str, Any], SimConfig]
         results.append({"algo": run.algo, "train_scenario": run.train_scenario,
                         "seed": run.seed, **labels,
                         "metrics": cached_evaluation(run, sim, episodes, seed, cache)})
+        if run.path is not None:
+            results[-1]["path"] = str(run.path)
     return results
 
 
@@ -169,9 +177,12 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     def sim(scenario: str, preset: str = awareness, **kw: Any) -> SimConfig:
         return SimConfig(scenario=scenario, awareness=preset, **kw)
 
-    main = aggregate(_evaluate_grid(
-        everyone, [({"eval_scenario": sc}, sim(sc)) for sc in SCENARIOS], episodes, seed,
-        cache, "cross-validation", progress))
+    per_run = _evaluate_grid(everyone, [({"eval_scenario": sc}, sim(sc)) for sc in SCENARIOS],
+                             episodes, seed, cache, "cross-validation", progress)
+    (out / "runs.json").write_text(json.dumps(
+        [{k: v for k, v in r.items() if k != "metrics"} | _headline(r["metrics"])
+         for r in per_run], indent=1))
+    main = aggregate(per_run)
     write_csv(main, out / "results.csv")
     (out / "results.md").write_text(markdown(main) + "\n")
     (out / "results.tex").write_text(latex(main) + "\n")
@@ -201,10 +212,15 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     claims = check_claims(main, runs)
     (out / "claims.json").write_text(json.dumps(claims, indent=1))
     lines += ["## The paper's claims, checked", "", claims_markdown(claims), ""]
-    lines += _behaviour_section(runs, sim("circle_crossing"), episodes, seed, out)
+    behaviour = _behaviour_section(runs, sim("circle_crossing"), episodes, seed, out)
+    lines += behaviour
     lines += _energy_section(runs, sim, energy_episodes, seed, out)
     (out / "rows.json").write_text(json.dumps({"main": main, "robustness": robust,
                                                "density": density}, indent=1))
+    (out / "report.json").write_text(json.dumps({
+        "humans": caption, "awareness": awareness, "episodes": episodes, "seed": seed,
+        "runs": len(runs), "baselines": list(baselines),
+        "behaviour": behaviour[2] if behaviour else None}, indent=1))
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path

@@ -135,6 +135,14 @@ def _latest_checkpoint(directory: Path) -> Path | None:
     return final if final.exists() else latest_checkpoint(directory, "zip")
 
 
+def _record_steps(path: Path, steps: int) -> None:
+    """A resumed run may train longer than first asked: its saved config says so."""
+    if path.exists():
+        saved = json.loads(path.read_text())
+        if saved.get("steps") != steps:
+            path.write_text(json.dumps({**saved, "steps": steps}, indent=1))
+
+
 def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
                 progress: bool = False) -> tuple[SinrlPPO, int]:
     """The PPO model of a run (fresh, its initial policy imitated when the config asks for
@@ -155,6 +163,7 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     if latest is not None:
         model = SinrlPPO.load(latest, env=env, device="cpu")
         model.tensorboard_log = str(out / "tb")
+        _record_steps(out / "config.json", config["steps"])
     else:
         (out / "config.json").write_text(json.dumps(config, indent=1))
         kwargs = policy_kwargs(spec, config["obs"], config["policy"], ppo)
