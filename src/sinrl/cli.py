@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from sinrl.configs import check_mapping
 from sinrl.policies import NAMED_MODELS
 from sinrl.sim import HUMAN_MODELS, SCENARIOS, SimConfig
 from sinrl.sim.awareness import AWARENESS_PRESETS
@@ -37,8 +38,8 @@ def sim_config(args: argparse.Namespace, scenario: str,
     if "scenario" in overrides:
         raise ValueError("--sim cannot set the scenario; use --scenario")
     flags = {"human_model": args.human_model, "awareness": getattr(args, "awareness", None)}
-    config = SimConfig.from_dict({**SimConfig(scenario=scenario).to_dict(), **(base or {}),
-                                  "scenario": scenario})
+    config = SimConfig.from_dict({**SimConfig(scenario=scenario).to_dict(),
+                                  **check_mapping(base or {}, "sim"), "scenario": scenario})
     return with_overrides(config, {**{k: v for k, v in flags.items() if v is not None},
                                    **overrides})
 
@@ -66,7 +67,7 @@ def _demo(args: argparse.Namespace) -> int:
     print(f"[1/4] training spiking-ppo-sd on {args.scenario} for {args.steps:,} steps")
     run = train_run(config, out / "model", progress=not args.no_progress)
     policy = load_policy(run)
-    obs = ObservationConfig(**policy.spec["obs_config"])
+    obs = ObservationConfig.from_dict(policy.spec["obs_config"])
     print(f"[2/4] evaluating on {args.episodes} {args.scenario} episodes")
     recorder = ObservationRecorder(policy)  # the energy estimate uses the same inferences
     metrics, episodes = evaluate(recorder, sim, args.episodes, args.seed,
@@ -128,9 +129,10 @@ def read_config(path: str | None) -> dict:
     if not Path(path).exists():
         raise FileNotFoundError(f"config file {path} does not exist")
     try:
-        return json.loads(Path(path).read_text())
+        data = json.loads(Path(path).read_text())
     except json.JSONDecodeError as err:
         raise ValueError(f"config file {path} is not valid JSON: {err}") from err
+    return dict(check_mapping(data, "config"))
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -156,7 +158,7 @@ def _eval(args: argparse.Namespace) -> int:
     from sinrl.train import load_policy
 
     policy = load_policy(args.model)
-    obs = ObservationConfig(**policy.spec["obs_config"])
+    obs = ObservationConfig.from_dict(policy.spec["obs_config"])
     sim = sim_config(args, args.scenario)
     metrics, episodes = evaluate(policy, sim, args.episodes, args.seed, args.n_envs, obs,
                                  progress=not args.no_progress)
@@ -184,7 +186,7 @@ def _energy(args: argparse.Namespace) -> int:
     recorder = ObservationRecorder(policy)
     sim = sim_config(args, args.scenario)
     evaluate(recorder, sim, args.episodes, args.seed, args.n_envs,
-             ObservationConfig(**policy.spec["obs_config"]), progress=not args.no_progress)
+             ObservationConfig.from_dict(policy.spec["obs_config"]), progress=not args.no_progress)
     report = energy_of_policy(policy, recorder.observations())
     report.update(model=str(args.model), scenario=args.scenario, episodes=args.episodes,
                   seed=args.seed, sim=sim.to_dict())
@@ -208,7 +210,7 @@ def _render(args: argparse.Namespace) -> int:
     policy = load_policy(args.model)
     sim = sim_config(args, args.scenario)
     _, episodes = evaluate(policy, sim, 1, args.seed, 1,
-                           ObservationConfig(**policy.spec["obs_config"]))
+                           ObservationConfig.from_dict(policy.spec["obs_config"]))
     title = (f"{policy.spec['algo']} on {args.scenario} (seed {args.seed}): "
              f"{episodes.outcome[0]} after {episodes.length[0]} steps")
     out = Path(args.out)

@@ -61,3 +61,24 @@ def test_wrong_action_shape():
 def test_unknown_render_mode():
     with pytest.raises(ValueError, match="render_mode"):
         CrowdNavEnv("random", render_mode="human")
+
+
+def test_stepping_before_reset_is_a_clear_error():
+    vec = make_vec_env("random", 2, seed=0)
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before the first step"):
+        vec.step(np.zeros((2, 2), np.float32))
+    env = CrowdNavEnv("random")
+    with pytest.raises(RuntimeError, match="has not started; call reset"):
+        env.step(np.zeros(2, np.float32))
+
+
+def test_a_single_env_refuses_to_step_past_its_episode():
+    env = CrowdNavEnv("circle_crossing", awareness="invisible")
+    env.reset(seed=3)
+    terminated = truncated = False
+    while not (terminated or truncated):
+        _, _, terminated, truncated, info = env.step(np.array([1.0, 0.0], np.float32))
+    with pytest.raises(RuntimeError, match=rf"has ended \({info['event']}\); call reset"):
+        env.step(np.array([1.0, 0.0], np.float32))
+    env.reset(seed=4)
+    env.step(np.array([1.0, 0.0], np.float32))  # a new episode steps again

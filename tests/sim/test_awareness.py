@@ -107,7 +107,7 @@ def test_bad_awareness_is_a_clear_error():
         SimConfig(awareness="shy")
     with pytest.raises(ValueError, match=r"awareness.blind must be a number in \[0, 1.0\]"):
         SimConfig(awareness={"blind": 1.5})
-    with pytest.raises(ValueError, match="unknown awareness key"):
+    with pytest.raises(ValueError, match="unknown awareness setting.*share.*valid: blind"):
         SimConfig(awareness={"blind": 0.2, "share": 0.3})
     with pytest.raises(ValueError, match="low <= high"):
         AwarenessMix(0.1, 0.4, 0.2)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gymnasium as gym
+import numpy as np
 
 from sinrl.envs.core import CrowdNavCore, StepResult, to_command
 from sinrl.envs.gym_env import CrowdNavEnv
@@ -32,12 +33,12 @@ def make_vec_env(scenario: str, n_envs: int, seed: int | None = None, human_mode
     ``sim_config``/``obs_config`` override ``scenario``, ``human_model``, ``awareness``,
     ``n_agents`` and ``max_humans`` when given.
     """
-    if not isinstance(n_envs, int) or n_envs < 1:
+    if isinstance(n_envs, bool) or not isinstance(n_envs, int | np.integer) or n_envs < 1:
         raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
     sim_config = sim_config or SimConfig(scenario=scenario, human_model=human_model,
                                          awareness=awareness, n_agents=n_agents)
     obs_config = obs_config or ObservationConfig(max_humans=max_humans)
-    env = CrowdNavVecEnv(sim_config, n_envs, obs_config, reward_config, render_mode)
+    env = CrowdNavVecEnv(sim_config, int(n_envs), obs_config, reward_config, render_mode)
     if seed is not None:
         env.seed(seed)
     return env

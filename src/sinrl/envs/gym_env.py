@@ -17,7 +17,7 @@ from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.render import render_frame
 from sinrl.envs.reward import RewardConfig
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
-from sinrl.sim import RUNNING, TIMEOUT, AwarenessMix, SimConfig
+from sinrl.sim import EVENT_NAMES, RUNNING, TIMEOUT, AwarenessMix, SimConfig
 
 
 class CrowdNavEnv(gym.Env):
@@ -51,20 +51,26 @@ class CrowdNavEnv(gym.Env):
         self.action_space = ACTION_SPACE
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / sim_config.dt)}
+        self._ended: str | None = "not started"  # set: why step() must wait for reset()
 
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.core.sim.rngs = [self.np_random]
         self.core.reset()
+        self._ended = None
         return self.core.observe()[0], plain_info(self.core.infos(None)[0])
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._ended is not None:
+            raise RuntimeError(f"CrowdNavEnv.step(): the episode has {self._ended}; call "
+                               "reset() first")
         result = self.core.step(np.asarray(action).reshape(1, 2))
         event = int(result.events[0])
         info = plain_info(self.core.infos(result)[0])
         if event != RUNNING:
             info["episode_metrics"] = self.core.episode_metrics(0, event)
+            self._ended = f"ended ({EVENT_NAMES[event]})"
         terminated = event not in (RUNNING, TIMEOUT)
         truncated = event == TIMEOUT
         return result.obs[0], float(result.reward[0]), terminated, truncated, info

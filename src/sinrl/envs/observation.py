@@ -31,10 +31,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.sim.config import check_choice, check_range
 from sinrl.sim.state import CrowdState
 
@@ -57,9 +59,15 @@ class ObservationConfig:
     frame: str = "robot"
 
     def __post_init__(self) -> None:
+        check_types(self, "obs")
         check_range("max_humans", self.max_humans, 1)
         check_range("history", self.history, 0)
         check_choice("frame", self.frame, FRAMES)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ObservationConfig:
+        """From JSON; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "obs")
 
     @property
     def human_features(self) -> int:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.sim.config import check_range
 from sinrl.sim.dynamics import COLLISION, GOAL, TIMEOUT
 from sinrl.sim.state import CrowdState
@@ -41,11 +42,17 @@ class RewardConfig:
     r_si: float = 2.0
 
     def __post_init__(self) -> None:
+        check_types(self, "reward")
         for name, value in asdict(self).items():
             check_range(f"reward.{name}", value, 0.0)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RewardConfig:
+        """From JSON; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "reward")
 
 
 @njit(cache=True, parallel=True)

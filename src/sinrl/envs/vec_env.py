@@ -51,9 +51,11 @@ class CrowdNavVecEnv(VecEnv):
         self.core = CrowdNavCore(sim_config, n_envs, obs_config, reward_config)
         self.render_mode = render_mode
         self._actions: np.ndarray | None = None
+        self._was_reset = False
         super().__init__(n_envs, observation_space(self.core.obs_config), ACTION_SPACE)
 
     def reset(self) -> np.ndarray:
+        self._was_reset = True
         if any(s is not None for s in self._seeds):
             self.core.seed(self._seeds)
         self.core.reset()
@@ -66,6 +68,8 @@ class CrowdNavVecEnv(VecEnv):
         self._actions = np.asarray(actions)
 
     def step_wait(self) -> VecEnvStepReturn:
+        if not self._was_reset:
+            raise RuntimeError("CrowdNavVecEnv: call reset() before the first step()")
         if self._actions is None:
             raise RuntimeError("step_wait() called without step_async()")
         result = self.core.step(self._actions)

@@ -56,7 +56,7 @@ def behaviour_figure(runs: Sequence[Any], sim: SimConfig, episodes: int, seed: i
     for algo, run in chosen.items():
         policy = load_policy(run.path)
         _, recorded[algo] = evaluate(policy, sim, episodes, seed,
-                                     obs_config=ObservationConfig(**policy.spec["obs_config"]))
+                                     obs_config=ObservationConfig.from_dict(policy.spec["obs_config"]))
     sd, sarl = (recorded[a] for a in POLICIES)
     k, rule = pick_episode(sd, sarl)
     panels = [(f"{algo} (seed {chosen[algo].seed}): {ep.outcome[k]} after "

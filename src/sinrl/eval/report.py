@@ -96,7 +96,7 @@ def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
         return json.loads(path.read_text())
     policy = load_policy(run.path if run.path is not None else run.algo)
     metrics, _ = evaluate(policy, sim, episodes, seed,
-                          obs_config=ObservationConfig(**policy.spec["obs_config"]))
+                          obs_config=ObservationConfig.from_dict(policy.spec["obs_config"]))
     folder.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(metrics, indent=1))
     return metrics
@@ -281,7 +281,7 @@ def _energy_section(runs: list[Run], sim, energy_episodes: int, seed: int,
         for scenario in SCENARIOS:
             rec = ObservationRecorder(policy)
             evaluate(rec, sim(scenario), energy_episodes, seed,
-                     obs_config=ObservationConfig(**policy.spec["obs_config"]))
+                     obs_config=ObservationConfig.from_dict(policy.spec["obs_config"]))
             per_scenario[scenario] = energy_of_policy(policy, rec.observations())
         energy[algo] = per_scenario
         plot_energy(per_scenario, out / f"energy_{algo}.png",

@@ -32,7 +32,7 @@ class LSTMFeaturesExtractor(BaseFeaturesExtractor):
     def __init__(self, observation_space: gym.spaces.Box, obs_config: dict[str, Any],
                  hidden_size: int = 128) -> None:
         super().__init__(observation_space, features_dim=ROBOT_FEATURES + hidden_size)
-        self.obs_config = ObservationConfig(**obs_config)
+        self.obs_config = ObservationConfig.from_dict(obs_config)
         self.lstm = nn.LSTM(self.obs_config.human_features, hidden_size, batch_first=True)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:

@@ -37,6 +37,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.envs.core import to_command
 from sinrl.envs.reward import RewardConfig, reward_terms
 from sinrl.sim.config import SimConfig, check_range
@@ -67,6 +68,7 @@ class SarlConfig:
     assumed_proxemic: float = 0.5
 
     def __post_init__(self) -> None:
+        check_types(self, "sarl")
         check_range("sarl.speeds", self.speeds, 1)
         check_range("sarl.rotations", self.rotations, 1)
         check_range("sarl.gamma", self.gamma, 0.0, 1.0)
@@ -81,8 +83,8 @@ class SarlConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SarlConfig:
-        data = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
-        return cls(**data)
+        """From JSON; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "sarl")
 
 
 def action_set(speeds: int = 5, rotations: int = 17) -> np.ndarray:

@@ -57,7 +57,7 @@ class SpikingFeaturesExtractor(BaseFeaturesExtractor):
 
     def __init__(self, observation_space: gym.spaces.Box, obs_config: dict[str, Any],
                  snn_config: dict[str, Any]) -> None:
-        self.obs_config = ObservationConfig(**obs_config)
+        self.obs_config = ObservationConfig.from_dict(obs_config)
         self.snn_config = SNNConfig.from_dict(snn_config)
         width = self.snn_config.sfe_layers[-1]
         super().__init__(observation_space, features_dim=width)

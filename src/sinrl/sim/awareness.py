@@ -33,6 +33,8 @@ from typing import Any
 
 import numpy as np
 
+from sinrl.configs import check_types, from_mapping
+
 #: the responsibility of a reciprocal ORCA pair (and of every human-human pair)
 RECIPROCAL = 0.5
 #: the largest share a human may take (all of the avoidance)
@@ -53,11 +55,11 @@ class AwarenessMix:
     high: float = RECIPROCAL
 
     def __post_init__(self) -> None:
+        check_types(self, "awareness")
         for name in ("blind", "low", "high"):
             value = getattr(self, name)
             top = 1.0 if name == "blind" else MAX_AWARENESS
-            if isinstance(value, bool) or not isinstance(value, int | float) or not (
-                    0.0 <= value <= top):
+            if not 0.0 <= value <= top:
                 raise ValueError(f"awareness.{name} must be a number in [0, {top}], "
                                  f"got {value!r}")
         if self.low > self.high:
@@ -129,10 +131,6 @@ def resolve_awareness(spec: str | AwarenessMix | dict[str, Any]) -> AwarenessMix
                              "blind, low, high)")
         return AWARENESS_PRESETS[spec]
     if isinstance(spec, dict):
-        unknown = set(spec) - {"blind", "low", "high"}
-        if unknown:
-            raise ValueError(f"unknown awareness key(s) {sorted(unknown)}; valid: blind, low, "
-                             "high")
-        return AwarenessMix(**spec)
+        return from_mapping(AwarenessMix, spec, "awareness")
     raise ValueError(f"awareness must be a preset name ({', '.join(AWARENESS_PRESETS)}) or a "
                      f"mapping with keys blind, low, high; got {spec!r}")

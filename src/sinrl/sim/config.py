@@ -8,10 +8,12 @@ naming the field, the value and the valid range or choices.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.sim.awareness import AwarenessMix, resolve_awareness
 
 HUMAN_MODELS = ("orca", "sfm")
@@ -32,7 +34,7 @@ def check_range(name: str, value: float, low: float, high: float = math.inf,
 
     ``low_open`` makes the lower bound exclusive (``value > low``).
     """
-    ok = isinstance(value, int | float) and math.isfinite(value)
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
     ok = ok and (value > low if low_open else value >= low) and value <= high
     if not ok:
         bracket = "(" if low_open else "["
@@ -57,6 +59,7 @@ class OrcaConfig:
     time_horizon: float = 5.0
 
     def __post_init__(self) -> None:
+        check_types(self, "sim.orca")
         check_range("orca.neighbor_dist", self.neighbor_dist, 0.0, low_open=True)
         check_range("orca.max_neighbors", self.max_neighbors, 1)
         check_range("orca.time_horizon", self.time_horizon, 0.0, low_open=True)
@@ -77,6 +80,7 @@ class SfmConfig:
     neighbor_dist: float = 10.0
 
     def __post_init__(self) -> None:
+        check_types(self, "sim.sfm")
         check_range("sfm.tau", self.tau, 0.0, low_open=True)
         check_range("sfm.strength", self.strength, 0.0)
         check_range("sfm.range", self.range, 0.0, low_open=True)
@@ -114,10 +118,11 @@ class SimConfig:
     sfm: SfmConfig = field(default_factory=SfmConfig)
 
     def __post_init__(self) -> None:
+        if isinstance(self.awareness, dict):  # a mapping becomes a mix (or an error)
+            object.__setattr__(self, "awareness", resolve_awareness(self.awareness))
+        check_types(self, "sim")
         check_choice("scenario", self.scenario, SCENARIOS)
         check_choice("human_model", self.human_model, HUMAN_MODELS)
-        if not isinstance(self.awareness, str):  # a mapping becomes a mix (or an error)
-            object.__setattr__(self, "awareness", resolve_awareness(self.awareness))
         resolve_awareness(self.awareness)
         if self.n_agents is not None:
             check_range("n_agents", self.n_agents, 2)
@@ -151,14 +156,8 @@ class SimConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SimConfig:
-        """Inverse of :meth:`to_dict`."""
-        data = dict(data)
-        data["orca"] = OrcaConfig(**data.get("orca", {}))
-        data["sfm"] = SfmConfig(**data.get("sfm", {}))
-        for key in ("v_pref_range", "proxemic_range"):
-            if key in data:
-                data[key] = tuple(data[key])
-        return cls(**data)
+        """Inverse of :meth:`to_dict`; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "sim")
 
 
 def with_overrides(config: SimConfig, values: Mapping[str, Any]) -> SimConfig:

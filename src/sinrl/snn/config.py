@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.sim.config import check_choice
 
 NEURON_TYPES = ("sd", "cuba")
@@ -19,6 +20,9 @@ class NeuronParams:
     scale_grad: float = 1.0
     current_decay: float = 0.0
     voltage_decay: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_types(self, "snn_config.neuron")
 
 
 PAPER_PARAMS = {
@@ -51,6 +55,7 @@ class SNNConfig:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        check_types(self, "snn_config")
         check_choice("neuron", self.neuron, NEURON_TYPES)
         if self.sfe is None:
             object.__setattr__(self, "sfe", PAPER_PARAMS[self.neuron]["sfe"])
@@ -77,11 +82,5 @@ class SNNConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SNNConfig:
-        data = dict(data)
-        for key in ("sfe", "san"):
-            if isinstance(data.get(key), dict):
-                data[key] = NeuronParams(**data[key])
-        for key in ("sfe_layers", "san_layers"):
-            if key in data:
-                data[key] = tuple(data[key])
-        return cls(**data)
+        """From JSON; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "snn_config")

@@ -18,6 +18,7 @@ from typing import Any
 
 from stable_baselines3.common.policies import ActorCriticPolicy
 
+from sinrl.configs import check_keys, check_types, describe
 from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
 from sinrl.sim.config import check_choice, check_range
 
@@ -44,6 +45,7 @@ class PPOConfig:
     action_bias_init: tuple[float, ...] = (1.0, 0.0)
 
     def __post_init__(self) -> None:
+        check_types(self, "ppo")
         check_range("ppo.learning_rate", self.learning_rate, 0.0, low_open=True)
         for name in ("n_steps", "batch_size", "n_epochs", "n_envs"):
             check_range(f"ppo.{name}", getattr(self, name), 1)
@@ -111,10 +113,27 @@ def policy_kwargs(algo: Algorithm, obs_config: dict[str, Any], overrides: dict[s
             "net_arch": kw["net_arch"]}
 
 
+def check_policy_kwargs(algo: Algorithm, kwargs: dict[str, Any]) -> None:
+    """Refuse a ``policy`` section with keys the algorithm does not take or values of the
+    wrong type (the spiking network's settings are checked by :class:`SNNConfig`)."""
+    from sinrl.configs import fits
+    from sinrl.snn.config import SNNConfig
+
+    check_keys(kwargs, algo.policy_kwargs, "policy")
+    types = {"snn_config": dict, "critic_arch": tuple[int, ...], "lstm_hidden": int,
+             "net_arch": dict[str, Any]}
+    for key, value in kwargs.items():
+        if not fits(value, types[key]):
+            raise ValueError(f"policy.{key} must be {describe(types[key])}, got {value!r}")
+    if "snn_config" in kwargs:
+        SNNConfig.from_dict(kwargs["snn_config"])
+    for head, sizes in kwargs.get("net_arch", {}).items():
+        if head not in ("pi", "vf") or not fits(sizes, tuple[int, ...]):
+            raise ValueError(f"policy.net_arch must map pi and vf to lists of layer widths, "
+                             f"got {kwargs['net_arch']!r}")
+
+
 def with_overrides(ppo: PPOConfig, values: dict[str, Any]) -> PPOConfig:
-    """``ppo`` with fields replaced; unknown names raise ``ValueError``."""
-    unknown = set(values) - set(asdict(ppo))
-    if unknown:
-        raise ValueError(f"unknown ppo setting(s) {sorted(unknown)}; valid: {sorted(asdict(ppo))}")
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+    """``ppo`` with fields replaced; unknown names and wrong types raise ``ValueError``."""
+    check_keys(values, asdict(ppo), "ppo")
     return replace(ppo, **values)

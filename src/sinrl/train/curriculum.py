@@ -21,6 +21,7 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.sim import SimConfig
 from sinrl.sim.awareness import AwarenessMix, blend, resolve_awareness
 from sinrl.sim.config import check_range
@@ -35,8 +36,9 @@ class CurriculumConfig:
     fraction: float = 0.0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.start, str):
+        if isinstance(self.start, dict):
             object.__setattr__(self, "start", resolve_awareness(self.start))
+        check_types(self, "curriculum")
         resolve_awareness(self.start)
         check_range("curriculum.fraction", self.fraction, 0.0, 1.0)
 
@@ -48,6 +50,11 @@ class CurriculumConfig:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> CurriculumConfig:
+        """From JSON; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "curriculum")
 
 
 class CurriculumCallback(BaseCallback):

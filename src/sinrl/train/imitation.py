@@ -31,6 +31,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.envs.vec_env import CrowdNavVecEnv
 from sinrl.policies.model_based import ROBOT_MODELS, ModelBasedPolicy
 from sinrl.sim.config import check_choice, check_range
@@ -53,6 +54,7 @@ class ImitationConfig:
     value_weight: float = 1.0
 
     def __post_init__(self) -> None:
+        check_types(self, "imitation")
         check_range("imitation.episodes", self.episodes, 0)
         check_choice("imitation teacher", self.teacher, ROBOT_MODELS)
         check_range("imitation.responsibility", self.responsibility, 0.0, 1.0, low_open=True)
@@ -63,6 +65,11 @@ class ImitationConfig:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ImitationConfig:
+        """From JSON; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "imitation")
 
 
 def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:

@@ -45,12 +45,12 @@ def build_policy(spec: dict[str, Any]) -> ActorCriticPolicy | SarlPolicy:
     if spec.get("algo") == "sarl":
         network = ValueNetwork(SarlConfig.from_dict(spec.get("sarl", {})))
         network.eval()
-        return SarlPolicy(network, RewardConfig(**spec.get("reward", {})), spec)
+        return SarlPolicy(network, RewardConfig.from_dict(spec.get("reward", {})), spec)
     algo = get_algorithm(spec["algo"])
     obs_config = spec["obs_config"]
     ppo = with_overrides(algo.ppo, spec.get("ppo", {}))
     kwargs = policy_kwargs(algo, obs_config, spec.get("policy", {}), ppo)
-    space = observation_space(ObservationConfig(**obs_config))
+    space = observation_space(ObservationConfig.from_dict(obs_config))
     policy = algo.policy(space, ACTION_SPACE, lambda _: ppo.learning_rate, **kwargs)
     policy.set_training_mode(False)
     return policy

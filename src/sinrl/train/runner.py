@@ -33,6 +33,7 @@ from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecMonitor
 
 import sinrl
+from sinrl.configs import check_mapping
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
 from sinrl.policies.sarl import SarlConfig
 from sinrl.sim import SimConfig
@@ -41,6 +42,7 @@ from sinrl.snn.blocks import frozen_weights
 from sinrl.train.algorithms import (
     ALGORITHMS,
     TRAIN_SEED_STRIDE,
+    check_policy_kwargs,
     get_algorithm,
     policy_kwargs,
     with_overrides,
@@ -98,35 +100,40 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
     check_choice("scenario", scenario, SCENARIOS)
     if not isinstance(steps, int) or steps <= 0:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
-    overrides = dict(overrides or {})
     sections = ({"sarl", "sarl_train"} if algo == "sarl"
                 else {"ppo", "policy", "curriculum", "imitation"}) | {"sim", "reward", "obs"}
+    overrides = check_mapping(overrides or {}, "config")
     unknown = set(overrides) - sections
     if unknown:
         raise ValueError(f"unknown config section(s) {sorted(unknown)} for {algo}; valid: "
                          f"{', '.join(sorted(sections))}")
+
+    def section(name: str, defaults: dict[str, Any] | None = None) -> dict[str, Any]:
+        return {**(defaults or {}), **check_mapping(overrides.get(name, {}), name)}
+
     sim = SimConfig.from_dict({**SimConfig(scenario=scenario, human_model=human_model).to_dict(),
-                               **overrides.get("sim", {}), "scenario": scenario})
-    reward = RewardConfig(**overrides.get("reward", {}))
-    obs = ObservationConfig(**overrides.get("obs", {}))
+                               **section("sim"), "scenario": scenario})
+    reward = RewardConfig.from_dict(section("reward"))
+    obs = ObservationConfig.from_dict(section("obs"))
     common = {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
               "sim": sim.to_dict(), "reward": reward.to_dict(), "obs": asdict(obs),
               "versions": versions()}
     if algo == "sarl":
-        train = dict(overrides.get("sarl_train", {}))
+        train = section("sarl_train")
         if n_envs is not None:
             train["n_envs"] = n_envs
-        return {**common, "sarl": SarlConfig.from_dict(overrides.get("sarl", {})).to_dict(),
-                "sarl_train": asdict(SarlTrainConfig(**train))}
+        return {**common, "sarl": SarlConfig.from_dict(section("sarl")).to_dict(),
+                "sarl_train": asdict(SarlTrainConfig.from_dict(train))}
     spec = get_algorithm(algo)
-    ppo_values = dict(overrides.get("ppo", {}))
+    ppo_values = section("ppo")
     if n_envs is not None:
         ppo_values["n_envs"] = n_envs
     ppo = with_overrides(spec.ppo, ppo_values)
-    curriculum = CurriculumConfig(**{**spec.curriculum, **overrides.get("curriculum", {})})
-    imitation = ImitationConfig(**{**spec.imitation, **overrides.get("imitation", {})})
-    return {**common, "ppo": asdict(ppo),
-            "policy": {**spec.policy_kwargs, **overrides.get("policy", {})},
+    curriculum = CurriculumConfig.from_dict(section("curriculum", spec.curriculum))
+    imitation = ImitationConfig.from_dict(section("imitation", spec.imitation))
+    policy = section("policy", spec.policy_kwargs)
+    check_policy_kwargs(spec, policy)
+    return {**common, "ppo": asdict(ppo), "policy": policy,
             "imitation": imitation.to_dict(), "curriculum": curriculum.to_dict()}
 
 
@@ -153,10 +160,11 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     spec = get_algorithm(config["algo"])
     ppo = with_overrides(spec.ppo, config["ppo"])
     sim = SimConfig.from_dict(config["sim"])
-    obs = ObservationConfig(**config["obs"])
+    obs = ObservationConfig.from_dict(config["obs"])
+    reward = RewardConfig.from_dict(config["reward"])
     env = VecMonitor(make_vec_env(sim.scenario, ppo.n_envs,
                                   seed=config["seed"] * TRAIN_SEED_STRIDE, sim_config=sim,
-                                  obs_config=obs, reward_config=RewardConfig(**config["reward"])))
+                                  obs_config=obs, reward_config=reward))
     latest = _latest_checkpoint(out / "checkpoints") if resume else None
     if resume and latest is None:
         raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
@@ -170,12 +178,12 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
         model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
                          device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
                          **ppo.sb3_kwargs())
-        imitation = ImitationConfig(**config.get("imitation", {}))
+        imitation = ImitationConfig.from_dict(config.get("imitation", {}))
         if imitation.episodes > 0:
             teacher_env = make_vec_env(
                 sim.scenario, ppo.n_envs,
                 seed=IMITATION_SEED_OFFSET + config["seed"] * TRAIN_SEED_STRIDE,
-                sim_config=sim, obs_config=obs, reward_config=RewardConfig(**config["reward"]))
+                sim_config=sim, obs_config=obs, reward_config=reward)
             with torch_threads(batch_threads()):
                 imitate(model.policy, teacher_env, imitation, ppo.gamma, config["seed"], out,
                         progress)
@@ -193,7 +201,7 @@ def learn(model: SinrlPPO, config: dict[str, Any], out: str | Path, remaining: i
                            "ckpt"),
         CurveCallback(out / "training_curve.csv", config["steps"], progress=progress),
     ]
-    curriculum = CurriculumConfig(**config.get("curriculum", {}))
+    curriculum = CurriculumConfig.from_dict(config.get("curriculum", {}))
     if curriculum.fraction > 0.0:
         callbacks.append(CurriculumCallback(curriculum, SimConfig.from_dict(config["sim"]),
                                             config["steps"]))

@@ -43,6 +43,7 @@ import torch
 from torch.utils.tensorboard import SummaryWriter
 from tqdm.auto import tqdm
 
+from sinrl.configs import check_types, from_mapping
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
 from sinrl.envs.vec_env import CrowdNavVecEnv
 from sinrl.policies.model_based import ModelBasedPolicy
@@ -81,6 +82,7 @@ class SarlTrainConfig:
     demo_fraction: float = 0.25
 
     def __post_init__(self) -> None:
+        check_types(self, "sarl_train")
         for name in ("il_episodes", "il_epochs", "batch_size", "capacity", "epsilon_decay",
                      "target_update", "n_envs", "val_every", "val_episodes"):
             check_range(f"sarl_train.{name}", getattr(self, name), 0 if "il_" in name else 1)
@@ -88,6 +90,11 @@ class SarlTrainConfig:
             check_range(f"sarl_train.{name}", getattr(self, name), 0.0, low_open=True)
         for name in ("epsilon_start", "epsilon_end", "demo_fraction"):
             check_range(f"sarl_train.{name}", getattr(self, name), 0.0, 1.0)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SarlTrainConfig:
+        """From JSON; unknown keys and wrong types are refused."""
+        return from_mapping(cls, data, "sarl_train")
 
 
 def demonstrations(env: CrowdNavVecEnv, n_episodes: int, gamma: float,
@@ -268,9 +275,9 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(batch_threads())  # the lookahead batches are large (E x 102 x n)
-    cfg = SarlTrainConfig(**config["sarl_train"])
+    cfg = SarlTrainConfig.from_dict(config["sarl_train"])
     sarl = SarlConfig.from_dict(config["sarl"])
-    sim, reward_cfg = SimConfig.from_dict(config["sim"]), RewardConfig(**config["reward"])
+    sim, reward_cfg = SimConfig.from_dict(config["sim"]), RewardConfig.from_dict(config["reward"])
     torch.manual_seed(config["seed"])
     network = ValueNetwork(sarl)
     optimizer = torch.optim.Adam(network.parameters(), lr=cfg.learning_rate)

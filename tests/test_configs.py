@@ -1,0 +1,72 @@
+"""One validation path for every config: wrong types and unknown keys, from Python, from a
+``--config`` file and from the command line, are one clear error."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sinrl.cli import main
+from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
+from sinrl.sim import SimConfig
+from sinrl.train import resolve_config
+from sinrl.train.algorithms import PPOConfig
+
+
+@pytest.mark.parametrize("build, message", [
+    (lambda: SimConfig(dt=True), r"sim.dt must be a number, got True"),
+    (lambda: SimConfig(n_agents=2.5), r"sim.n_agents must be an integer or null, got 2.5"),
+    (lambda: SimConfig(respawn="no"), r"sim.respawn must be true or false, got 'no'"),
+    (lambda: SimConfig(time_limit=2.5), r"sim.time_limit must be an integer, got 2.5"),
+    (lambda: SimConfig(v_pref_range=(0.5, "1")), r"sim.v_pref_range must be a list of 2"),
+    (lambda: PPOConfig(n_steps=256.0), r"ppo.n_steps must be an integer, got 256.0"),
+    (lambda: RewardConfig(goal="4"), r"reward.goal must be a number"),
+    (lambda: ObservationConfig(max_humans=True), r"obs.max_humans must be an integer"),
+    (lambda: SimConfig.from_dict({"speed": 1.0}), r"unknown sim setting\(s\) 'speed'; valid:"),
+    (lambda: SimConfig.from_dict([1, 2]), r"sim must be an object of settings"),
+    (lambda: SimConfig.from_dict({"orca": [1]}), r"sim.orca must be an object of OrcaConfig"),
+    (lambda: SimConfig.from_dict({"orca": {"horizon": 1}}), r"unknown sim.orca setting"),
+])
+def test_wrong_types_and_keys_name_the_setting(build, message):
+    with pytest.raises(ValueError, match=message):
+        build()
+
+
+def test_numpy_numbers_and_lists_are_accepted():
+    config = SimConfig(n_agents=np.int64(5), dt=np.float32(0.25), v_pref_range=[0.5, 1.0])
+    assert config.agents == 5 and config.v_pref_range == (0.5, 1.0)
+    assert make_vec_env("random", np.int64(2)).num_envs == 2
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"sim": {"respawn": "yes"}}, r"sim.respawn must be true or false"),
+    ({"sim": [1]}, r"sim must be an object of settings"),
+    ({"ppo": {"n_steps": 256.0}}, r"ppo.n_steps must be an integer"),
+    ({"reward": {"bonus": 1}}, r"unknown reward setting\(s\) 'bonus'"),
+    ({"policy": {"snn": {}}}, r"unknown policy setting\(s\) 'snn'; valid: critic_arch"),
+    ({"policy": {"critic_arch": 128}}, r"policy.critic_arch must be a list of integers"),
+    ({"policy": {"snn_config": {"neuron": "lif"}}}, r"unknown neuron 'lif'"),
+    ({"imitation": {"episodes": "many"}}, r"imitation.episodes must be an integer"),
+    ([1, 2], r"config must be an object of settings"),
+])
+def test_run_configs_refuse_bad_sections(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        resolve_config("spiking-ppo-sd", "random", 0, 100, None, "orca", overrides)
+
+
+@pytest.mark.parametrize("content, message", [
+    ({"sim": {"agents": 3}}, "unknown sim setting(s) 'agents'"),
+    ({"ppo": {"n_steps": 256.0}}, "ppo.n_steps must be an integer, got 256.0"),
+    ({"sim": {"n_agents": 2.5}}, "sim.n_agents must be an integer or null"),
+    ([1, 2], "config must be an object of settings"),
+    ("not json", "is not valid JSON"),
+])
+def test_cli_config_errors_are_one_line(tmp_path, capsys, content, message):
+    path = tmp_path / "c.json"
+    path.write_text(content if isinstance(content, str) else json.dumps(content))
+    with pytest.raises(SystemExit) as exc:
+        main(["train", "--algo", "spiking-ppo-sd", "--scenario", "random", "--steps", "64",
+              "--config", str(path), "--out", str(tmp_path / "run"), "--no-progress"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "run").exists()  # nothing written for a refused run
