@@ -83,3 +83,21 @@ def test_energy_of_an_untrained_policy_is_refused(tmp_path, capsys):
         main(["energy", "--model", "goal-seeker", "--scenario", "random", "--out",
               str(tmp_path / "e"), "--no-progress"])
     assert exc.value.code == 2 and "goal-seeker has none" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["eval", "render", "energy"])
+def test_seeds_are_checked_the_same_everywhere(tmp_path, capsys, command):
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--model", "orca", "--scenario", "random", "--seed", "-1",
+              "--out", str(tmp_path / "o.png")])
+    assert exc.value.code == 2 and "must be an integer in [0" in capsys.readouterr().err
+
+
+def test_an_out_below_a_file_is_a_one_line_error(tmp_path, capsys):
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "--model", "goal-seeker", "--scenario", "random", "--episodes", "2",
+              "--out", str(tmp_path / "file" / "eval"), "--no-progress"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "cannot create the output folder" in err
+    assert str(tmp_path / "file" / "eval") in err and "Traceback" not in err

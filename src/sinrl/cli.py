@@ -8,10 +8,11 @@ import sys
 from pathlib import Path
 
 from sinrl.configs import check_mapping
+from sinrl.files import make_folder
 from sinrl.policies import NAMED_MODELS
 from sinrl.sim import HUMAN_MODELS, SCENARIOS, SimConfig
 from sinrl.sim.awareness import AWARENESS_PRESETS
-from sinrl.sim.config import with_overrides
+from sinrl.sim.config import MAX_SEED, check_seed, with_overrides
 
 
 def parse_assignments(items: list[str] | None) -> dict[str, object]:
@@ -47,8 +48,7 @@ def sim_config(args: argparse.Namespace, scenario: str,
 def _demo(args: argparse.Namespace) -> int:
     """Train a small Spiking-PPO-SD, evaluate, render and estimate its energy (or, with
     ``--scripted``, run a goal-seeking robot)."""
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(args.out)
     if args.scripted:
         return _scripted_demo(args, out)
     from sinrl.envs import ObservationConfig
@@ -65,7 +65,7 @@ def _demo(args: argparse.Namespace) -> int:
     config = resolve_config("spiking-ppo-sd", args.scenario, args.seed, args.steps, None,
                             sim.human_model, {**overrides, "sim": sim.to_dict()})
     print(f"[1/4] training spiking-ppo-sd on {args.scenario} for {args.steps:,} steps")
-    run = train_run(config, out / "model", progress=not args.no_progress)
+    run = train_run(config, out / "model", progress=not args.no_progress, force=True)
     policy = load_policy(run)
     obs = ObservationConfig.from_dict(policy.spec["obs_config"])
     print(f"[2/4] evaluating on {args.episodes} {args.scenario} episodes")
@@ -148,7 +148,8 @@ def _train(args: argparse.Namespace) -> int:
                                 sim.human_model, overrides)
         print(f"training {args.algo} on {args.scenario}, seed {seed}, {args.steps:,} steps "
               f"-> {out}")
-        train_run(config, out, resume=args.resume, progress=not args.no_progress)
+        train_run(config, out, resume=args.resume, progress=not args.no_progress,
+                  force=args.force)
     return 0
 
 
@@ -190,8 +191,7 @@ def _energy(args: argparse.Namespace) -> int:
     report = energy_of_policy(policy, recorder.observations())
     report.update(model=str(args.model), scenario=args.scenario, episodes=args.episodes,
                   seed=args.seed, sim=sim.to_dict())
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(args.out)
     (out / "energy.json").write_text(json.dumps(report, indent=1))
     plot_energy({args.scenario: report}, out / "energy.png",
                 title=f"{policy.spec['algo']} on {args.scenario}")
@@ -209,11 +209,13 @@ def _render(args: argparse.Namespace) -> int:
 
     policy = load_policy(args.model)
     sim = sim_config(args, args.scenario)
+    out = Path(args.out)
+    make_folder(out.parent)
     _, episodes = evaluate(policy, sim, 1, args.seed, 1,
                            ObservationConfig.from_dict(policy.spec["obs_config"]))
-    title = (f"{policy.spec['algo']} on {args.scenario} (seed {args.seed}): "
+    title = (f"{policy.spec['algo']} on {args.scenario} (seed {args.seed}, "
+             f"{sim.awareness if isinstance(sim.awareness, str) else 'custom'} humans): "
              f"{episodes.outcome[0]} after {episodes.length[0]} steps")
-    out = Path(args.out)
     if args.video:
         path = animate_episode(episodes, 0, out, title=title)
     else:
@@ -240,10 +242,21 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _positive_int(text: str) -> int:
-    value = int(text)
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
     if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
     return value
+
+
+def _seed(text: str) -> int:
+    try:
+        return check_seed(int(text))
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, {MAX_SEED}), got "
+                                         f"{text!r}") from err
 
 
 MODEL_HELP = f"a run folder written by 'sinrl train', or one of {', '.join(NAMED_MODELS)}"
@@ -268,7 +281,7 @@ def _add_episode_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--model", required=True, help=MODEL_HELP)
     parser.add_argument("--scenario", required=True, choices=SCENARIOS)
     parser.add_argument("--episodes", type=_positive_int, default=200)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=_seed, default=0)
     parser.add_argument("--out", required=True)
     parser.add_argument("--n-envs", type=_positive_int, default=16)
     parser.add_argument("--no-progress", action="store_true")
@@ -283,7 +296,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="runs/demo")
     demo.add_argument("--scenario", default="circle_crossing", choices=SCENARIOS)
     _add_human_args(demo)
-    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--seed", type=_seed, default=0)
     demo.add_argument("--steps", type=_positive_int, default=250_000)
     demo.add_argument("--episodes", type=_positive_int, default=200)
     demo.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy/"
@@ -298,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     train = sub.add_parser("train", help="train a policy (PPO algorithms or SARL)")
     train.add_argument("--algo", required=True, choices=list(TRAINABLE))
     train.add_argument("--scenario", required=True, choices=SCENARIOS)
-    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--seed", type=_seed, default=0)
     train.add_argument("--seeds", help="several seeds one after another, e.g. 0-9 or 1,3")
     train.add_argument("--steps", type=_positive_int, required=True)
     train.add_argument("--out", required=True)
@@ -307,6 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
                                          "imitation/curriculum (sarl: sarl/sarl_train/...)")
     _add_human_args(train)
     train.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    train.add_argument("--force", action="store_true",
+                       help="start over in a folder that holds a run (deletes its run files)")
     train.add_argument("--no-progress", action="store_true")
     train.set_defaults(func=_train)
 
@@ -320,7 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
     re_ = sub.add_parser("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
     re_.add_argument("--model", required=True, help=MODEL_HELP)
     re_.add_argument("--scenario", required=True, choices=SCENARIOS)
-    re_.add_argument("--seed", type=int, default=0)
+    re_.add_argument("--seed", type=_seed, default=0)
     re_.add_argument("--out", required=True, help="file: .png/.pdf, or .gif/.mp4 with --video")
     re_.add_argument("--video", action="store_true")
     _add_human_args(re_)
@@ -330,7 +345,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("runs", help="folder holding trained runs (searched recursively)")
     rp.add_argument("--out", required=True)
     rp.add_argument("--episodes", type=_positive_int, default=200)
-    rp.add_argument("--seed", type=int, default=0)
+    rp.add_argument("--seed", type=_seed, default=0)
     rp.add_argument("--baselines", nargs="*", default=list(NAMED_MODELS), choices=NAMED_MODELS,
                     help="untrained reference policies evaluated beside the runs (default: "
                          f"{' '.join(NAMED_MODELS)}; none with an empty list)")

@@ -69,7 +69,7 @@ def reproduce(budget: str, out: str | Path, progress: bool = True) -> Path:
                 if (run / "policy.json").exists():
                     continue
                 config = resolve_config(algo, scenario, seed, steps, None, "orca", overrides)
-                train_run(config, run, resume=(run / "checkpoints").exists(),
-                          progress=progress)
+                resume = (run / "checkpoints").exists()  # else a partial start: over
+                train_run(config, run, resume=resume, force=not resume, progress=progress)
     return report(out / "runs", out / "report", b.episodes, progress=progress,
                   robustness=b.robustness)

@@ -208,3 +208,17 @@ def test_cli_render_png_and_gif(trained, tmp_path):
     assert main(["render", "--model", run, "--scenario", "random", "--seed", "2",
                  "--out", str(gif), "--video"]) == 0
     assert gif.read_bytes()[:3] == b"GIF"
+
+
+def test_a_folder_holding_a_run_needs_resume_or_force(tmp_path, capsys):
+    run = small_run(tmp_path, "spiking-ppo-sd", steps=64)
+    spec = (run / "policy.json").read_text()
+    with pytest.raises(ValueError, match="already holds a run .*--resume.*--force"):
+        small_run(tmp_path, "spiking-ppo-sd", steps=64, out=run)
+    assert (run / "policy.json").read_text() == spec  # nothing lost
+    (run / "notes.txt").write_text("mine")
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 1, 64, None, "orca", SMALL)
+    train_run(config, run, progress=False, force=True)
+    assert json.loads((run / "policy.json").read_text())["seed"] == 1
+    assert (run / "notes.txt").read_text() == "mine"  # --force deletes run files only
+    assert len((run / "training_curve.csv").read_text().splitlines()) == 2  # a fresh curve

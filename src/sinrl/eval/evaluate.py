@@ -9,7 +9,9 @@ from typing import Any
 from sinrl.envs import ObservationConfig, make_vec_env
 from sinrl.eval.metrics import summarize
 from sinrl.eval.rollout import Episodes, Policy, StatePolicy, collect_episodes
+from sinrl.files import make_folder
 from sinrl.sim import SimConfig
+from sinrl.sim.config import check_seed
 
 #: Evaluation env ``e`` of seed ``k`` is seeded ``EVAL_SEED_OFFSET + k * 10_000 + e``.
 EVAL_SEED_OFFSET = 1_000_000_000
@@ -23,6 +25,7 @@ def evaluate(policy: Policy | StatePolicy, sim: SimConfig | str, episodes: int, 
     ``sim``: the full simulator configuration, or a scenario name (default humans: ORCA,
     ``mixed`` awareness).
     """
+    check_seed(seed)
     sim = SimConfig(scenario=sim) if isinstance(sim, str) else sim
     env = make_vec_env(sim.scenario, min(n_envs, episodes),
                        seed=EVAL_SEED_OFFSET + seed * 10_000, sim_config=sim,
@@ -36,8 +39,7 @@ def evaluate(policy: Policy | StatePolicy, sim: SimConfig | str, episodes: int, 
 def write_results(out: str | Path, metrics: dict[str, Any], ep: Episodes,
                   config: dict[str, Any]) -> Path:
     """``metrics.json``, ``episodes.npz`` and ``config.json`` under ``out``."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(out)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=1))
     (out / "config.json").write_text(json.dumps(config, indent=1))
     ep.save(out / "episodes.npz")

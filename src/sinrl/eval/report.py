@@ -32,6 +32,7 @@ from tqdm.auto import tqdm
 
 from sinrl.envs import ObservationConfig
 from sinrl.eval.evaluate import evaluate
+from sinrl.files import make_folder
 from sinrl.policies import NAMED_MODELS
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
@@ -169,8 +170,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     runs = find_runs(root)
     if not runs:
         raise FileNotFoundError(f"no trained runs (policy.json) under {str(root)!r}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(out)
     everyone = runs + [named_run(name) for name in baselines]
     cache = out / "eval_cache"
 

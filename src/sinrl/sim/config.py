@@ -41,6 +41,18 @@ def check_range(name: str, value: float, low: float, high: float = math.inf,
         raise ValueError(f"{name} must be in {bracket}{low}, {high}], got {value!r}")
 
 
+#: seeds are integers in ``[0, MAX_SEED)`` everywhere (training, evaluation, rendering, reports)
+MAX_SEED = 2**31
+
+
+def check_seed(seed: int, name: str = "seed") -> int:
+    """``seed`` when it is an integer in ``[0, MAX_SEED)``, else a ``ValueError``."""
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not (
+            0 <= seed < MAX_SEED):
+        raise ValueError(f"{name} must be an integer in [0, {MAX_SEED}), got {seed!r}")
+    return int(seed)
+
+
 def check_interval(name: str, interval: tuple[float, float], low: float = 0.0) -> None:
     """Raise ``ValueError`` unless ``interval`` is ``(a, b)`` with ``low <= a <= b``."""
     a, b = interval

@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import platform
 import re
+import shutil
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -35,9 +36,10 @@ from stable_baselines3.common.vec_env import VecMonitor
 import sinrl
 from sinrl.configs import check_mapping
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
+from sinrl.files import make_folder
 from sinrl.policies.sarl import SarlConfig
 from sinrl.sim import SimConfig
-from sinrl.sim.config import SCENARIOS, check_choice
+from sinrl.sim.config import SCENARIOS, check_choice, check_seed
 from sinrl.snn.blocks import frozen_weights
 from sinrl.train.algorithms import (
     ALGORITHMS,
@@ -98,7 +100,8 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
     ``sarl`` (whose sections are ``sarl`` and ``sarl_train`` instead of ``ppo``)."""
     check_choice("algo", algo, TRAINABLE)
     check_choice("scenario", scenario, SCENARIOS)
-    if not isinstance(steps, int) or steps <= 0:
+    check_seed(seed)
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps <= 0:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
     sections = ({"sarl", "sarl_train"} if algo == "sarl"
                 else {"ppo", "policy", "curriculum", "imitation"}) | {"sim", "reward", "obs"}
@@ -221,9 +224,36 @@ def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
     return out
 
 
+#: what a run folder holds (``--force`` deletes these, nothing else)
+RUN_FILES = ("config.json", "training_curve.csv", "validation.csv", "imitation.csv",
+             "policy.json", "model.safetensors", "checkpoints", "tb", "eval_cache")
+
+
+def prepare_run_folder(out: str | Path, resume: bool = False, force: bool = False) -> Path:
+    """``out`` ready for a run: created if missing; a folder that already holds a run is
+    continued with ``resume``, started over with ``force`` (its run files deleted), and
+    refused otherwise, so that no finished run is overwritten by mistake."""
+    out = Path(out)
+    found = [name for name in RUN_FILES if (out / name).exists()]
+    if found and not resume:
+        if not force:
+            raise ValueError(f"{out} already holds a run ({', '.join(found)}); pass --resume to "
+                             "continue it or --force to start over (its run files are deleted)")
+        for name in found:
+            path = out / name
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
+    return make_folder(out, "run folder")
+
+
 def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
-              progress: bool = True, checkpoint_every: int = 100_000) -> Path:
-    """Train one run described by :func:`resolve_config` into ``out``; returns ``out``."""
+              progress: bool = True, checkpoint_every: int = 100_000,
+              force: bool = False) -> Path:
+    """Train one run described by :func:`resolve_config` into ``out``; returns ``out``.
+
+    A folder that already holds a run needs ``resume`` (continue) or ``force`` (start over).
+    """
+    check_seed(config["seed"])
+    out = prepare_run_folder(out, resume, force)
     if config["algo"] == "sarl":
         return train_sarl(config, out, resume, progress, checkpoint_every)
     model, remaining = build_model(config, out, resume, progress)
