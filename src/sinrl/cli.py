@@ -149,7 +149,7 @@ def _train(args: argparse.Namespace) -> int:
         print(f"training {args.algo} on {args.scenario}, seed {seed}, {args.steps:,} steps "
               f"-> {out}")
         train_run(config, out, resume=args.resume, progress=not args.no_progress,
-                  force=args.force)
+                  force=args.force, checkpoint_every=args.checkpoint_every)
     return 0
 
 
@@ -320,6 +320,9 @@ def build_parser() -> argparse.ArgumentParser:
                                          "imitation/curriculum (sarl: sarl/sarl_train/...)")
     _add_human_args(train)
     train.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    train.add_argument("--checkpoint-every", type=_positive_int, metavar="STEPS",
+                       help="steps between checkpoints (default: whichever comes first of "
+                            "100,000 steps and 5 minutes)")
     train.add_argument("--force", action="store_true",
                        help="start over in a folder that holds a run (deletes its run files)")
     train.add_argument("--no-progress", action="store_true")

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import re
 from pathlib import Path
 from typing import Any
 
@@ -27,13 +26,6 @@ from sinrl.train.algorithms import get_algorithm, policy_kwargs, with_overrides
 
 FORMAT = "sinrl-policy-v1"
 WEIGHTS, SPEC = "model.safetensors", "policy.json"
-
-
-def latest_checkpoint(directory: Path, suffix: str) -> Path | None:
-    """The ``ckpt_<steps>_steps.<suffix>`` file with the most steps in ``directory``."""
-    ckpts = sorted(directory.glob(f"ckpt_*_steps.{suffix}"),
-                   key=lambda p: int(re.search(r"_(\d+)_steps", p.name).group(1)))
-    return ckpts[-1] if ckpts else None
 
 
 def _sha256(path: Path) -> str:
@@ -123,4 +115,4 @@ def load_policy(directory: str | Path
     return policy
 
 
-__all__ = ["build_policy", "latest_checkpoint", "load_policy", "save_policy"]
+__all__ = ["build_policy", "load_policy", "save_policy"]

@@ -5,7 +5,7 @@ Run folder::
     DIR/config.json          resolved settings and library versions
     DIR/training_curve.csv   one row per rollout
     DIR/tb/                  TensorBoard logs
-    DIR/checkpoints/*.zip    SB3 checkpoints (resume only)
+    DIR/checkpoints/ckpt_<steps>_steps/   pickle-free checkpoints (resume only)
     DIR/model.safetensors    final weights   } sinrl.load_policy(DIR)
     DIR/policy.json          how to rebuild  }
 
@@ -16,10 +16,11 @@ batched matmuls); the simulator's numba kernels use every core.
 
 from __future__ import annotations
 
-import json
+import math
 import platform
 import re
 import shutil
+import time
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -30,17 +31,18 @@ import numpy as np
 import stable_baselines3
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import VecMonitor
 
 import sinrl
 from sinrl.configs import check_mapping
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
-from sinrl.files import make_folder
+from sinrl.files import make_folder, write_json
 from sinrl.policies.sarl import SarlConfig
 from sinrl.sim import SimConfig
 from sinrl.sim.config import SCENARIOS, check_choice, check_seed
 from sinrl.snn.blocks import frozen_weights
+from sinrl.train import checkpoints
 from sinrl.train.algorithms import (
     ALGORITHMS,
     TRAIN_SEED_STRIDE,
@@ -52,7 +54,7 @@ from sinrl.train.algorithms import (
 from sinrl.train.callbacks import CurveCallback
 from sinrl.train.curriculum import CurriculumCallback, CurriculumConfig
 from sinrl.train.imitation import IMITATION_SEED_OFFSET, ImitationConfig, imitate
-from sinrl.train.io import latest_checkpoint, save_policy
+from sinrl.train.io import save_policy
 from sinrl.train.sarl import SarlTrainConfig, train_sarl
 from sinrl.train.threads import batch_threads, torch_threads
 
@@ -140,19 +142,6 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
             "imitation": imitation.to_dict(), "curriculum": curriculum.to_dict()}
 
 
-def _latest_checkpoint(directory: Path) -> Path | None:
-    final = directory / "final.zip"
-    return final if final.exists() else latest_checkpoint(directory, "zip")
-
-
-def _record_steps(path: Path, steps: int) -> None:
-    """A resumed run may train longer than first asked: its saved config says so."""
-    if path.exists():
-        saved = json.loads(path.read_text())
-        if saved.get("steps") != steps:
-            path.write_text(json.dumps({**saved, "steps": steps}, indent=1))
-
-
 def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
                 progress: bool = False) -> tuple[SinrlPPO, int]:
     """The PPO model of a run (fresh, its initial policy imitated when the config asks for
@@ -168,19 +157,19 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     env = VecMonitor(make_vec_env(sim.scenario, ppo.n_envs,
                                   seed=config["seed"] * TRAIN_SEED_STRIDE, sim_config=sim,
                                   obs_config=obs, reward_config=reward))
-    latest = _latest_checkpoint(out / "checkpoints") if resume else None
-    if resume and latest is None:
-        raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
-    if latest is not None:
-        model = SinrlPPO.load(latest, env=env, device="cpu")
-        model.tensorboard_log = str(out / "tb")
-        _record_steps(out / "config.json", config["steps"])
+    found = checkpoints.check_resume(out, config) if resume else None
+    kwargs = policy_kwargs(spec, config["obs"], config["policy"], ppo)
+    model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
+                     device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
+                     **ppo.sb3_kwargs())
+    if found is not None:
+        state, _ = checkpoints.load_checkpoint(found, {"policy": model.policy},
+                                               {"policy": model.policy.optimizer}, config)
+        model.num_timesteps, model._n_updates = state["num_timesteps"], state["n_updates"]
+        # fresh episodes after a resume (the envs' states are not saved): their own seeds
+        env.seed(config["seed"] * TRAIN_SEED_STRIDE + 1 + model.num_timesteps)
     else:
-        (out / "config.json").write_text(json.dumps(config, indent=1))
-        kwargs = policy_kwargs(spec, config["obs"], config["policy"], ppo)
-        model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
-                         device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
-                         **ppo.sb3_kwargs())
+        write_json(out / "config.json", config)
         imitation = ImitationConfig.from_dict(config.get("imitation", {}))
         if imitation.episodes > 0:
             teacher_env = make_vec_env(
@@ -193,15 +182,46 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     return model, config["steps"] - model.num_timesteps
 
 
+def save_state(model: SinrlPPO, config: dict[str, Any], out: Path) -> Path:
+    """A pickle-free checkpoint of a PPO run (:mod:`sinrl.train.checkpoints`)."""
+    return checkpoints.save_checkpoint(
+        out / "checkpoints", model.num_timesteps, {"policy": model.policy},
+        {"policy": model.policy.optimizer},
+        {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates)}, config)
+
+
+class CheckpointEvery(BaseCallback):
+    """A checkpoint after every ``steps`` env-steps or ``seconds`` of wall time, whichever
+    comes first, taken between PPO updates (SB3 callback)."""
+
+    def __init__(self, save, steps: int, seconds: float = math.inf) -> None:
+        super().__init__()
+        self.save, self.steps, self.seconds = save, steps, seconds
+        self.last_steps, self.last_time = 0, time.monotonic()
+
+    def _on_training_start(self) -> None:
+        self.last_steps, self.last_time = self.num_timesteps, time.monotonic()
+
+    def _on_rollout_start(self) -> None:  # the weights hold every update so far
+        due = (self.num_timesteps - self.last_steps >= self.steps
+               or time.monotonic() - self.last_time >= self.seconds)
+        if due and self.num_timesteps > self.last_steps:
+            self.save()
+            self.last_steps, self.last_time = self.num_timesteps, time.monotonic()
+
+    def _on_step(self) -> bool:
+        return True
+
+
 def learn(model: SinrlPPO, config: dict[str, Any], out: str | Path, remaining: int,
-          progress: bool = True, checkpoint_every: int = 100_000) -> None:
+          progress: bool = True, checkpoint_every: int | None = None) -> None:
     """Train ``remaining`` more steps with checkpoints and the training curve."""
     out = Path(out)
     if remaining <= 0:
         return
+    steps, seconds = checkpoints.interval(checkpoint_every)
     callbacks = [
-        CheckpointCallback(max(checkpoint_every // model.n_envs, 1), str(out / "checkpoints"),
-                           "ckpt"),
+        CheckpointEvery(lambda: save_state(model, config, out), steps, seconds),
         CurveCallback(out / "training_curve.csv", config["steps"], progress=progress),
     ]
     curriculum = CurriculumConfig.from_dict(config.get("curriculum", {}))
@@ -215,7 +235,7 @@ def learn(model: SinrlPPO, config: dict[str, Any], out: str | Path, remaining: i
 def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
     """Save the resumable checkpoint and the final policy files."""
     out = Path(out)
-    model.save(out / "checkpoints" / "final.zip")
+    save_state(model, config, out)
     save_policy(model.policy, out, {"algo": config["algo"], "obs_config": config["obs"],
                                     "ppo": config["ppo"], "policy": config["policy"],
                                     "trained_on": config["scenario"], "seed": config["seed"],
@@ -246,12 +266,15 @@ def prepare_run_folder(out: str | Path, resume: bool = False, force: bool = Fals
 
 
 def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
-              progress: bool = True, checkpoint_every: int = 100_000,
+              progress: bool = True, checkpoint_every: int | None = None,
               force: bool = False) -> Path:
     """Train one run described by :func:`resolve_config` into ``out``; returns ``out``.
 
     A folder that already holds a run needs ``resume`` (continue) or ``force`` (start over).
+    Checkpoints: every ``checkpoint_every`` steps, or by default whichever comes first of
+    100k steps and 5 minutes; a resume loses at most that much.
     """
+    checkpoints.interval(checkpoint_every)
     check_seed(config["seed"])
     out = prepare_run_folder(out, resume, force)
     if config["algo"] == "sarl":

@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import copy
 import csv
-import json
 import math
+import time
 from collections import deque
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -46,14 +46,16 @@ from tqdm.auto import tqdm
 from sinrl.configs import check_types, from_mapping
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
 from sinrl.envs.vec_env import CrowdNavVecEnv
+from sinrl.files import write_json
 from sinrl.policies.model_based import ModelBasedPolicy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork, state_joint
 from sinrl.sim import SimConfig
 from sinrl.sim.config import check_range
+from sinrl.train import checkpoints
 from sinrl.train.algorithms import TRAIN_SEED_STRIDE
 from sinrl.train.callbacks import CurveWriter
 from sinrl.train.imitation import teacher_rollouts
-from sinrl.train.io import latest_checkpoint, save_policy
+from sinrl.train.io import save_policy
 from sinrl.train.threads import batch_threads
 
 #: validation env ``e`` of seed ``k``: ``VALIDATION_SEED_OFFSET + k * 10_000 + e`` (disjoint
@@ -254,16 +256,16 @@ class Progress:
     best_score: float = -math.inf
 
 
-def _checkpoint(out: Path, network, target, optimizer, best, progress: Progress) -> None:
-    path = out / "checkpoints" / f"ckpt_{progress.steps}_steps.pt"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    torch.save({"network": network.state_dict(), "target": target.state_dict(),
-                "optimizer": optimizer.state_dict(), "best": best,
-                "progress": json.dumps(asdict(progress))}, path)
+def _checkpoint(out: Path, network, target, optimizer, best, progress: Progress,
+                config: dict[str, Any]) -> None:
+    checkpoints.save_checkpoint(out / "checkpoints", progress.steps,
+                                {"network": network, "target": target},
+                                {"optimizer": optimizer}, {"progress": asdict(progress)}, config,
+                                extra={"best": best})
 
 
 def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
-               progress: bool = True, checkpoint_every: int = 100_000) -> Path:
+               progress: bool = True, checkpoint_every: int | None = None) -> Path:
     """Train SARL as described by :func:`sinrl.train.runner.resolve_config` (algo ``sarl``)
     into ``out``; ``config["steps"]`` counts RL env-steps (imitation comes first).
 
@@ -285,22 +287,18 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
                        sim_config=sim, reward_config=reward_cfg)
     val_env = make_vec_env(sim.scenario, min(cfg.n_envs, cfg.val_episodes),
                            sim_config=sim, reward_config=reward_cfg)
-    latest = latest_checkpoint(out / "checkpoints", "pt") if resume else None
-    if resume and latest is None:
-        raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
+    latest = checkpoints.check_resume(out, config) if resume else None
     if latest is not None:
-        ckpt = torch.load(latest, weights_only=True)
-        network.load_state_dict(ckpt["network"])
         target = copy.deepcopy(network)
-        target.load_state_dict(ckpt["target"])
-        optimizer.load_state_dict(ckpt["optimizer"])
-        best = ckpt["best"]
-        run = Progress(**json.loads(ckpt["progress"]))
+        state, extra = checkpoints.load_checkpoint(
+            latest, {"network": network, "target": target}, {"optimizer": optimizer}, config,
+            extra=("best",))
+        best, run = extra["best"], Progress(**state["progress"])
     # the same seeded env gives the same demonstrations again on a resume
     demos = demonstrations(env, cfg.il_episodes, sarl.gamma, progress) \
         if cfg.il_episodes > 0 and (latest is None or cfg.demo_fraction > 0) else None
     if latest is None:
-        (out / "config.json").write_text(json.dumps(config, indent=1))
+        write_json(out / "config.json", config)
         run = Progress()
         if demos is not None:
             run.il_losses = fit_values(network, *demos, cfg.il_epochs, cfg.il_learning_rate,
@@ -308,7 +306,7 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
         target, best = copy.deepcopy(network), copy.deepcopy(network.state_dict())
     policy = SarlPolicy(network, reward_cfg)
     best = rl_loop(env, val_env, policy, target, optimizer, cfg, run, best, config["steps"],
-                   out, config["seed"], progress, checkpoint_every,
+                   out, config, progress, checkpoint_every,
                    demos if cfg.demo_fraction > 0 else None)
     network.load_state_dict(best)
     spec = {"algo": "sarl", "obs_config": asdict(ObservationConfig()), "sarl": sarl.to_dict(),
@@ -336,11 +334,13 @@ def _validate_and_keep(policy, val_env, cfg, run: Progress, best, curve, seed: i
 
 def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
             target: ValueNetwork, optimizer, cfg: SarlTrainConfig, run: Progress, best: dict,
-            total: int, out: Path, seed: int, progress: bool, checkpoint_every: int,
-            demos: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
+            total: int, out: Path, config: dict[str, Any], progress: bool,
+            checkpoint_every: int | None, demos: tuple[np.ndarray, np.ndarray] | None = None
+            ) -> dict:
     """Epsilon-greedy RL from ``run.steps`` to ``total`` env-steps (see the module
     docstring); returns the best validated weights."""
-    network, sim = policy.network, env.core.sim_config
+    network, sim, seed = policy.network, env.core.sim_config, config["seed"]
+    every, seconds = checkpoints.interval(checkpoint_every)
     rng = np.random.default_rng([seed, run.steps])
     env.seed(seed * TRAIN_SEED_STRIDE + 1 + run.steps)  # fresh episodes after imitation or a resume
     env.reset()
@@ -350,6 +350,7 @@ def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
         best = _validate_and_keep(policy, val_env, cfg, run, best, curve, seed)
     ep_return, ep_length = np.zeros(env.num_envs), np.zeros(env.num_envs, np.int64)
     loss, last_row, last_ckpt = float("nan"), run.steps, run.steps
+    last_time = time.monotonic()
     joint = state_joint(env.core.sim.state)
     while run.steps < total:
         state = env.core.sim.state
@@ -379,8 +380,9 @@ def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
             last_row = run.steps
         if run.steps // cfg.val_every > prev // cfg.val_every or run.steps >= total:
             best = _validate_and_keep(policy, val_env, cfg, run, best, curve, seed)
-        if run.steps - last_ckpt >= checkpoint_every or run.steps >= total:
-            _checkpoint(out, network, target, optimizer, best, run)
-            last_ckpt = run.steps
+        if (run.steps - last_ckpt >= every or time.monotonic() - last_time >= seconds
+                or run.steps >= total):
+            _checkpoint(out, network, target, optimizer, best, run, config)
+            last_ckpt, last_time = run.steps, time.monotonic()
     curve.close()
     return best

@@ -1,0 +1,224 @@
+"""Pickle-free checkpoints: safetensors for tensors, JSON for everything else.
+
+A checkpoint is a folder ``checkpoints/ckpt_<steps>_steps/``:
+
+* ``<module>.safetensors``: the state dict of each module (policy, value networks);
+* ``<optimizer>.optim.safetensors``: each optimizer's per-parameter tensors (Adam's moments
+  and step counts), flattened as ``<param index>.<name>``;
+* ``rng.safetensors``: torch's CPU generator state;
+* ``state.json``: counters and schedules of the trainer, the optimizers' hyperparameters,
+  numpy's and Python's global generator states, and the SHA-256 of the run's settings
+  (:func:`config_hash`), which ``--resume`` checks against the run's ``config.json``.
+
+Nothing is unpickled on load (SB3's own zips hold cloudpickled fields; a crafted one runs
+code). Each checkpoint is written to a hidden temporary folder and renamed into place, so a
+run killed at any moment leaves only complete checkpoints; the newest :data:`KEEP` stay.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import random
+import re
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from safetensors import SafetensorError
+from safetensors.torch import load_file, save_file
+
+from sinrl.files import write_json
+
+KEEP = 3
+#: the default interval between checkpoints: whichever comes first
+CHECKPOINT_STEPS, CHECKPOINT_SECONDS = 100_000, 300.0
+#: settings that may change between a run and its resume
+RESUMABLE = ("steps", "versions")
+PATTERN = re.compile(r"ckpt_(\d+)_steps")
+
+
+def interval(every: int | None) -> tuple[int, float]:
+    """``(steps, seconds)`` between checkpoints: ``every`` steps, or by default whichever comes
+    first of :data:`CHECKPOINT_STEPS` steps and :data:`CHECKPOINT_SECONDS` of wall time."""
+    if every is None:
+        return CHECKPOINT_STEPS, CHECKPOINT_SECONDS
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"checkpoint_every must be a positive number of steps, got {every!r}")
+    return every, math.inf
+
+
+def config_hash(config: dict[str, Any]) -> str:
+    """SHA-256 of a run's settings, without those a resume may change (:data:`RESUMABLE`)."""
+    kept = {k: v for k, v in config.items() if k not in RESUMABLE}
+    return hashlib.sha256(json.dumps(kept, sort_keys=True).encode()).hexdigest()
+
+
+def config_differences(saved: dict[str, Any], new: dict[str, Any], prefix: str = ""
+                       ) -> list[str]:
+    """Dotted keys whose values differ between two run configs (resumable keys left out),
+    compared as JSON (a tuple equals its list)."""
+    if not prefix:
+        saved, new = json.loads(json.dumps(saved)), json.loads(json.dumps(new))
+    keys = sorted(set(saved) | set(new))
+    out = []
+    for key in keys:
+        if not prefix and key in RESUMABLE:
+            continue
+        a, b = saved.get(key), new.get(key)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += config_differences(a, b, f"{prefix}{key}.")
+        elif a != b:
+            out.append(f"{prefix}{key} ({a!r} -> {b!r})")
+    return out
+
+
+def _flatten_optimizer(optimizer: torch.optim.Optimizer
+                       ) -> tuple[dict[str, torch.Tensor], dict[str, Any]]:
+    state = optimizer.state_dict()
+    tensors, scalars = {}, {}
+    for index, values in state["state"].items():
+        for name, value in values.items():
+            if torch.is_tensor(value):
+                tensors[f"{index}.{name}"] = value.detach().contiguous().clone()
+            else:
+                scalars[f"{index}.{name}"] = value
+    groups = [{k: list(v) if isinstance(v, tuple) else v for k, v in g.items()}
+              for g in state["param_groups"]]
+    return tensors, {"param_groups": groups, "scalars": scalars}
+
+
+def _restore_optimizer(optimizer: torch.optim.Optimizer, tensors: dict[str, torch.Tensor],
+                       meta: dict[str, Any]) -> None:
+    state: dict[int, dict[str, Any]] = {}
+    for key, value in [*tensors.items(), *meta["scalars"].items()]:
+        index, name = key.split(".", 1)
+        state.setdefault(int(index), {})[name] = value
+    groups = [{k: tuple(v) if k == "betas" else v for k, v in g.items()}
+              for g in meta["param_groups"]]
+    optimizer.load_state_dict({"state": state, "param_groups": groups})
+
+
+def save_checkpoint(folder: str | Path, steps: int, modules: dict[str, torch.nn.Module],
+                    optimizers: dict[str, torch.optim.Optimizer], state: dict[str, Any],
+                    config: dict[str, Any], extra: dict[str, dict[str, torch.Tensor]]
+                    | None = None) -> Path:
+    """Write checkpoint ``ckpt_<steps>_steps`` under ``folder``; returns its path.
+
+    ``state``: JSON-able trainer state; ``extra``: further named tensor dicts (e.g. SARL's
+    best weights so far).
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    final = folder / f"ckpt_{steps}_steps"
+    tmp = folder / f".tmp_{final.name}_{time.time_ns()}"
+    tmp.mkdir()
+    try:
+        tensors: dict[str, dict[str, torch.Tensor]] = {
+            name: {k: v.detach().contiguous().clone() for k, v in m.state_dict().items()}
+            for name, m in modules.items()}
+        tensors.update(extra or {})
+        optim_meta = {}
+        for name, optimizer in optimizers.items():
+            tensors[f"{name}.optim"], optim_meta[name] = _flatten_optimizer(optimizer)
+        tensors["rng"] = {"torch": torch.get_rng_state()}
+        for name, values in tensors.items():
+            save_file(values, str(tmp / f"{name}.safetensors"))
+        # SB3 shuffles its minibatches with numpy's legacy global generator
+        kind, keys, pos, has_gauss, gauss = np.random.get_state()  # noqa: NPY002
+        write_json(tmp / "state.json", {
+            "steps": steps, "config_sha256": config_hash(config), "state": state,
+            "optimizers": optim_meta, "numpy_global": [kind, keys.tolist(), pos, has_gauss,
+                                                        gauss],
+            "python_random": _jsonable(random.getstate())})
+        if final.exists():
+            shutil.rmtree(final)
+        tmp.rename(final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    for old in checkpoints(folder)[:-KEEP]:
+        shutil.rmtree(old, ignore_errors=True)
+    return final
+
+
+def _jsonable(value: Any) -> Any:
+    return [_jsonable(v) for v in value] if isinstance(value, tuple | list) else value
+
+
+def _tupled(value: Any) -> Any:
+    return tuple(_tupled(v) for v in value) if isinstance(value, list) else value
+
+
+def checkpoints(folder: str | Path) -> list[Path]:
+    """Complete checkpoints under ``folder``, oldest first."""
+    found = [p for p in Path(folder).glob("ckpt_*_steps")
+             if p.is_dir() and PATTERN.fullmatch(p.name) and (p / "state.json").exists()]
+    return sorted(found, key=lambda p: int(PATTERN.fullmatch(p.name).group(1)))
+
+
+def latest(folder: str | Path) -> Path | None:
+    """The newest complete checkpoint under ``folder``, or ``None``."""
+    found = checkpoints(folder)
+    return found[-1] if found else None
+
+
+def load_checkpoint(path: str | Path, modules: dict[str, torch.nn.Module],
+                    optimizers: dict[str, torch.optim.Optimizer], config: dict[str, Any],
+                    extra: tuple[str, ...] = ()) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Restore ``modules``, ``optimizers`` and the global generators from checkpoint ``path``
+    after checking that it belongs to a run with ``config``.
+
+    Returns the trainer ``state`` and the ``extra`` tensor dicts by name.
+
+    Raises:
+        ValueError: the checkpoint is unreadable or belongs to other settings.
+    """
+    path = Path(path)
+    try:
+        meta = json.loads((path / "state.json").read_text())
+        tensors = {p.name.removesuffix(".safetensors"): load_file(str(p))
+                   for p in path.glob("*.safetensors")}
+    except (OSError, json.JSONDecodeError, SafetensorError) as err:
+        raise ValueError(f"checkpoint {path} is unreadable: {err}") from err
+    if meta.get("config_sha256") != config_hash(config):
+        raise ValueError(f"checkpoint {path} belongs to other settings than this run's "
+                         "config.json (its settings hash differs)")
+    try:
+        for name, module in modules.items():
+            module.load_state_dict(tensors[name])
+        for name, optimizer in optimizers.items():
+            _restore_optimizer(optimizer, tensors[f"{name}.optim"], meta["optimizers"][name])
+    except (KeyError, RuntimeError, ValueError) as err:
+        raise ValueError(f"checkpoint {path} does not fit this run's networks: {err}") from err
+    torch.set_rng_state(tensors["rng"]["torch"])
+    kind, keys, pos, has_gauss, gauss = meta["numpy_global"]
+    np.random.set_state((kind, np.asarray(keys, dtype=np.uint32), pos, has_gauss,  # noqa: NPY002
+                         gauss))
+    random.setstate(_tupled(meta["python_random"]))
+    return meta["state"], {name: tensors[name] for name in extra}
+
+
+def check_resume(out: Path, config: dict[str, Any]) -> Path:
+    """The newest checkpoint of the run in ``out``, after checking that ``config`` is the
+    run's own (only :data:`RESUMABLE` settings may change); the
+    saved ``config.json`` then records a longer target."""
+    found = latest(out / "checkpoints")
+    if found is None:
+        raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
+    try:
+        saved = json.loads((out / "config.json").read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise ValueError(f"--resume: {out / 'config.json'} is unreadable: {err}") from err
+    changed = config_differences(saved, config)
+    if changed:
+        raise ValueError(f"--resume: the settings differ from the run in {out}: "
+                         f"{'; '.join(changed[:8])}; resume with the run's own settings or "
+                         "train into another folder")
+    if saved.get("steps") != config["steps"]:
+        write_json(out / "config.json", {**saved, "steps": config["steps"]})
+    return found

@@ -1,0 +1,101 @@
+"""Pickle-free checkpoints: round trip, settings checks, no unpickling, kill -9 safety."""
+
+import json
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import torch
+
+from sinrl.train import checkpoints, resolve_config, train_run
+from sinrl.train.checkpoints import load_checkpoint, save_checkpoint
+
+SMALL = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
+         "imitation": {"episodes": 2, "epochs": 1}}
+
+
+def test_round_trip_restores_weights_optimizer_and_generators(tmp_path):
+    torch.manual_seed(0)
+    net = torch.nn.Linear(3, 2)
+    opt = torch.optim.Adam(net.parameters(), lr=1e-3)
+    net(torch.randn(5, 3)).sum().backward()
+    opt.step()
+    config = {"algo": "x", "steps": 10}
+    path = save_checkpoint(tmp_path, 7, {"net": net}, {"opt": opt}, {"k": [1, 2]}, config,
+                           extra={"best": {"w": torch.ones(2)}})
+    expected_draw = torch.rand(3)
+    assert sorted(p.suffix for p in path.iterdir()) == [".json"] + [".safetensors"] * 4
+    other = torch.nn.Linear(3, 2)
+    other_opt = torch.optim.Adam(other.parameters(), lr=5.0)
+    state, extra = load_checkpoint(path, {"net": other}, {"opt": other_opt},
+                                   {**config, "steps": 99}, extra=("best",))
+    assert state == {"k": [1, 2]} and torch.equal(extra["best"]["w"], torch.ones(2))
+    assert torch.equal(other.weight, net.weight)
+    assert other_opt.param_groups[0]["lr"] == 1e-3
+    a, b = opt.state_dict()["state"][0], other_opt.state_dict()["state"][0]
+    assert torch.equal(a["exp_avg"], b["exp_avg"]) and torch.equal(a["step"], b["step"])
+    assert torch.equal(torch.rand(3), expected_draw)  # torch's generator restored
+    with pytest.raises(ValueError, match="belongs to other settings"):
+        load_checkpoint(path, {"net": other}, {"opt": other_opt}, {"algo": "y", "steps": 10})
+
+
+def test_only_the_newest_checkpoints_are_kept(tmp_path):
+    net = torch.nn.Linear(1, 1)
+    for steps in range(1, 6):
+        save_checkpoint(tmp_path, steps, {"net": net}, {}, {}, {})
+    assert [p.name for p in checkpoints.checkpoints(tmp_path)] == [
+        f"ckpt_{s}_steps" for s in (3, 4, 5)]
+    assert not list(tmp_path.glob(".tmp_*"))
+
+
+def test_resume_unpickles_nothing_and_refuses_other_settings(tmp_path, monkeypatch):
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 128, None, "orca", SMALL)
+    run = train_run(config, tmp_path / "run", progress=False, checkpoint_every=128)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a resume unpickled something")
+
+    monkeypatch.setattr(pickle, "loads", refuse)
+    monkeypatch.setattr(pickle, "load", refuse)
+    monkeypatch.setattr(torch, "load", refuse)
+    longer = {**config, "steps": 256}
+    train_run(longer, run, resume=True, progress=False, checkpoint_every=128)
+    assert json.loads((run / "policy.json").read_text())["timesteps"] == 256
+    other = resolve_config("spiking-ppo-sd", "circle_crossing", 3, 512, None, "orca", SMALL)
+    with pytest.raises(ValueError, match=r"settings differ .* seed \(0 -> 3\)"):
+        train_run(other, run, resume=True, progress=False)
+    scenario = resolve_config("spiking-ppo-sd", "random", 0, 512, None, "orca", SMALL)
+    with pytest.raises(ValueError, match=r"scenario \('circle_crossing' -> 'random'\)"):
+        train_run(scenario, run, resume=True, progress=False)
+
+
+def test_kill_9_leaves_every_file_readable_and_resumable(tmp_path):
+    cfg = tmp_path / "small.json"
+    cfg.write_text(json.dumps(SMALL))
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "sinrl.cli", "train", "--algo", "spiking-ppo-sd",
+           "--scenario", "random", "--steps", "100000", "--config", str(cfg), "--out",
+           str(run), "--checkpoint-every", "128", "--no-progress"]
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while len(checkpoints.checkpoints(run / "checkpoints")) < 2:
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.monotonic() < deadline, "no checkpoints within 2 minutes"
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    json.loads((run / "config.json").read_text())
+    rows = (run / "training_curve.csv").read_text().splitlines()
+    assert all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)
+    kept = checkpoints.latest(run / "checkpoints")
+    for path in kept.iterdir():
+        assert path.suffix in (".json", ".safetensors")
+    config = json.loads((run / "config.json").read_text())
+    done = int(kept.name.split("_")[1])
+    train_run({**config, "steps": done + 128}, run, resume=True, progress=False)
+    assert json.loads((run / "policy.json").read_text())["timesteps"] == done + 128
