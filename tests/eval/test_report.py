@@ -36,6 +36,13 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
             config = resolve_config(algo, "circle_crossing", seed, 128, None, "orca", small)
             train_run(config, tmp_path / "runs" / algo / f"seed_{seed}", progress=False)
     assert len(find_runs(tmp_path / "runs")) == 3
+    broken = tmp_path / "runs" / "broken"
+    broken.mkdir()
+    (broken / "policy.json").write_text("{not json")
+    (broken / "model.safetensors").write_bytes(b"x")
+    skipped = []
+    assert len(find_runs(tmp_path / "runs", skipped)) == 3
+    assert skipped[0][0] == broken and "not valid JSON" in skipped[0][1]
     out = tmp_path / "report"
     path = report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     for name in ("report.md", "results.csv", "results.md", "results.tex",
@@ -54,6 +61,7 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     assert {r.split(",")[3] for r in density[1:]} == {"8", "12", "16", "20"}
     text = path.read_text()
     assert "awareness `mixed`" in text and "Density sweep" in text and "claims" in text
+    assert f"`{broken}`" in text  # listed as skipped, the report still written
     energy = json.loads((out / "energy.json").read_text())
     assert set(energy["spiking-ppo-sd"]) == {"circle_interaction", "circle_crossing", "random"}
     assert "Cross-validation" in text
@@ -66,5 +74,5 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
 
 
 def test_report_without_runs(tmp_path):
-    with pytest.raises(FileNotFoundError, match="no trained runs"):
+    with pytest.raises(FileNotFoundError, match="no readable trained runs"):
         report(tmp_path, tmp_path / "out")

@@ -117,10 +117,41 @@ def test_corrupt_model_file(trained, tmp_path):
     (run / "model.safetensors").write_bytes(b"not a model")
     with pytest.raises(ValueError, match="corrupt"):
         load_policy(run)
-    spec = json.loads((run / "policy.json").read_text())
-    spec.pop("sha256")
-    (run / "policy.json").write_text(json.dumps(spec))
+    rehash(run)
     with pytest.raises(ValueError, match="not a readable safetensors file"):
+        load_policy(run)
+
+
+def rehash(run):
+    """Write the weights' true hash into policy.json (to reach the checks after it)."""
+    import hashlib
+
+    spec = json.loads((run / "policy.json").read_text())
+    spec["sha256"] = hashlib.sha256((run / "model.safetensors").read_bytes()).hexdigest()
+    (run / "policy.json").write_text(json.dumps(spec))
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda s: s.pop("sha256"), "has no sha256 of its weights"),
+    (lambda s: s.pop("algo"), "has algo None; valid: spiking-ppo-sd"),
+    (lambda s: s.update(algo="dqn"), "has algo 'dqn'"),
+    (lambda s: s.pop("obs_config"), "needs obs_config"),
+    (lambda s: s.update(obs_config=[9]), "needs obs_config, an object"),
+    (lambda s: s.update(obs_config={"max_humans": 9.5}), "obs.max_humans must be an integer"),
+    (lambda s: s.update(policy={"snn_config": {"neurons": "sd"}}), "unknown snn_config"),
+])
+def test_malformed_policy_json_is_one_clear_error(trained, tmp_path, change, message):
+    import shutil
+
+    run = shutil.copytree(trained["spiking-ppo-sd"], tmp_path / "bad")
+    spec = json.loads((run / "policy.json").read_text())
+    change(spec)
+    (run / "policy.json").write_text(json.dumps(spec))
+    with pytest.raises(ValueError, match=message) as err:
+        load_policy(run)
+    assert "policy.json" in str(err.value)
+    (run / "policy.json").write_text("[1, 2]")
+    with pytest.raises(ValueError, match="must hold a JSON object"):
         load_policy(run)
 
 
@@ -129,9 +160,7 @@ def test_mismatched_model_file(trained, tmp_path):
 
     run = shutil.copytree(trained["spiking-ppo-sd"], tmp_path / "mix")
     shutil.copy(trained["si-ppo"] / "model.safetensors", run / "model.safetensors")
-    spec = json.loads((run / "policy.json").read_text())
-    spec.pop("sha256")
-    (run / "policy.json").write_text(json.dumps(spec))
+    rehash(run)
     with pytest.raises(ValueError, match="does not fit the policy"):
         load_policy(run)
 

@@ -32,7 +32,7 @@ from tqdm.auto import tqdm
 
 from sinrl.envs import ObservationConfig
 from sinrl.eval.evaluate import evaluate
-from sinrl.files import make_folder
+from sinrl.files import make_folder, write_json
 from sinrl.policies import NAMED_MODELS
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
@@ -60,14 +60,23 @@ class Run:
             f"{self.algo} ({self.train_scenario.replace('_', ' ')})")
 
 
-def find_runs(root: str | Path) -> list[Run]:
-    """Every trained run (a folder with ``policy.json``) below ``root``."""
+def find_runs(root: str | Path, skipped: list[tuple[Path, str]] | None = None) -> list[Run]:
+    """Every trained run (a folder with a ``policy.json`` that loads) below ``root``; the
+    others go to ``skipped`` as ``(folder, reason)``."""
+    from sinrl.train import load_policy
+
     runs = []
     for spec_path in sorted(Path(root).rglob("policy.json")):
-        spec = json.loads(spec_path.read_text())
-        if "algo" in spec and "trained_on" in spec:
-            runs.append(Run(spec_path.parent, spec["algo"], spec["trained_on"],
-                            int(spec.get("seed", 0)), spec.get("sha256", "")))
+        try:
+            spec = load_policy(spec_path.parent).spec
+            if spec.get("trained_on") not in SCENARIOS:
+                raise ValueError(f"{spec_path} names no training scenario (trained_on)")
+        except (ValueError, FileNotFoundError) as err:
+            if skipped is not None:
+                skipped.append((spec_path.parent, str(err)))
+            continue
+        runs.append(Run(spec_path.parent, spec["algo"], spec["trained_on"],
+                        int(spec.get("seed", 0)), spec["sha256"]))
     return runs
 
 
@@ -93,13 +102,15 @@ def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
     key = hashlib.sha256(json.dumps([run.sha256, settings, episodes, seed]).encode())
     folder = run.path / "eval_cache" if run.path is not None else cache / run.algo
     path = folder / f"{sim.scenario}_{key.hexdigest()[:16]}.json"
-    if path.exists():
+    try:
         return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):  # missing, or torn: evaluate again
+        pass
     policy = load_policy(run.path if run.path is not None else run.algo)
     metrics, _ = evaluate(policy, sim, episodes, seed,
                           obs_config=ObservationConfig.from_dict(policy.spec["obs_config"]))
-    folder.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(metrics, indent=1))
+    make_folder(folder)
+    write_json(path, metrics)
     return metrics
 
 
@@ -167,9 +178,13 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     from sinrl.viz.tables import latex, markdown, write_csv
 
     resolve_awareness(awareness)
-    runs = find_runs(root)
+    skipped: list[tuple[Path, str]] = []
+    runs = find_runs(root, skipped)
+    for folder, reason in skipped:
+        print(f"sinrl report: skipped {folder}: {reason}")
     if not runs:
-        raise FileNotFoundError(f"no trained runs (policy.json) under {str(root)!r}")
+        raise FileNotFoundError(f"no readable trained runs (policy.json) under {str(root)!r}"
+                                + (f"; skipped {len(skipped)}" if skipped else ""))
     out = make_folder(out)
     everyone = runs + [named_run(name) for name in baselines]
     cache = out / "eval_cache"
@@ -194,6 +209,9 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
              f"{', '.join(baselines) or 'none'}.", "", "## Cross-validation", "",
              f"Humans: {caption}.", "", markdown(main), "",
              "CSV: `results.csv`, LaTeX: `results.tex`.", ""]
+    if skipped:
+        lines += ["Skipped (unreadable) runs:", ""] + [f"* `{folder}`: {reason}"
+                                                       for folder, reason in skipped] + [""]
     robust: list[dict[str, Any]] = []
     density: list[dict[str, Any]] = []
     if robustness:

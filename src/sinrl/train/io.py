@@ -22,7 +22,7 @@ from sinrl.envs.reward import RewardConfig
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
 from sinrl.policies import NAMED_MODELS, GoalSeekingPolicy, ModelBasedPolicy, named_policy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
-from sinrl.train.algorithms import get_algorithm, policy_kwargs, with_overrides
+from sinrl.train.algorithms import ALGORITHMS, get_algorithm, policy_kwargs, with_overrides
 
 FORMAT = "sinrl-policy-v1"
 WEIGHTS, SPEC = "model.safetensors", "policy.json"
@@ -30,6 +30,29 @@ WEIGHTS, SPEC = "model.safetensors", "policy.json"
 
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def read_spec(path: Path) -> dict[str, Any]:
+    """A ``policy.json``, checked: a JSON object of this format with the weights' SHA-256,
+    a known ``algo`` and (PPO) an ``obs_config`` object; else a ``ValueError`` naming it."""
+    try:
+        spec = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path} is not valid JSON: {err}") from err
+    if not isinstance(spec, dict):
+        raise ValueError(f"{path} must hold a JSON object, got {type(spec).__name__}")
+    if spec.get("format") != FORMAT:
+        raise ValueError(f"{path} has format {spec.get('format')!r}, expected {FORMAT!r}")
+    if not isinstance(spec.get("sha256"), str):
+        raise ValueError(f"{path} has no sha256 of its weights: the model cannot be verified "
+                         "(save it with sinrl.save_policy)")
+    known = (*ALGORITHMS, "sarl")
+    if spec.get("algo") not in known:
+        raise ValueError(f"{path} has algo {spec.get('algo')!r}; valid: {', '.join(known)}")
+    if spec["algo"] != "sarl" and not isinstance(spec.get("obs_config"), dict):
+        raise ValueError(f"{path} needs obs_config, an object of observation settings, got "
+                         f"{spec.get('obs_config')!r}")
+    return spec
 
 
 def build_policy(spec: dict[str, Any]) -> ActorCriticPolicy | SarlPolicy:
@@ -89,20 +112,19 @@ def load_policy(directory: str | Path
         if not path.exists():
             raise FileNotFoundError(f"{str(directory)!r} holds no saved policy: {path.name} is "
                                     "missing (train one with 'sinrl train')")
-    try:
-        spec = json.loads(spec_path.read_text())
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{spec_path} is not valid JSON: {err}") from err
-    if spec.get("format") != FORMAT:
-        raise ValueError(f"{spec_path} has format {spec.get('format')!r}, expected {FORMAT!r}")
-    if spec.get("sha256") and spec["sha256"] != _sha256(weights):
+    spec = read_spec(spec_path)
+    if spec["sha256"] != _sha256(weights):
         raise ValueError(f"{weights} does not match the hash in {SPEC}: the file is corrupt "
                          "or was replaced")
     try:
         state = load_file(str(weights))
     except (SafetensorError, OSError) as err:
         raise ValueError(f"{weights} is not a readable safetensors file: {err}") from err
-    policy = build_policy(spec)
+    try:
+        policy = build_policy(spec)
+    except (ValueError, KeyError, TypeError) as err:
+        raise ValueError(f"{spec_path} does not describe a policy this version can build: "
+                         f"{err}") from err
     expected = _module(policy).state_dict()
     missing, extra = set(expected) - set(state), set(state) - set(expected)
     wrong = [k for k in set(expected) & set(state) if expected[k].shape != state[k].shape]
