@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from sinrl.configs import check_mapping
-from sinrl.files import make_folder
+from sinrl.files import make_folder, write_json, write_text
 from sinrl.policies import NAMED_MODELS
 from sinrl.sim import HUMAN_MODELS, SCENARIOS, SimConfig
 from sinrl.sim.awareness import AWARENESS_PRESETS
@@ -80,7 +80,7 @@ def _demo(args: argparse.Namespace) -> int:
                        f"{episodes.length[0]} steps")
     print("[4/4] estimating the energy per inference")
     energy = energy_of_policy(policy, recorder.observations())
-    (out / "energy.json").write_text(json.dumps(energy, indent=1))
+    write_json(out / "energy.json", energy)
     plot_energy({args.scenario: energy}, out / "energy.png", title="Spiking-PPO-SD")
     rows = aggregate([{"algo": "spiking-ppo-sd", "train_scenario": args.scenario,
                        "eval_scenario": args.scenario, "seed": args.seed, "metrics": metrics},
@@ -90,7 +90,7 @@ def _demo(args: argparse.Namespace) -> int:
     energy_rows = ["| device | energy per inference (µJ) |", "|---|---:|"] + [
         f"| {k} | {v['energy_uj_mean']:.3f} ± {v['energy_uj_std']:.3f} |"
         for k, v in energy["devices"].items()]
-    (out / "results.md").write_text("\n".join([
+    write_text(out / "results.md", "\n".join([
         f"# SINRL demo ({args.steps:,} training steps, seed {args.seed})", "",
         f"Humans: {human_settings(sim)}; the blind goal-seeker is the reference row.", "",
         markdown(rows), "", "![trajectory](trajectory.png)", "", *energy_rows, "",
@@ -116,8 +116,8 @@ def _scripted_demo(args: argparse.Namespace, out: Path) -> int:
     episodes.save(out / "episodes.npz")
     config = {"command": "demo --scripted", "scenario": args.scenario, "seed": args.seed,
               "human_model": sim.human_model, "sim": sim.to_dict()}
-    (out / "config.json").write_text(json.dumps(config, indent=1))
-    (out / "metrics.json").write_text(json.dumps(episodes.metrics[0], indent=1))
+    write_json(out / "config.json", config)
+    write_json(out / "metrics.json", episodes.metrics[0])
     print(f"{episodes.outcome[0]} after {episodes.length[0]} steps; wrote {figure}")
     return 0
 
@@ -192,7 +192,7 @@ def _energy(args: argparse.Namespace) -> int:
     report.update(model=str(args.model), scenario=args.scenario, episodes=args.episodes,
                   seed=args.seed, sim=sim.to_dict())
     out = make_folder(args.out)
-    (out / "energy.json").write_text(json.dumps(report, indent=1))
+    write_json(out / "energy.json", report)
     plot_energy({args.scenario: report}, out / "energy.png",
                 title=f"{policy.spec['algo']} on {args.scenario}")
     for name, d in report["devices"].items():

@@ -27,3 +27,12 @@ def test_plot_writes_a_figure(tmp_path):
     path = plot_training_curves({"circle_crossing": {"sd": [a, a]}, "random": {"sd": [a]}},
                                 tmp_path / "curves.png")
     assert path.stat().st_size > 5000
+
+
+def test_a_torn_last_row_is_left_out(tmp_path):
+    from sinrl.viz.curves import read_curve
+
+    path = tmp_path / "training_curve.csv"
+    path.write_text("timesteps,ep_reward_mean\n4096,-1.5\n8192,-1.2\n12288,")
+    curve = read_curve(path)
+    assert list(curve["timesteps"]) == [4096.0, 8192.0]

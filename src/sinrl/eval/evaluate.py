@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from sinrl.envs import ObservationConfig, make_vec_env
 from sinrl.eval.metrics import summarize
 from sinrl.eval.rollout import Episodes, Policy, StatePolicy, collect_episodes
-from sinrl.files import make_folder
+from sinrl.files import make_folder, write_json
 from sinrl.sim import SimConfig
 from sinrl.sim.config import check_seed
 
@@ -40,7 +39,7 @@ def write_results(out: str | Path, metrics: dict[str, Any], ep: Episodes,
                   config: dict[str, Any]) -> Path:
     """``metrics.json``, ``episodes.npz`` and ``config.json`` under ``out``."""
     out = make_folder(out)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=1))
-    (out / "config.json").write_text(json.dumps(config, indent=1))
+    write_json(out / "metrics.json", metrics)
+    write_json(out / "config.json", config)
     ep.save(out / "episodes.npz")
     return out

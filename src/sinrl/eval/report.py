@@ -32,7 +32,7 @@ from tqdm.auto import tqdm
 
 from sinrl.envs import ObservationConfig
 from sinrl.eval.evaluate import evaluate
-from sinrl.files import make_folder, write_json
+from sinrl.files import make_folder, write_json, write_text
 from sinrl.policies import NAMED_MODELS
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
@@ -194,13 +194,12 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
 
     per_run = _evaluate_grid(everyone, [({"eval_scenario": sc}, sim(sc)) for sc in SCENARIOS],
                              episodes, seed, cache, "cross-validation", progress)
-    (out / "runs.json").write_text(json.dumps(
-        [{k: v for k, v in r.items() if k != "metrics"} | _headline(r["metrics"])
-         for r in per_run], indent=1))
+    write_json(out / "runs.json", [{k: v for k, v in r.items() if k != "metrics"}
+                                   | _headline(r["metrics"]) for r in per_run])
     main = aggregate(per_run)
     write_csv(main, out / "results.csv")
-    (out / "results.md").write_text(markdown(main) + "\n")
-    (out / "results.tex").write_text(latex(main) + "\n")
+    write_text(out / "results.md", markdown(main) + "\n")
+    write_text(out / "results.tex", latex(main) + "\n")
     caption = human_settings(sim("circle_crossing"), agents=False) + \
         "; the scenarios' crowds: " + ", ".join(
             f"{sc.replace('_', ' ')} {sim(sc).agents} agents" for sc in SCENARIOS)
@@ -228,19 +227,18 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
         lines += _robustness_section(robust, density, sim, out)
     lines += _training_section(runs, out)
     claims = check_claims(main, runs)
-    (out / "claims.json").write_text(json.dumps(claims, indent=1))
+    write_json(out / "claims.json", claims)
     lines += ["## The paper's claims, checked", "", claims_markdown(claims), ""]
     behaviour = _behaviour_section(runs, sim("circle_crossing"), episodes, seed, out)
     lines += behaviour
     lines += _energy_section(runs, sim, energy_episodes, seed, out)
-    (out / "rows.json").write_text(json.dumps({"main": main, "robustness": robust,
-                                               "density": density}, indent=1))
-    (out / "report.json").write_text(json.dumps({
+    write_json(out / "rows.json", {"main": main, "robustness": robust, "density": density})
+    write_json(out / "report.json", {
         "humans": caption, "awareness": awareness, "episodes": episodes, "seed": seed,
         "runs": len(runs), "baselines": list(baselines),
-        "behaviour": behaviour[2] if behaviour else None}, indent=1))
+        "behaviour": behaviour[2] if behaviour else None})
     path = out / "report.md"
-    path.write_text("\n".join(lines))
+    write_text(path, "\n".join(lines))
     return path
 
 
@@ -248,7 +246,7 @@ def _robustness_section(robust, density, sim, out: Path) -> list[str]:
     from sinrl.viz.curves import plot_density
     from sinrl.viz.tables import robustness_markdown
 
-    (out / "robustness.md").write_text(robustness_markdown(robust) + "\n")
+    write_text(out / "robustness.md", robustness_markdown(robust) + "\n")
     plot_density(density, out / "density.png")
     radius = {n: fitted_arena(sim("circle_crossing", n_agents=n)).circle_radius
               for n in DENSITIES}
@@ -305,5 +303,5 @@ def _energy_section(runs: list[Run], sim, energy_episodes: int, seed: int,
         plot_energy(per_scenario, out / f"energy_{algo}.png",
                     title=f"{algo} (trained on {first.train_scenario}, seed {first.seed})")
         lines += [f"![energy {algo}](energy_{algo}.png)", ""]
-    (out / "energy.json").write_text(json.dumps(energy, indent=1))
+    write_json(out / "energy.json", energy)
     return lines

@@ -16,6 +16,7 @@ import torch
 from tqdm.auto import tqdm
 
 from sinrl.envs.vec_env import CrowdNavVecEnv
+from sinrl.files import replacing
 from sinrl.sim import CrowdState, SimConfig
 from sinrl.snn.blocks import frozen_weights
 
@@ -74,7 +75,9 @@ class Episodes:
     def save(self, path: str | Path) -> None:
         """Write every array to an ``.npz`` file (metrics go to JSON elsewhere)."""
         arrays = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "metrics"}
-        np.savez_compressed(path, **arrays)
+        with replacing(path) as tmp:
+            with tmp.open("wb") as f:
+                np.savez_compressed(f, **arrays)
 
 
 def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,

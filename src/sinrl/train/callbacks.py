@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import time
 from collections import deque
 from pathlib import Path
@@ -10,6 +9,8 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
+
+from sinrl.files import append_line, csv_text, write_text
 
 CURVE_FIELDS = ("timesteps", "episodes", "ep_reward_mean", "ep_length_mean", "goal_rate",
                 "collision_rate", "timeout_rate", "steps_per_s", "wall_time_s")
@@ -27,8 +28,7 @@ class CurveWriter:
                  window: int = 100) -> None:
         self.path = Path(path)
         if not self.path.exists():
-            with self.path.open("w", newline="") as f:
-                csv.writer(f).writerow(CURVE_FIELDS)
+            write_text(self.path, csv_text([CURVE_FIELDS]))
         self.outcomes: deque[str] = deque(maxlen=window)
         self.episodes, self.start, self.t0 = 0, start, time.perf_counter()
         self.bar = tqdm(total=total, initial=start, unit="step", disable=not progress,
@@ -44,10 +44,9 @@ class CurveWriter:
                  for k in ("goal", "collision", "timeout")}
         elapsed = time.perf_counter() - self.t0
         speed = (steps - self.start) / max(elapsed, 1e-9)
-        with self.path.open("a", newline="") as f:
-            csv.writer(f).writerow([steps, self.episodes, reward, length, rates["goal_rate"],
-                                    rates["collision_rate"], rates["timeout_rate"], speed,
-                                    elapsed])
+        append_line(self.path, csv_text([[steps, self.episodes, reward, length,
+                                          rates["goal_rate"], rates["collision_rate"],
+                                          rates["timeout_rate"], speed, elapsed]]))
         self.bar.set_postfix(steps_s=f"{speed:,.0f}", reward=f"{reward:.2f}",
                              goal=f"{rates['goal_rate']:.0%}")
         return {**{f"sinrl/{k}": v for k, v in rates.items()}, "sinrl/steps_per_s": speed}

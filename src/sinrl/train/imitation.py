@@ -21,7 +21,6 @@ exploration; the teacher shows it, and PPO then improves on the teacher.
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -33,6 +32,7 @@ from tqdm.auto import tqdm
 
 from sinrl.configs import check_types, from_mapping
 from sinrl.envs.vec_env import CrowdNavVecEnv
+from sinrl.files import csv_text, write_text
 from sinrl.policies.model_based import ROBOT_MODELS, ModelBasedPolicy
 from sinrl.sim.config import check_choice, check_range
 
@@ -152,8 +152,7 @@ def imitate(policy, env: CrowdNavVecEnv, config: ImitationConfig, gamma: float, 
     obs, actions, returns = teacher_rollouts(env, teacher, config.episodes, gamma,
                                              lambda _env, o: o, progress, "teacher episodes")
     history = fit_policy(policy, obs, actions, returns, config, seed, progress)
-    with (out / "imitation.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=["epoch", "action_mse", "value_mse"])
-        writer.writeheader()
-        writer.writerows(history)
+    fields = ("epoch", "action_mse", "value_mse")
+    write_text(out / "imitation.csv",
+               csv_text([fields, *([row[f] for f in fields] for row in history)]))
     return history

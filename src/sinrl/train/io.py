@@ -20,6 +20,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.reward import RewardConfig
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
+from sinrl.files import replacing, write_json
 from sinrl.policies import NAMED_MODELS, GoalSeekingPolicy, ModelBasedPolicy, named_policy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
 from sinrl.train.algorithms import ALGORITHMS, get_algorithm, policy_kwargs, with_overrides
@@ -82,9 +83,10 @@ def save_policy(policy: torch.nn.Module, directory: str | Path, spec: dict[str, 
     directory.mkdir(parents=True, exist_ok=True)
     weights = directory / WEIGHTS
     state = {k: v.detach().contiguous().clone() for k, v in _module(policy).state_dict().items()}
-    save_file(state, str(weights))
+    with replacing(weights) as tmp:
+        save_file(state, str(tmp))
     full = {"format": FORMAT, **spec, "sha256": _sha256(weights)}
-    (directory / SPEC).write_text(json.dumps(full, indent=1))
+    write_json(directory / SPEC, full)
     return directory
 
 

@@ -30,7 +30,6 @@ A run folder matches the PPO algorithms': ``config.json``, ``training_curve.csv`
 from __future__ import annotations
 
 import copy
-import csv
 import math
 import time
 from collections import deque
@@ -46,7 +45,7 @@ from tqdm.auto import tqdm
 from sinrl.configs import check_types, from_mapping
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
 from sinrl.envs.vec_env import CrowdNavVecEnv
-from sinrl.files import write_json
+from sinrl.files import append_line, csv_text, write_json, write_text
 from sinrl.policies.model_based import ModelBasedPolicy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork, state_joint
 from sinrl.sim import SimConfig
@@ -190,8 +189,7 @@ class Curve:
         self.writer = CurveWriter(out / "training_curve.csv", total, start, progress)
         self.validation_path = out / "validation.csv"
         if not self.validation_path.exists():
-            with self.validation_path.open("w", newline="") as f:
-                csv.writer(f).writerow(VAL_FIELDS)
+            write_text(self.validation_path, csv_text([VAL_FIELDS]))
         self.board = SummaryWriter(str(out / "tb" / "sarl"))
         self.returns: deque[float] = deque(maxlen=100)
         self.lengths: deque[int] = deque(maxlen=100)
@@ -213,8 +211,7 @@ class Curve:
     def validation(self, steps: int, rates: dict[str, float]) -> None:
         for k, v in rates.items():
             self.board.add_scalar(f"validation/{k}", v, steps)
-        with self.validation_path.open("a", newline="") as f:
-            csv.writer(f).writerow([steps, *rates.values()])
+        append_line(self.validation_path, csv_text([[steps, *rates.values()]]))
 
     def close(self) -> None:
         self.writer.close()

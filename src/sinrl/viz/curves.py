@@ -13,9 +13,11 @@ from sinrl.viz.figures import pyplot, save_figure
 
 
 def read_curve(path: str | Path) -> dict[str, np.ndarray]:
-    """Columns of a ``training_curve.csv`` as float arrays."""
+    """Columns of a ``training_curve.csv`` as float arrays (an incomplete last row, from a
+    run killed while writing it, is left out)."""
     with Path(path).open() as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for r in csv.DictReader(f) if None not in r.values() and "" not in
+                r.values() and None not in r]
     return {k: np.array([float(r[k]) for r in rows]) for k in (rows[0] if rows else {})}
 
 

@@ -7,9 +7,12 @@ Goal %, Col. %, TO %, PV and DR (mean ± std).
 from __future__ import annotations
 
 import csv
+import io
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from sinrl.files import write_text
 
 COLUMNS = ("goal", "collision", "timeout", "pv", "dr")
 HEADERS = {"goal": "Goal (%)", "collision": "Col. (%)", "timeout": "TO (%)", "pv": "PV",
@@ -45,11 +48,11 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path,
     scenarios (``awareness``, ``n_agents``)."""
     fields = ["train_scenario", "algo", "eval_scenario", *extra, "seeds", "episodes"] + [
         f"{k}_{s}" for k in COLUMNS for s in ("mean", "std")]
-    with Path(path).open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-    return Path(path)
+    buffer = io.StringIO()
+    w = csv.DictWriter(buffer, fieldnames=fields, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(rows)
+    return write_text(path, buffer.getvalue())
 
 
 def markdown(rows: Sequence[dict[str, Any]]) -> str:
