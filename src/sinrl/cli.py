@@ -63,7 +63,8 @@ def _demo(args: argparse.Namespace) -> int:
     overrides = read_config(args.config)
     sim = sim_config(args, args.scenario, overrides.get("sim"))
     config = resolve_config("spiking-ppo-sd", args.scenario, args.seed, args.steps, None,
-                            sim.human_model, {**overrides, "sim": sim.to_dict()})
+                            sim.human_model, {**overrides, "sim": sim.to_dict()},
+                            args.threads)
     print(f"[1/4] training spiking-ppo-sd on {args.scenario} for {args.steps:,} steps")
     run = train_run(config, out / "model", progress=not args.no_progress, force=True)
     policy = load_policy(run)
@@ -145,7 +146,7 @@ def _train(args: argparse.Namespace) -> int:
     for seed in seeds:
         out = Path(args.out) / f"seed_{seed}" if args.seeds else Path(args.out)
         config = resolve_config(args.algo, args.scenario, seed, args.steps, args.n_envs,
-                                sim.human_model, overrides)
+                                sim.human_model, overrides, args.threads)
         print(f"training {args.algo} on {args.scenario}, seed {seed}, {args.steps:,} steps "
               f"-> {out}")
         train_run(config, out, resume=args.resume, progress=not args.no_progress,
@@ -290,8 +291,16 @@ def _add_episode_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sinrl", description=__doc__)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--threads", type=_positive_int, metavar="N",
+                        help="threads for numba, OpenMP and torch together (default: "
+                             "SINRL_THREADS, else the CPUs this process may use)")
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="train a small Spiking-PPO-SD, evaluate, render and "
+
+    def command(name: str, **kwargs) -> argparse.ArgumentParser:
+        return sub.add_parser(name, parents=[common], **kwargs)
+
+    demo = command("demo", help="train a small Spiking-PPO-SD, evaluate, render and "
                                        "estimate its energy under --out")
     demo.add_argument("--out", default="runs/demo")
     demo.add_argument("--scenario", default="circle_crossing", choices=SCENARIOS)
@@ -308,7 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     from sinrl.train.runner import TRAINABLE
 
-    train = sub.add_parser("train", help="train a policy (PPO algorithms or SARL)")
+    train = command("train", help="train a policy (PPO algorithms or SARL)")
     train.add_argument("--algo", required=True, choices=list(TRAINABLE))
     train.add_argument("--scenario", required=True, choices=SCENARIOS)
     train.add_argument("--seed", type=_seed, default=0)
@@ -328,14 +337,14 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--no-progress", action="store_true")
     train.set_defaults(func=_train)
 
-    ev = _add_episode_args(sub.add_parser("eval", help="evaluate a trained policy"))
+    ev = _add_episode_args(command("eval", help="evaluate a trained policy"))
     ev.set_defaults(func=_eval)
 
-    en = _add_episode_args(sub.add_parser(
+    en = _add_episode_args(command(
         "energy", help="energy per inference of a trained policy, 6 devices"))
     en.set_defaults(func=_energy)
 
-    re_ = sub.add_parser("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
+    re_ = command("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
     re_.add_argument("--model", required=True, help=MODEL_HELP)
     re_.add_argument("--scenario", required=True, choices=SCENARIOS)
     re_.add_argument("--seed", type=_seed, default=0)
@@ -344,7 +353,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_human_args(re_)
     re_.set_defaults(func=_render)
 
-    rp = sub.add_parser("report", help="evaluate all runs on all scenarios; tables, figures")
+    rp = command("report", help="evaluate all runs on all scenarios; tables, figures")
     rp.add_argument("runs", help="folder holding trained runs (searched recursively)")
     rp.add_argument("--out", required=True)
     rp.add_argument("--episodes", type=_positive_int, default=200)
@@ -359,7 +368,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)
 
-    rr = sub.add_parser("reproduce", help="train the paper's grid, then report")
+    rr = command("reproduce", help="train the paper's grid, then report")
     rr.add_argument("--budget", required=True, choices=["smoke", "full"])
     rr.add_argument("--out", default="runs/reproduce")
     rr.add_argument("--no-progress", action="store_true")
@@ -371,6 +380,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        from sinrl.train.threads import set_threads, thread_budget
+
+        set_threads(thread_budget(args.threads))
         return args.func(args)
     except (ValueError, FileNotFoundError) as err:
         parser.exit(2, f"sinrl {args.command}: error: {err}\n")

@@ -1,10 +1,27 @@
-from sinrl.train.threads import batch_threads
+import pytest
+
+from sinrl.train import threads
 
 
-def test_batch_threads_follow_omp_num_threads(monkeypatch):
+def test_the_budget_comes_from_the_option_the_environment_or_the_cpus(monkeypatch):
+    monkeypatch.delenv("SINRL_THREADS", raising=False)
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
-    assert batch_threads() == 2
+    assert threads.thread_budget() == threads.available_cpus() >= 1
     monkeypatch.setenv("OMP_NUM_THREADS", "1")
-    assert batch_threads() == 1
-    monkeypatch.setenv("OMP_NUM_THREADS", "lots")
-    assert batch_threads(3) == 3
+    assert threads.thread_budget() == 1
+    monkeypatch.setenv("SINRL_THREADS", "3")
+    assert threads.thread_budget() == 3 and threads.thread_budget(2) == 2
+    monkeypatch.setenv("SINRL_THREADS", "lots")
+    with pytest.raises(ValueError, match="SINRL_THREADS must be a positive integer"):
+        threads.thread_budget()
+    with pytest.raises(ValueError, match="threads must be a positive integer"):
+        threads.thread_budget(0)
+
+
+def test_the_cgroup_quota_caps_the_affinity(monkeypatch, tmp_path):
+    quota = tmp_path / "cpu.max"
+    monkeypatch.setattr(threads, "CGROUP_V2", quota)
+    quota.write_text("max 100000\n")
+    assert threads.cgroup_cpus() is None
+    quota.write_text("150000 100000\n")
+    assert threads.cgroup_cpus() == 1.5 and threads.available_cpus() == 1

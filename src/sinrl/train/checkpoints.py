@@ -38,7 +38,7 @@ KEEP = 3
 #: the default interval between checkpoints: whichever comes first
 CHECKPOINT_STEPS, CHECKPOINT_SECONDS = 100_000, 300.0
 #: settings that may change between a run and its resume
-RESUMABLE = ("steps", "versions")
+RESUMABLE = ("steps", "versions", "threads")
 PATTERN = re.compile(r"ckpt_(\d+)_steps")
 
 

@@ -9,9 +9,11 @@ Run folder::
     DIR/model.safetensors    final weights   } sinrl.load_policy(DIR)
     DIR/policy.json          how to rebuild  }
 
-Threads (PD): torch runs on one thread while collecting rollouts (small batches are slower
-on two) and on :func:`~sinrl.train.threads.batch_threads` (2) during PPO updates (large
-batched matmuls); the simulator's numba kernels use every core.
+Threads (PD): the run's thread budget (``config["threads"]``: ``--threads``, else
+``SINRL_THREADS``, else the CPUs the process may use, :mod:`sinrl.train.threads`) goes to the
+simulator's and the neurons' numba kernels and to torch during PPO updates (large batched
+matmuls); torch runs on one thread while collecting rollouts (small batches are slower on
+two).
 """
 
 from __future__ import annotations
@@ -56,7 +58,7 @@ from sinrl.train.curriculum import CurriculumCallback, CurriculumConfig
 from sinrl.train.imitation import IMITATION_SEED_OFFSET, ImitationConfig, imitate
 from sinrl.train.io import save_policy
 from sinrl.train.sarl import SarlTrainConfig, train_sarl
-from sinrl.train.threads import batch_threads, torch_threads
+from sinrl.train.threads import batch_threads, set_threads, thread_budget, torch_threads
 
 #: every algorithm ``sinrl train --algo`` accepts
 TRAINABLE = (*ALGORITHMS, "sarl")
@@ -97,7 +99,8 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int | None,
-                   human_model: str, overrides: dict[str, Any] | None) -> dict[str, Any]:
+                   human_model: str, overrides: dict[str, Any] | None,
+                   threads: int | None = None) -> dict[str, Any]:
     """Every setting of a run, validated; JSON-ready. ``algo`` is a PPO algorithm or
     ``sarl`` (whose sections are ``sarl`` and ``sarl_train`` instead of ``ppo``)."""
     check_choice("algo", algo, TRAINABLE)
@@ -121,8 +124,8 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
     reward = RewardConfig.from_dict(section("reward"))
     obs = ObservationConfig.from_dict(section("obs"))
     common = {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
-              "sim": sim.to_dict(), "reward": reward.to_dict(), "obs": asdict(obs),
-              "versions": versions()}
+              "threads": thread_budget(threads), "sim": sim.to_dict(),
+              "reward": reward.to_dict(), "obs": asdict(obs), "versions": versions()}
     if algo == "sarl":
         train = section("sarl_train")
         if n_envs is not None:
@@ -276,6 +279,7 @@ def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
     """
     checkpoints.interval(checkpoint_every)
     check_seed(config["seed"])
+    set_threads(config.get("threads") or thread_budget())
     out = prepare_run_folder(out, resume, force)
     if config["algo"] == "sarl":
         return train_sarl(config, out, resume, progress, checkpoint_every)
