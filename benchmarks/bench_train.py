@@ -12,11 +12,23 @@ model's median rate and the median of its per-round ratio to the MLP measured in
 round.
 
     python benchmarks/bench_train.py [--json] [--steps N] [--rounds R] [--out FILE]
+
+``--contention`` measures how trainings share the machine instead: Spiking-PPO-SD trains
+``--steps`` steps in a subprocess alone, then two identical trainings at once, then one
+beside a plain CPU-bound process (a Python busy loop), each process warmed up before a
+common start; the table gives each training's env-steps/s and its fraction of the alone
+speed (a fair share of two cores is 50 %). ``--threads N`` is passed to every training
+(default: each picks its own budget, as ``sinrl train`` does).
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import multiprocessing
+import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -36,7 +48,8 @@ from sinrl.train.runner import build_model, learn
 def sinrl_trainer(algo: str, root: Path) -> Callable[[int], int]:
     """A warmed-up ``sinrl`` run of ``algo``; calling it trains ``steps`` more (whole
     rollouts) and returns the steps it took."""
-    config = resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca", None)
+    config = resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca",
+                            {"imitation": {"episodes": 0}})
     out = root / algo
     model, _ = build_model(config, out)
     model.learn(model.n_steps * model.n_envs)  # warm-up: compiled kernels, allocations
@@ -72,12 +85,75 @@ def rate(train: Callable[[int], int], steps: int) -> float:
     return taken / (time.perf_counter() - start)
 
 
+def single(steps: int, threads: int | None, barrier: Path) -> None:
+    """One contender of ``--contention``: warm up, wait for the start, train, print the rate."""
+    from sinrl.train.threads import set_threads, thread_budget
+
+    budget = set_threads(thread_budget(threads))
+    with tempfile.TemporaryDirectory() as tmp:
+        train = sinrl_trainer("spiking-ppo-sd", Path(tmp))
+        (barrier / f"ready_{os.getpid()}").touch()
+        while not (barrier / "go").exists():
+            time.sleep(0.01)
+        print(json.dumps({"rate": rate(train, steps), "threads": budget}), flush=True)
+
+
+def busy_loop() -> None:
+    while True:
+        pass
+
+
+def contention(steps: int, threads: int | None) -> dict:
+    """Alone, two at once, beside a busy loop: each training's rate and fraction."""
+    script = [sys.executable, __file__, "--single", "--steps", str(steps)] + (
+        ["--threads", str(threads)] if threads else [])
+
+    def run(trainings: int, hogs: int) -> list[dict]:
+        with tempfile.TemporaryDirectory() as barrier:
+            procs = [subprocess.Popen([*script, "--barrier", barrier], stdout=subprocess.PIPE,
+                                      text=True) for _ in range(trainings)]
+            while len(list(Path(barrier).glob("ready_*"))) < trainings:
+                time.sleep(0.05)
+            hog = [multiprocessing.Process(target=busy_loop, daemon=True) for _ in range(hogs)]
+            for h in hog:
+                h.start()
+            (Path(barrier) / "go").touch()
+            out = [json.loads(p.communicate()[0].strip().splitlines()[-1]) for p in procs]
+            for h in hog:
+                h.terminate()
+            return out
+
+    alone = run(1, 0)[0]
+    cases = {"alone": [alone], "two at once": run(2, 0), "beside a busy loop": run(1, 1)}
+    return {name: [{"env_steps_per_s": round(r["rate"], 1), "threads": r["threads"],
+                    "fraction_of_alone": round(r["rate"] / alone["rate"], 3)} for r in rs]
+            for name, rs in cases.items()}
+
+
 def main(argv: list[str] | None = None) -> dict:
     cli = parser(__doc__)
     cli.add_argument("--steps", type=int, default=32_768,
                      help="steps per model per round (8 SD rollouts of 256 x 16)")
     cli.add_argument("--rounds", type=int, default=5)
+    cli.add_argument("--contention", action="store_true",
+                     help="alone / two at once / beside a busy loop (Spiking-PPO-SD)")
+    cli.add_argument("--threads", type=int, help="--contention: each training's budget")
+    cli.add_argument("--single", action="store_true", help=argparse.SUPPRESS)
+    cli.add_argument("--barrier", type=Path, help=argparse.SUPPRESS)
     args = cli.parse_args(argv)
+    if args.single:
+        single(args.steps, args.threads, args.barrier)
+        return {}
+    if args.contention:
+        result = contention(args.steps, args.threads)
+        print("| case | training | threads | env-steps/s | fraction of alone |")
+        print("|---|---:|---:|---:|---:|")
+        for case, rows in result.items():
+            for k, r in enumerate(rows):
+                print(f"| {case} | {k + 1} | {r['threads']} | {r['env_steps_per_s']:,.0f} | "
+                      f"{100 * r['fraction_of_alone']:.0f} % |")
+        return emit({"contention": result, "steps": args.steps, "threads": args.threads},
+                    args)
     with tempfile.TemporaryDirectory() as tmp:
         # the MLP first in every round, right before the spiking SD run it is compared with
         trainers = {"sb3-mlp": mlp_trainer()}
