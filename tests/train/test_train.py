@@ -251,3 +251,38 @@ def test_a_folder_holding_a_run_needs_resume_or_force(tmp_path, capsys):
     assert json.loads((run / "policy.json").read_text())["seed"] == 1
     assert (run / "notes.txt").read_text() == "mine"  # --force deletes run files only
     assert len((run / "training_curve.csv").read_text().splitlines()) == 2  # a fresh curve
+
+
+@pytest.mark.parametrize("spec_text, message", [
+    ("{broken", "policy.json is not valid JSON"),
+    ('{"format": "sinrl-policy-v1", "algo": "spiking-ppo-sd", "obs_config": {}}',
+     "has no sha256"),
+])
+def test_cli_names_the_broken_model_file(trained, tmp_path, capsys, spec_text, message):
+    import shutil
+
+    run = shutil.copytree(trained["spiking-ppo-sd"], tmp_path / "m")
+    (run / "policy.json").write_text(spec_text)
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "--model", str(run), "--scenario", "random", "--out",
+              str(tmp_path / "e"), "--no-progress"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and message in err and str(run) in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_cli_resume_with_other_settings_lists_them(tmp_path, capsys):
+    cfg = tmp_path / "small.json"
+    cfg.write_text(json.dumps(SMALL))
+    base = ["train", "--algo", "spiking-ppo-sd", "--steps", "128", "--config", str(cfg),
+            "--out", str(tmp_path / "run"), "--no-progress"]
+    assert main([*base, "--scenario", "random"]) == 0
+    spec = (tmp_path / "run/policy.json").read_text()
+    with pytest.raises(SystemExit) as exc:
+        main([*base, "--scenario", "circle_crossing", "--resume"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "scenario ('random' -> 'circle_crossing')" in err
+    with pytest.raises(SystemExit):
+        main([*base, "--scenario", "random"])  # neither --resume nor --force
+    assert "already holds a run" in capsys.readouterr().err
+    assert (tmp_path / "run/policy.json").read_text() == spec  # nothing lost
