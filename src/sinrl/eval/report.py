@@ -21,6 +21,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -66,7 +67,9 @@ def find_runs(root: str | Path, skipped: list[tuple[Path, str]] | None = None) -
     from sinrl.train import load_policy
 
     runs = []
-    for spec_path in sorted(Path(root).rglob("policy.json")):
+    found = [Path(folder) / "policy.json" for folder, _, files in
+             os.walk(root, followlinks=True) if "policy.json" in files]  # links to runs too
+    for spec_path in sorted(found):
         try:
             spec = load_policy(spec_path.parent).spec
             if spec.get("trained_on") not in SCENARIOS:

@@ -29,10 +29,17 @@ def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
     return f"{mean:.2f}" + (f"{pm}{std:.2f}" if entry["seeds"] > 1 else "")
 
 
+def _scenarios(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The evaluation scenarios of ``rows`` in the paper's order."""
+    from sinrl.sim import SCENARIOS
+
+    found = {r["eval_scenario"] for r in rows}
+    return [s for s in SCENARIOS if s in found] + sorted(found - set(SCENARIOS))
+
+
 def _grid(rows: Sequence[dict[str, Any]]) -> tuple[list[tuple[str, str]], list[str]]:
     keys = sorted({(r["train_scenario"], r["algo"]) for r in rows})
-    evals = sorted({r["eval_scenario"] for r in rows})
-    return keys, evals
+    return keys, _scenarios(rows)
 
 
 def _lookup(rows, train, algo, ev):
@@ -103,7 +110,7 @@ def robustness_markdown(rows: Sequence[dict[str, Any]]) -> str:
     order = {p: k for k, p in enumerate(ROBUSTNESS_PRESETS)}
     keys = sorted({(r["train_scenario"], r["algo"], r["awareness"]) for r in rows},
                   key=lambda k: (k[0].startswith("none"), k[0], k[1], order.get(k[2], 99)))
-    evals = sorted({r["eval_scenario"] for r in rows})
+    evals = _scenarios(rows)
     head = ["approach", "training scenario", "awareness", "seeds"] + [
         f"{ev.replace('_', ' ')}: Goal / Col. / TO / PV" for ev in evals]
     lines = ["| " + " | ".join(head) + " |", "|---|---|---|---:|" + "---|" * len(evals)]
