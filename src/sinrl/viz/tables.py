@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from sinrl.files import write_text
+from sinrl.sim import SCENARIOS
+from sinrl.sim.awareness import ROBUSTNESS_PRESETS
 
 COLUMNS = ("goal", "collision", "timeout", "pv", "dr")
 HEADERS = {"goal": "Goal (%)", "collision": "Col. (%)", "timeout": "TO (%)", "pv": "PV",
@@ -31,8 +33,6 @@ def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
 
 def _scenarios(rows: Sequence[dict[str, Any]]) -> list[str]:
     """The evaluation scenarios of ``rows`` in the paper's order."""
-    from sinrl.sim import SCENARIOS
-
     found = {r["eval_scenario"] for r in rows}
     return [s for s in SCENARIOS if s in found] + sorted(found - set(SCENARIOS))
 
@@ -105,8 +105,6 @@ def _outcome(entry: dict[str, Any]) -> str:
 def robustness_markdown(rows: Sequence[dict[str, Any]]) -> str:
     """Rows (approach, training scenario, awareness preset) x evaluation scenarios, each
     cell ``Goal / Col. / TO (%) / PV`` (means over seeds)."""
-    from sinrl.sim.awareness import ROBUSTNESS_PRESETS
-
     order = {p: k for k, p in enumerate(ROBUSTNESS_PRESETS)}
     keys = sorted({(r["train_scenario"], r["algo"], r["awareness"]) for r in rows},
                   key=lambda k: (k[0].startswith("none"), k[0], k[1], order.get(k[2], 99)))
