@@ -1,4 +1,4 @@
-"""Observation layout, ordering, padding and history (SPEC §3)."""
+"""Observation layout, ordering, padding and history (docs/decisions.md, Observation)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Reward terms on hand-built states (SPEC §4)."""
+"""Reward terms on hand-built states (docs/decisions.md, Reward)."""
 
 import numpy as np
 import pytest

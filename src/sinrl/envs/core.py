@@ -113,7 +113,7 @@ class CrowdNavCore:
         return StepResult(self.observe(), reward, events, terms)
 
     def episode_metrics(self, env: int, event: int) -> dict[str, Any]:
-        """End-of-episode metrics of environment ``env`` (SPEC §7).
+        """End-of-episode metrics of environment ``env`` (docs/decisions.md, Evaluation).
 
         ``distance_ratio`` is the path length over the shortest path that ends the episode,
         ``start-goal distance - goal_tolerance`` (PD: a straight drive scores 1.0);

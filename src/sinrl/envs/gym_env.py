@@ -21,7 +21,7 @@ from sinrl.sim import EVENT_NAMES, RUNNING, TIMEOUT, AwarenessMix, SimConfig
 
 
 class CrowdNavEnv(gym.Env):
-    """Socially integrated robot navigation among humans (SPEC §1-4).
+    """Socially integrated robot navigation among humans (docs/decisions.md).
 
     Args:
         scenario: ``circle_interaction``, ``circle_crossing`` or ``random``.

@@ -1,4 +1,5 @@
-"""The robot's observation (paper Appendix A, SPEC §3) as one flat float32 vector.
+"""The robot's observation as one flat float32 vector (paper Appendix A;
+``docs/decisions.md``, Observation).
 
 Layout of one observation, ``D = 6 + H * F + H`` values, ``H = max_humans``,
 ``F = 2 + 5 (k + 1)``:

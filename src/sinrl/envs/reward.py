@@ -1,4 +1,5 @@
-"""The socially integrated reward ``R_t = R_Nav + R_SA`` (paper Appendix B, SPEC §4).
+"""The socially integrated reward ``R_t = R_Nav + R_SA`` (paper Appendix B;
+``docs/decisions.md``, Reward).
 
 ``R_Nav`` is exactly one of: ``+R_g`` on goal, ``-R_c`` on collision, ``-R_time`` on timeout,
 otherwise ``+R_gd1 |Δd_g|`` when the robot got closer to its goal and ``-R_gd2 |Δd_g|`` when

@@ -1,4 +1,4 @@
-"""Energy per inference on six devices (paper §"Energy Calculation", SPEC §8).
+"""Energy per inference on six devices (paper §"Energy Calculation", docs/decisions.md, Energy).
 
 ``E = N_synops E_synop + N_neuron_updates E_neuron``, with neuromorphic synaptic operations
 (events × fan-out) on event-driven devices and conventional ones (every connection, every

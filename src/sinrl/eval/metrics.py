@@ -1,4 +1,4 @@
-"""Evaluation metrics computed from recorded trajectories (SPEC §7).
+"""Evaluation metrics computed from recorded trajectories (docs/decisions.md, Evaluation).
 
 * Goal / Collision / Timeout: percentages of episodes.
 * PV: proxemic violations, the (step, human) pairs where the robot enters a zone

@@ -1,4 +1,4 @@
-"""Model-based robot policies: the robot plans with the simulator's human models (SPEC §1).
+"""Model-based robot policies: the robot plans with the simulator's human models.
 
 :class:`ModelBasedPolicy` ``("orca" | "sfm")`` computes the velocity the motion model would
 give the robot (agent 0) toward its goal at ``v_pref``, from what a robot can observe: the

@@ -1,4 +1,4 @@
-"""Configuration of the crowd simulator (SPEC §1–2).
+"""Configuration of the crowd simulator (docs/decisions.md, Simulation and Scenarios).
 
 Every project decision (PD) of the specification is a field here with its default, so a run's
 saved config records it. Configs are validated when built: a bad value raises ``ValueError``
@@ -64,7 +64,7 @@ def check_interval(name: str, interval: tuple[float, float], low: float = 0.0) -
 
 @dataclass(frozen=True)
 class OrcaConfig:
-    """ORCA parameters (CrowdNav's values, SPEC §1)."""
+    """ORCA parameters (CrowdNav's values)."""
 
     neighbor_dist: float = 10.0
     max_neighbors: int = 10

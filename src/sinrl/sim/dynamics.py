@@ -1,6 +1,6 @@
 """One batched simulation step: ``step(state, command, config) -> (state, events)``.
 
-Order inside a step (all envs at once, SPEC §1):
+Order inside a step (all envs at once, docs/decisions.md, Simulation):
 
 1. every human picks a new velocity with its motion model (``orca`` or ``sfm``) from the
    current state, the robot's current velocity included (simultaneous decisions);

@@ -7,9 +7,9 @@ only, no static obstacles): the ``max_neighbors`` nearest agents within ``neighb
 one ORCA half-plane each, then linear programs 2 and 3 find the velocity closest to the
 preferred one. ``pyrvo`` is the test oracle (``tests/sim/test_orca.py``).
 
-Social extension (SPEC §1): agent ``i`` avoids agent ``j`` with the combined radius
-``r_i + r_prox_i + r_j``, so every human keeps its own proxemic radius; with ``r_prox = 0`` it
-is plain ORCA.
+Social extension (``docs/decisions.md``, Simulation): agent ``i`` avoids agent ``j`` with the
+combined radius ``r_i + r_prox_i + r_j``, so every human keeps its own proxemic radius; with
+``r_prox = 0`` it is plain ORCA.
 
 Awareness of the robot (:mod:`sinrl.sim.awareness`): human ``i`` takes the share
 ``c = awareness[e, i]`` of the avoidance toward the robot (agent 0) instead of RVO2's fixed

@@ -1,4 +1,5 @@
-"""The three scenarios of the paper (SPEC §2): start, goal and per-agent parameters.
+"""The three scenarios of the paper: start, goal and per-agent parameters
+(``docs/decisions.md``, Scenarios).
 
 Every layout is drawn from a block of uniform numbers ``u`` that the caller takes from the
 environment's own generator, so one seed gives one layout whatever the batch around it. The

@@ -1,4 +1,5 @@
-"""Batched social force model (Helbing & Molnár 1995, circular repulsion; SPEC §1).
+"""Batched social force model (Helbing & Molnár 1995, circular repulsion;
+``docs/decisions.md``, Simulation).
 
 Hand-written in numba for the same reason as :mod:`sinrl.sim.orca`: the maintained
 implementations (e.g. PySocialForce) step one scene at a time in Python. Each human ``i`` is

@@ -28,7 +28,7 @@ class CrowdState:
         start_dist: ``(E,)`` straight-line start-goal distance of the robot.
         path_length: ``(E,)`` distance the robot travelled.
         min_gap: ``(E,)`` smallest body-edge distance robot-human seen (swept).
-        pv_count: ``(E,)`` proxemic-violation entries (SPEC §7).
+        pv_count: ``(E,)`` proxemic-violation entries (docs/decisions.md, Evaluation).
         inside: ``(E, N)`` whether the robot is inside human ``i``'s proxemic zone.
         speed_dev_sum, speed_dev_n: ``(E,)`` sum and count of ``| |v_i| - v_pref_i |`` over
             humans within the interaction radius (not yet at their goal), per step.

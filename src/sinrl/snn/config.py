@@ -1,4 +1,5 @@
-"""Configuration of the spiking networks, with the paper's neuron parameters (SPEC §5-6)."""
+"""Configuration of the spiking networks, with the paper's neuron parameters
+(``docs/decisions.md``, Spiking neurons and Networks)."""
 
 from __future__ import annotations
 

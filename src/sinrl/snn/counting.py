@@ -1,4 +1,4 @@
-"""Event counting on the deployed spiking path, for the energy estimate (SPEC §8).
+"""Event counting on the deployed spiking path, for the energy estimate (docs/decisions.md, Energy).
 
 Forward hooks record every block's output during one batched inference. Layer ``l`` is the
 output of block ``l`` (for CUBA, whose input is injected as current, layer 0 is the input

@@ -7,7 +7,8 @@ the sigma-delta kernels, ``(T, N)`` (``N`` = batch × features) for the leaky in
 the fused CUBA layer. Each kernel that the PPO update's batches use has a ``*_parallel`` twin
 over numba's threads; :func:`split_run` picks one. The
 inner loops run over contiguous neurons without branches, so LLVM vectorizes them (about 6×
-faster than the branching version). Each function mirrors one formula of SPEC §5.
+faster than the branching version). Each function mirrors one formula of the neurons
+(``docs/decisions.md``, Spiking neurons).
 """
 
 from __future__ import annotations

@@ -6,10 +6,11 @@ with ``H_in = 6 + F``. Padding slots come last (the observation sorts humans clo
 causal spiking layers leave the valid bins untouched by padding; every decoder averages over
 valid bins only.
 
-CUBA delay (SPEC §6, PD): each :class:`~sinrl.snn.blocks.CubaDense` shifts its output by one
-bin, so with ``L`` such blocks in the path the actor's output for the first human appears at
-bin ``L``. ``stack_agents`` appends ``L`` empty bins after the last human and the decoders
-average over bins ``[L, L + n_valid)``, the bins whose values carry every valid human's input.
+CUBA delay (``docs/decisions.md``, Networks): each :class:`~sinrl.snn.blocks.CubaDense`
+shifts its output by one bin, so with ``L`` such blocks in the path the actor's output for the
+first human appears at bin ``L``. ``stack_agents`` appends ``L`` empty bins after the last
+human and the decoders average over bins ``[L, L + n_valid)``, the bins whose values carry
+every valid human's input.
 SD blocks have no delay (``L = 0``).
 """
 

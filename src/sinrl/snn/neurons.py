@@ -1,4 +1,5 @@
-"""CUBA and sigma-delta neurons with lava-dl SLAYER semantics (SPEC §5), in PyTorch.
+"""CUBA and sigma-delta neurons with lava-dl SLAYER semantics, in PyTorch
+(``docs/decisions.md``, Spiking neurons).
 
 lava-dl, whose conventions the paper's neuron parameters use, is archived and does not install
 on Python 3.11, so the neurons are implemented here and checked against golden vectors made
