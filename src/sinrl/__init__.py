@@ -1,12 +1,10 @@
 """SINRL: socially integrated robot navigation in crowds with spiking neural networks."""
 
-import os
+from sinrl._runtime import configure_process
 
-# OpenMP threads that wait sleep instead of spinning, unless the user says otherwise: set
-# before numba's and torch's OpenMP runtimes load, which read it once (docs/threads.md:
-# beside a busy process a run kept 81-86 % of its speed spinning, 104-122 % sleeping; alone
-# one thread is as fast either way).
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# before numba's and torch's OpenMP runtimes load: sleeping OpenMP waits, an allocator that
+# keeps freed memory (sinrl/_runtime.py, docs/threads.md)
+configure_process()
 
 from sinrl._version import __version__  # noqa: E402
 from sinrl.envs import ENV_IDS, make_vec_env, register_envs  # noqa: E402

@@ -338,6 +338,8 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except (ValueError, FileNotFoundError) as err:
         parser.exit(2, f"sinrl {args.command}: error: {err}\n")
+    except FloatingPointError as err:  # a run that diverged: not bad input, no traceback
+        parser.exit(1, f"sinrl {args.command}: error: {err}\n")
 
 
 if __name__ == "__main__":

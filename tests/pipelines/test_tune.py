@@ -44,7 +44,9 @@ def study_of(files):
 
 def test_two_workers_share_one_study_and_best_json_trains(files, tmp_path):
     command = [sys.executable, "-m", "sinrl.cli"]
-    workers = [subprocess.Popen([*command, *tune_args(files, tmp_path / f"w{k}")],
+    # no pruner: which trials a median pruner stops depends on the workers' interleaving
+    workers = [subprocess.Popen([*command, *tune_args(files, tmp_path / f"w{k}",
+                                                      extra=("--pruner", "none"))],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
                for k in range(2)]
     for w in workers:
@@ -95,6 +97,8 @@ def test_a_killed_worker_leaves_the_study_usable(files, tmp_path):
             continue
         if study.get_trials(states=(TrialState.RUNNING,)):
             break
+    # Optuna only fails trials that have sent a heartbeat: let the first one (1 s) arrive
+    time.sleep(2.5)
     os.kill(worker.pid, signal.SIGKILL)
     worker.wait()
     time.sleep(3)  # the heartbeat (1 s) is stale after the grace period (2 s)

@@ -26,6 +26,16 @@ def observation_batch():
     return _observation_batch
 
 
+@pytest.fixture(scope="module")
+def batch(observation_batch):
+    """24 observations, some with fewer humans (padding), one with none."""
+    robot, humans, mask = observation_batch(24, seed=4, steps=8)
+    mask = mask.clone()
+    mask[:6, 4:] = 0
+    mask[6] = 0
+    return robot, humans * mask[:, :, None], mask
+
+
 def _observation_batch(n_envs: int, seed: int, steps: int):
     env = sinrl.make_vec_env("random", n_envs, seed=seed)
     obs = env.reset()

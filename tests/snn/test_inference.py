@@ -15,15 +15,6 @@ from sinrl.snn.networks import SpikingActor, decode_features, valid_window
 OBS = ObservationConfig()
 
 
-@pytest.fixture(scope="module")
-def batch(observation_batch):
-    robot, humans, mask = observation_batch(24, seed=4, steps=8)
-    mask = mask.clone()
-    mask[:6, 4:] = 0  # fewer humans (padding) in some samples, none in one
-    mask[6] = 0
-    return robot, humans * mask[:, :, None], mask
-
-
 def trained_like_actor(seed=0, **config):
     """An SD actor with nonzero biases and a readout that is not all zeros."""
     torch.manual_seed(seed)
@@ -94,8 +85,6 @@ def test_policy_uses_the_lean_path_only_with_frozen_weights_and_no_autograd(batc
             assert policy._lean_latents(obs) is not None
             lean = (policy.get_distribution(obs).distribution.mean, policy.predict_values(obs))
             actions, values, log_prob = policy(obs, deterministic=True)
-    with frozen_weights(policy):
-        assert policy._lean_latents(obs) is None  # autograd on: the blocks run
     torch.testing.assert_close(lean[0], blocks[0], atol=1e-5, rtol=1e-5)
     torch.testing.assert_close(lean[1], blocks[1], atol=1e-5, rtol=1e-5)
     torch.testing.assert_close(actions, blocks[0])

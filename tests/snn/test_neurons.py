@@ -134,13 +134,14 @@ rng = np.random.default_rng(0)
 x = rng.normal(0, 0.4, (7, 67, 33)).astype(np.float32)
 bias = rng.normal(0, 0.1, 33).astype(np.float32)
 skip = np.empty((0, 0, 0), np.float32)
+weights, vec = rng.random((7, 67)).astype(np.float32), x[0] * 2  # a decoder's gradient
 out = []
 for parallel in (False, True):
     ev, act = np.empty_like(x), np.empty(x.shape, np.uint8)
     args = (x, bias, np.float32(0.14), True, True, ev, act, skip)
     kernels.sd_forward_parallel(*args, 2) if parallel else kernels.sd_forward(*args)
     gx = np.empty_like(x)
-    back = (x, act, True, gx)
+    back = (x, act, True, gx, weights, vec)
     kernels.sd_backward_parallel(*back, 2) if parallel else kernels.sd_backward(*back)
     out.append((ev, act, gx))
 assert all(np.array_equal(a, b) for a, b in zip(*out)), "SD: parallel != serial"

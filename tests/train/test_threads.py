@@ -47,3 +47,37 @@ def test_waiting_openmp_threads_sleep_unless_the_user_says_otherwise(given, expe
                           "print(os.environ['OMP_WAIT_POLICY'])"], env=env, check=True,
                          capture_output=True, text=True).stdout.strip()
     assert out == expected
+
+
+MALLOC_PROBE = """
+import ctypes, resource, sinrl, torch
+torch.set_num_threads(1)
+for _ in range(3):  # warm: the allocator's first growth
+    [torch.empty(300_000).fill_(1.0) for _ in range(8)]
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(50):
+    [torch.empty(300_000).fill_(1.0) for _ in range(8)]  # ~1.2 MB buffers, freed each round
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+@pytest.mark.skipif(not __import__("sys").platform.startswith("linux"), reason="glibc only")
+@pytest.mark.parametrize("user_setting", [False, True])
+def test_the_allocator_keeps_freed_memory_unless_the_user_tunes_it(user_setting):
+    import os
+    import subprocess
+    import sys
+
+    from sinrl._runtime import user_sets_malloc
+
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    env.pop("GLIBC_TUNABLES", None)
+    if user_setting:
+        env["MALLOC_TOP_PAD_"] = "0"
+    assert user_sets_malloc(env) == user_setting
+    assert user_sets_malloc({"GLIBC_TUNABLES": "glibc.malloc.trim_threshold=1"})
+    faults = int(subprocess.run([sys.executable, "-c", MALLOC_PROBE], env=env, check=True,
+                                capture_output=True, text=True).stdout.strip())
+    # kept memory: reused pages, no fresh faults; glibc's adaptive default with this setting
+    # of the user's maps and unmaps the buffers (hundreds of faults a round)
+    assert (faults > 1000) if user_setting else (faults < 200)

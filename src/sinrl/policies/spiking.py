@@ -18,6 +18,7 @@ operations); the PPO update runs the blocks.
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -37,6 +38,7 @@ from sinrl.snn.networks import (
     stack_agents,
     valid_window,
 )
+from sinrl.snn.sd_path import fused_blocks, sd_path
 
 
 def trim_padding(humans: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -170,20 +172,37 @@ class SpikingActorCriticPolicy(ActorCriticPolicy):
             return super().predict_values(obs)
         return self.value_net(lean[1])
 
+    def evaluate_actions(self, obs: torch.Tensor, actions: torch.Tensor
+                         ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+        lean = self._lean_latents(obs)
+        if lean is None:
+            return super().evaluate_actions(obs, actions)
+        distribution = self._get_action_dist_from_latent(lean[0])
+        return (self.value_net(lean[1]), distribution.log_prob(actions),
+                distribution.entropy())
+
     def _lean_latents(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
-        """``(action mean, critic latent)`` by :class:`~sinrl.snn.inference.SDInference`, or
-        ``None`` where the blocks must run: autograd on, CUBA neurons, or weights not frozen
-        (:func:`~sinrl.snn.blocks.frozen_weights`: a rollout, an evaluation)."""
-        plan = self._inference_plan()
-        if plan is None:
-            return None
+        """``(action mean, critic latent)`` of an SD policy without the blocks: while autograd
+        is on (the PPO update), the fused path :func:`~sinrl.snn.sd_path.sd_path`; while the
+        weights are frozen (:func:`~sinrl.snn.blocks.frozen_weights`: a rollout, an
+        evaluation), :class:`~sinrl.snn.inference.SDInference`. ``None`` where the blocks
+        must run (CUBA neurons, a learnable threshold, inference with unfrozen weights)."""
         extractor = self.features_extractor
+        if torch.is_grad_enabled():
+            sfe, san = list(extractor.sfe.blocks), list(self.mlp_extractor.san.blocks)
+            if not fused_blocks(sfe, san):
+                return None
+            path = partial(sd_path, sfe, san)
+        else:
+            path = self._inference_plan()
+            if path is None:
+                return None
         robot, humans, mask = split_observation(obs.float(), extractor.obs_config)
-        mean, decoded = plan(robot, humans, mask)
+        mean, decoded = path(robot, humans, mask)
         return mean, self.mlp_extractor.critic(decoded)
 
     def _inference_plan(self) -> SDInference | None:
-        if torch.is_grad_enabled() or self.features_extractor.snn_config.neuron != "sd":
+        if self.features_extractor.snn_config.neuron != "sd":
             return None
         sfe, san = self.features_extractor.sfe.blocks, self.mlp_extractor.san.blocks
         if self._synapses is None:

@@ -76,39 +76,56 @@ def sd_forward_parallel(x, bias, theta, accumulate, quantized, events, active, d
                          c * per, min(rows, (c + 1) * per))
 
 
-def _sd_backward_rows(grad, active, accumulate, grad_x, lo, hi):
+def _sd_backward_bin(gt, w, vr, nxt, acc, active, accumulate, out):
+    """One bin of :func:`_sd_backward_rows`; its incoming gradient is ``gt + w * vr``."""
+    for k in range(out.shape[0]):
+        g = gt[k] + w * vr[k]
+        h = g - nxt[k]
+        nxt[k] = g
+        if accumulate:
+            acc[k] += h * np.float32(active[k])
+            out[k] = acc[k]
+        else:
+            out[k] = h
+
+
+def _sd_backward_rows(grad, active, accumulate, grad_x, lo, hi, weights, vec):
     """Sigma-delta backward of batch rows ``[lo, hi)`` (see :func:`sd_backward`)."""
-    steps, _, n = grad.shape
+    steps, _, n = grad_x.shape
+    has_grad = grad.shape[0] == steps
+    has_vec = weights.shape[0] == steps
+    zero = np.float32(0.0)
     acc = np.zeros(n, np.float32)
     nxt = np.zeros(n, np.float32)
+    zeros = np.zeros(n, np.float32)  # stands in for a missing part of the gradient
+    no_mask = np.zeros(n, np.uint8)  # without accumulation there is no ReLU mask
     for r in range(lo, hi):
-        acc[:] = np.float32(0.0)
-        nxt[:] = np.float32(0.0)
+        acc[:] = zero
+        nxt[:] = zero
+        vr = vec[r] if has_vec else zeros
         for t in range(steps - 1, -1, -1):
-            gt, out = grad[t, r], grad_x[t, r]
-            for k in range(n):
-                h = gt[k] - nxt[k]
-                nxt[k] = gt[k]
-                if accumulate:
-                    acc[k] += h * np.float32(active[t, r, k])
-                    out[k] = acc[k]
-                else:
-                    out[k] = h
+            _sd_backward_bin(grad[t, r] if has_grad else zeros,
+                             weights[t, r] if has_vec else zero, vr, nxt, acc,
+                             active[t, r] if accumulate else no_mask, accumulate,
+                             grad_x[t, r])
 
 
-def sd_backward(grad, active, accumulate, grad_x):
+def sd_backward(grad, active, accumulate, grad_x, weights, vec):
     """Straight-through delta (``g[t] - g[t+1]``), ReLU mask, then reverse cumsum for sigma;
-    ``(T, R, F)`` arrays, one batch row at a time."""
-    _sd_backward_rows(grad, active, accumulate, grad_x, 0, grad.shape[1])
+    ``(T, R, F)`` arrays, one batch row at a time. The incoming gradient is
+    ``g = grad + weights[t, r] * vec[r]``: ``weights`` ``(T, R)`` and ``vec`` ``(R, F)`` carry
+    a decoder's gradient (an average over time bins) without a ``(T, R, F)`` array for it;
+    pass ``(0, 0, 0)`` for ``grad`` or ``(0, 0)`` for ``weights`` to leave a part out."""
+    _sd_backward_rows(grad, active, accumulate, grad_x, 0, grad_x.shape[1], weights, vec)
 
 
-def sd_backward_parallel(grad, active, accumulate, grad_x, parts):
+def sd_backward_parallel(grad, active, accumulate, grad_x, weights, vec, parts):
     """:func:`sd_backward` with the batch rows split in ``parts`` over numba's threads."""
-    rows = grad.shape[1]
+    rows = grad_x.shape[1]
     per = (rows + parts - 1) // parts
     for c in numba.prange(parts):
         _sd_backward_rows(grad, active, accumulate, grad_x, c * per,
-                          min(rows, (c + 1) * per))
+                          min(rows, (c + 1) * per), weights, vec)
 
 
 def leaky_forward(x, keep, limit, quantized, out):
@@ -254,6 +271,7 @@ def cuba_backward_parallel(grad, surrogate, keep_voltage, keep_current, delay, g
 
 _OPTIONS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _sd_forward_rows = njit(inline="always", **_OPTIONS)(_sd_forward_rows)
+_sd_backward_bin = njit(inline="always", **_OPTIONS)(_sd_backward_bin)
 _sd_backward_rows = njit(inline="always", **_OPTIONS)(_sd_backward_rows)
 _cuba_forward_cols = njit(inline="always", **_OPTIONS)(_cuba_forward_cols)
 _cuba_backward_cols = njit(inline="always", **_OPTIONS)(_cuba_backward_cols)

@@ -238,6 +238,7 @@ def sigma(x: torch.Tensor) -> torch.Tensor:
 
 _SKIP_F32 = np.empty((0, 0, 0), np.float32)
 _SKIP_U8 = np.empty((0, 0, 0), np.uint8)
+_SKIP_F32_2D = np.empty((0, 0), np.float32)
 
 
 def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumulate: bool,
@@ -262,13 +263,21 @@ def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumul
     return events, active, deltas
 
 
-def sd_grad(grad: torch.Tensor, active: torch.Tensor | None, accumulate: bool) -> torch.Tensor:
-    """The sigma-delta backward kernel on time-first ``grad`` (gradient of the input)."""
-    out = torch.empty_like(grad)
+def sd_grad(grad: torch.Tensor | None, active: torch.Tensor | None, accumulate: bool,
+            weights: torch.Tensor | None = None, vec: torch.Tensor | None = None,
+            shape: tuple[int, ...] | None = None) -> torch.Tensor:
+    """The sigma-delta backward kernel: the gradient of the input, time-first like
+    ``grad`` ``(T, ..., F)``. A decoder's gradient ``weights[t, r] * vec[r]`` (``weights``
+    ``(T, R)``, ``vec`` ``(R, F)``) adds to ``grad`` (which may then be ``None``: give
+    ``shape``) without being spelled out as a ``(T, R, F)`` array."""
+    out = torch.empty(grad.shape if grad is not None else shape)
     mask = _features(active) if accumulate else _SKIP_U8
-    args = (_features(grad), mask, accumulate, _features(out))
-    kernels.split_run(kernels.sd_backward, kernels.sd_backward_parallel, args[0].shape[1],
-                      *args)
+    w = _SKIP_F32_2D if weights is None else _numpy(weights)
+    v = _SKIP_F32_2D if vec is None else _numpy(vec).reshape(w.shape[1], -1)
+    args = (_SKIP_F32 if grad is None else _features(grad), mask, accumulate, _features(out),
+            w, v)
+    kernels.split_run(kernels.sd_backward, kernels.sd_backward_parallel,
+                      _features(out).shape[1], *args)
     return out
 
 

@@ -11,14 +11,19 @@ Run folder::
     DIR/policy.json          how to rebuild  }
 
 Threads (PD): the run's thread budget (``config["threads"]``: ``--threads``, else
-``SINRL_THREADS``, else the CPUs the process may use, :mod:`sinrl.train.threads`) goes to the
-simulator's and the neurons' numba kernels and to torch during PPO updates (large batched
-matmuls); torch runs on one thread while collecting rollouts (small batches are slower on
-two).
+``SINRL_THREADS``, else one thread, :mod:`sinrl.train.threads`) goes to the simulator's and
+the neurons' numba kernels and to torch during PPO updates (large batched matmuls); torch runs
+on one thread while collecting rollouts (small batches are slower on two).
+
+Speed (``docs/threads.md``): rollouts and updates build SB3's ``Normal`` distributions
+without torch's argument checks (~40 µs a rollout step); a policy whose parameters stop
+being finite ends the run with an error that says so after the update that broke it.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -50,17 +55,42 @@ from sinrl.train.io import save_policy
 from sinrl.train.threads import batch_threads, torch_threads
 
 
+@contextmanager
+def unchecked_distributions() -> Iterator[None]:
+    """torch distributions built inside skip their argument checks."""
+    before = torch.distributions.Distribution._validate_args
+    torch.distributions.Distribution.set_default_validate_args(False)
+    try:
+        yield
+    finally:
+        torch.distributions.Distribution.set_default_validate_args(before)
+
+
 class SinrlPPO(PPO):
-    """SB3 PPO that switches torch's thread count between rollouts and updates and
-    quantizes the spiking weights once per rollout (they only change in :meth:`train`)."""
+    """SB3 PPO that switches torch's thread count between rollouts and updates, quantizes
+    the spiking weights once per rollout (they only change in :meth:`train`), skips the
+    distributions' argument checks and stops with a clear error when an update leaves
+    parameters that are not finite."""
 
     def collect_rollouts(self, *args, **kwargs) -> bool:
-        with frozen_weights(self.policy):
+        with frozen_weights(self.policy), unchecked_distributions():
             return super().collect_rollouts(*args, **kwargs)
 
     def train(self) -> None:
-        with torch_threads(batch_threads()):
+        with torch_threads(batch_threads()), unchecked_distributions():
             super().train()
+        check_finite(self.policy, self.num_timesteps)
+
+
+def check_finite(policy: torch.nn.Module, steps: int) -> None:
+    """``FloatingPointError`` naming the parameters that hold NaN or infinity."""
+    with torch.no_grad():
+        bad = [name for name, p in policy.named_parameters() if not torch.isfinite(p).all()]
+    if bad:
+        raise FloatingPointError(
+            f"training diverged: after the update at {steps} steps the policy's parameters "
+            f"{', '.join(bad[:3])}{' ...' if len(bad) > 3 else ''} are not finite (try a "
+            "smaller ppo.learning_rate or ppo.max_grad_norm); the last checkpoint is intact")
 
 
 def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
