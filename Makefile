@@ -32,6 +32,9 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_snn.py --out benchmarks/results/bench_snn.json
 	$(PY) benchmarks/bench_train.py --out benchmarks/results/bench_train.json
 	$(PY) benchmarks/bench_baselines.py --out benchmarks/results/bench_baselines.json
+	$(PY) benchmarks/bench_train.py --contention --out benchmarks/results/bench_contention.json
+	$(PY) benchmarks/bench_versions.py --against 7cacb70 --rounds 7 \
+		--out benchmarks/results/bench_versions.json
 
 readme: $(STAMP)
 	$(PY) tools/update_readme.py

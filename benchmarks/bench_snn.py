@@ -4,7 +4,8 @@ The MLP has the same widths and is applied at every time bin (the same multiply-
 no spiking logic), then averaged over the valid bins. Reported: inference latency at batch 1
 and 16, forward + backward time at batch 256, all with ``torch.set_num_threads(1)``; for SD
 also the lean inference path that rollouts and evaluations take
-(:class:`sinrl.snn.inference.SDInference`).
+(:class:`sinrl.snn.inference.SDInference`) and the fused path that PPO updates take
+(:func:`sinrl.snn.sd_path.sd_path`, forward + backward).
 
     python benchmarks/bench_snn.py [--json] [--repeats N] [--threads N] [--out FILE]
 """
@@ -22,6 +23,7 @@ from sinrl.envs import ObservationConfig
 from sinrl.snn.config import SNNConfig
 from sinrl.snn.inference import SDInference
 from sinrl.snn.networks import SpikingActor, stack_agents, valid_window, window_mean
+from sinrl.snn.sd_path import sd_path
 
 OBS = ObservationConfig(max_humans=9)
 
@@ -92,6 +94,14 @@ def main(argv: list[str] | None = None) -> dict:
         parts = inputs(batch)
         results["sd"][f"lean_infer_b{batch}_ms"] = timed(lambda parts=parts: lean(*parts),
                                                          args.repeats)
+    sd_net, parts = nets["sd"], inputs(256)
+
+    def fused_step():
+        sd_net.zero_grad(set_to_none=True)
+        sd_path(list(sd_net.sfe.blocks), list(sd_net.san.blocks), *parts)[0].pow(2).mean() \
+            .backward()
+
+    results["sd"]["fused_fwd_bwd_b256_ms"] = timed(fused_step, args.repeats)
     print("| network | infer b=1 (ms) | infer b=16 (ms) | fwd+bwd b=256 (ms) |")
     print("|---|---:|---:|---:|")
     for name, r in results.items():
@@ -104,6 +114,7 @@ def main(argv: list[str] | None = None) -> dict:
     sd = results["sd"]
     print(f"| sd, lean inference | {sd['lean_infer_b1_ms']:.3f} | {sd['lean_infer_b16_ms']:.3f} "
           "| — |")
+    print(f"| sd, fused path (PPO update) | — | — | {sd['fused_fwd_bwd_b256_ms']:.3f} |")
     print(f"SD fwd+bwd / MLP: {summary['sd_fwd_bwd_over_mlp']}x (target <= 3); "
           f"CUBA: {summary['cuba_fwd_bwd_over_mlp']}x")
     return emit(summary, args)

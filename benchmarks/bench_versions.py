@@ -105,18 +105,28 @@ def main(argv: list[str] | None = None) -> dict:
     rates = {name: statistics.median(r[name]["rate"] for r in rounds) for name in trees}
     ratios = {name: statistics.median(r[name]["rate"] / r[base]["rate"] for r in rounds)
               for name in trees}
-    print(f"| tree | torch / numba threads | env-steps/s (median) | vs {base} (median of "
-          "rounds) |")
-    print("|---|---:|---:|---:|")
-    for name in trees:
-        last = rounds[-1][name]
-        print(f"| {name} | {last['torch_threads']} / {last['numba_threads']} | "
-              f"{rates[name]:,.0f} | {100 * ratios[name]:.0f} % |")
     result = {"env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
-              f"vs_{base}": {k: round(v, 3) for k, v in ratios.items()},
+              "vs": base, "vs_base": {k: round(v, 3) for k, v in ratios.items()},
+              "threads": {k: [rounds[-1][k]["torch_threads"], rounds[-1][k]["numba_threads"]]
+                          for k in trees},
               "steps": args.steps, "rounds": args.rounds,
               "per_round": [{k: round(v["rate"], 1) for k, v in r.items()} for r in rounds]}
+    print(markdown(result))
     return emit(result, args)
+
+
+def markdown(result: dict) -> str:
+    """The table of a result (also ``tools/update_readme.py``'s, for docs/threads.md)."""
+    base = result["vs"]
+    rows = [f"| tree | torch / numba threads | env-steps/s (median) | vs {base} (median of "
+            "rounds) | per round |", "|---|---:|---:|---:|---:|"]
+    for name, rate in result["env_steps_per_s"].items():
+        torch_threads, numba_threads = result["threads"][name]
+        per = [r[name] / r[base] for r in result["per_round"]]
+        rows.append(f"| {name} | {torch_threads} / {numba_threads} | {rate:,.0f} | "
+                    f"{100 * result['vs_base'][name]:.0f} % | "
+                    f"{100 * min(per):.0f}-{100 * max(per):.0f} % |")
+    return "\n".join(rows)
 
 
 def argparse_suppress() -> str:

@@ -11,6 +11,8 @@ made here from a result file, never typed in:
   ``runs/grid`` and ``sinrl report``) next to the paper's numbers; each approach's best seed
   is kept under ``docs/results/``.
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
+* ``bench_versions``, ``bench_contention`` (in ``docs/threads.md``):
+  ``benchmarks/results/bench_versions.json`` and ``bench_contention.json`` (``make bench``).
 * ``calibration``: ``docs/awareness_calibration.json`` (``tools/calibrate_awareness.py``),
   in the README and in ``docs/awareness.md``.
 
@@ -22,6 +24,7 @@ from __future__ import annotations
 import json
 import re
 import shutil
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,6 +60,9 @@ def bench_snn() -> str | None:
         if "lean_infer_b1_ms" in v:
             rows.append(f"| {label}, lean inference (rollouts, evaluation) | "
                         f"{v['lean_infer_b1_ms']:.2f} | {v['lean_infer_b16_ms']:.2f} | — |")
+        if "fused_fwd_bwd_b256_ms" in v:
+            rows.append(f"| {label}, fused path (PPO update) | — | — | "
+                        f"{v['fused_fwd_bwd_b256_ms']:.2f} |")
     return "\n".join(rows) + (f"\n\nSD forward+backward / MLP = {r['sd_fwd_bwd_over_mlp']}x "
                               f"(CUBA {r['cuba_fwd_bwd_over_mlp']}x), torch threads = "
                               f"{r['threads']}.")
@@ -131,6 +137,30 @@ def bench_train() -> str | None:
     rows = ["| algorithm | training env-steps/s | vs SB3 MlpPolicy |", "|---|---:|---:|"]
     for name, v in r.items():
         rows.append(f"| {name} | {v:,.0f} | {ratios[name]:.2f}x |")
+    return "\n".join(rows)
+
+
+def bench_versions() -> str | None:
+    path = ROOT / "benchmarks/results/bench_versions.json"
+    if not path.exists():
+        return None
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_versions import markdown
+
+    return markdown(json.loads(path.read_text()))
+
+
+def bench_contention() -> str | None:
+    path = ROOT / "benchmarks/results/bench_contention.json"
+    if not path.exists():
+        return None
+    result = json.loads(path.read_text())
+    rows = ["| case | training | threads | env-steps/s | fraction of alone |",
+            "|---|---:|---:|---:|---:|"]
+    for case, runs in result["contention"].items():
+        for k, r in enumerate(runs):
+            rows.append(f"| {case} | {k + 1} | {r['threads']} | {r['env_steps_per_s']:,.0f} | "
+                        f"{100 * r['fraction_of_alone']:.0f} % |")
     return "\n".join(rows)
 
 
@@ -248,6 +278,12 @@ def main() -> None:
     if table is not None:
         doc = ROOT / "docs/awareness.md"
         doc.write_text(replace(doc.read_text(), "calibration", table))
+    threads = ROOT / "docs/threads.md"
+    for name, make in (("bench_versions", bench_versions),
+                       ("bench_contention", bench_contention)):
+        body = make()
+        if body is not None:
+            threads.write_text(replace(threads.read_text(), name, body))
     makers = {"calibration": calibration, "bench_sim": bench_sim, "bench_snn": bench_snn,
               "bench_train": bench_train, "bench_baselines": bench_baselines,
               "report_results": report_results,
