@@ -59,6 +59,9 @@ def test_fused_path_needs_fixed_thresholds_and_sd_blocks():
     neuron = net.san.blocks[0].neuron
     neuron.threshold = torch.nn.Parameter(neuron.threshold.clone())  # a learnable threshold
     assert not fused_blocks(list(net.sfe.blocks), list(net.san.blocks))
+    net = trained_like_actor()
+    net.sfe.blocks[1].synapse.weight_exponent = 1  # only the readout's exponent is fused
+    assert not fused_blocks(list(net.sfe.blocks), list(net.san.blocks))
 
 
 def test_policy_update_runs_the_fused_path_with_the_blocks_numbers():

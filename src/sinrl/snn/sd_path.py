@@ -1,9 +1,10 @@
 """The sigma-delta path (SFE -> SAN and the critic's decoder) as one autograd node.
 
 PPO's update re-runs the spiking path on every minibatch with autograd on. As torch blocks
-that is ~700 operations per minibatch (views, copies, casts, autograd bookkeeping), each a
-few microseconds, beside ~20 matrix products that are the real work: on one thread the
-update spent about as long on the operations as on the products (``docs/threads.md``).
+a minibatch made 1,489 torch operations (the profiler's count; 1,127 with this node): views,
+casts, autograd nodes per block and several full ``(T, B, 128)`` copies and products around
+the ~20 matrix products that are the real work; on one thread the update spent about as long
+outside the products as in them (``docs/threads.md``).
 Here the forward is the lean inference of :mod:`sinrl.snn.inference` (input encoding,
 neuron kernels and decoders compiled, one matrix product per synapse) and the backward is
 written out by hand: for each layer the neuron kernel's gradient, the bias gradient and the
@@ -41,7 +42,8 @@ def _accumulation_weights(n_valid, steps):
 
 def fused_blocks(sfe: list, san: list) -> bool:
     """Whether the blocks fit the fused path: ``SDInput, SDDense...`` then
-    ``SDDense..., SDOutput``, biases everywhere, no learnable threshold."""
+    ``SDDense..., SDOutput``, biases everywhere, no learnable threshold, no weight exponent
+    but the readout's."""
     if not sfe or not san:
         return False
     first, *sfe_dense = sfe
@@ -49,6 +51,7 @@ def fused_blocks(sfe: list, san: list) -> bool:
     dense = [*sfe_dense, *san_dense]
     return (isinstance(first, SDInput) and isinstance(out, SDOutput) and bool(sfe_dense)
             and all(isinstance(d, SDDense) and d.bias is not None
+                    and d.synapse.weight_exponent == 0
                     and not d.neuron.threshold.requires_grad for d in dense)
             and not first.neuron.threshold.requires_grad)
 
