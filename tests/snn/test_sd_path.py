@@ -79,6 +79,9 @@ def test_policy_update_runs_the_fused_path_with_the_blocks_numbers():
         torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
     for name, g in block_grads.items():
         torch.testing.assert_close(fused_grads[name], g, atol=1e-4, rtol=1e-4, msg=name)
+    for a, b in zip(policy.latents(obs),  # what the imitation trains through
+                    policy.mlp_extractor(policy.extract_features(obs)), strict=True):
+        torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
     with torch.no_grad():
         assert policy._lean_latents(obs) is None  # inference, weights not frozen: blocks
         with frozen_weights(policy):

@@ -181,6 +181,15 @@ class SpikingActorCriticPolicy(ActorCriticPolicy):
         return (self.value_net(lean[1]), distribution.log_prob(actions),
                 distribution.entropy())
 
+    def latents(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(latent_pi, latent_vf)`` of observations ``(B, D)``: the action mean ``(B, 2)``
+        and the critic's last hidden layer, by the lean or fused SD path where it applies,
+        else by the blocks (for trainers other than PPO's, e.g. the imitation)."""
+        lean = self._lean_latents(obs)
+        if lean is not None:
+            return lean
+        return self.mlp_extractor(self.extract_features(obs))
+
     def _lean_latents(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
         """``(action mean, critic latent)`` of an SD policy without the blocks: while autograd
         is on (the PPO update), the fused path :func:`~sinrl.snn.sd_path.sd_path`; while the

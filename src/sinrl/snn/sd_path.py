@@ -73,6 +73,10 @@ class _Spec:
 
 
 class _SDPath(torch.autograd.Function):
+    """``(action mean, decoded SFE output)`` of observation parts; gradients for the
+    dense layers' weights and biases and the readout's (straight through the 8-bit
+    quantization, as the blocks)."""
+
     @staticmethod
     def forward(ctx, robot, humans, mask, spec: _Spec, *params):  # noqa: D102
         *dense, w_out, b_out = params if spec.out_bias else (*params, None)

@@ -109,6 +109,13 @@ def teacher_rollouts(env: CrowdNavVecEnv, teacher: ModelBasedPolicy, n_episodes:
             np.concatenate([k[2] for k in kept]).astype(np.float32))
 
 
+def latents(policy, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """An SB3 policy's ``(latent_pi, latent_vf)``; the spiking policies' own fast path
+    (``SpikingActorCriticPolicy.latents``) where they have one."""
+    own = getattr(policy, "latents", None)
+    return own(obs) if own is not None else policy.mlp_extractor(policy.extract_features(obs))
+
+
 def fit_policy(policy, obs: np.ndarray, actions: np.ndarray, returns: np.ndarray,
                config: ImitationConfig, seed: int = 0, progress: bool = False
                ) -> list[dict[str, float]]:
@@ -125,7 +132,7 @@ def fit_policy(policy, obs: np.ndarray, actions: np.ndarray, returns: np.ndarray
         sums = np.zeros(2)
         for lo in range(0, len(x), config.batch_size):
             idx = order[lo:lo + config.batch_size]
-            latent_pi, latent_vf = policy.mlp_extractor(policy.extract_features(x[idx]))
+            latent_pi, latent_vf = latents(policy, x[idx])
             mean = policy.action_net(latent_pi)
             value = policy.value_net(latent_vf).squeeze(-1)
             pi_loss = torch.mean((mean - a[idx]) ** 2)
