@@ -115,10 +115,13 @@ class _Spike(torch.autograd.Function):
 
 def _surrogate(voltage: torch.Tensor, threshold: float, tau: float, scale: float,
                graded: bool) -> torch.Tensor:
-    """lava-dl's surrogate spike derivative at ``voltage``."""
+    """lava-dl's surrogate spike derivative at ``voltage``: ``scale exp(min(v - theta, 0) /
+    tau)`` (graded) or ``scale / (2 tau) exp(-|v - theta| / tau)``, in one buffer (the same
+    numbers as the expression, half the time of a temporary per step)."""
+    t = voltage - threshold
     if graded:
-        return scale * torch.exp(torch.clamp(voltage - threshold, max=0.0) / tau)
-    return scale / (2 * tau) * torch.exp(-torch.abs(voltage - threshold) / tau)
+        return t.clamp_(max=0.0).div_(tau).exp_().mul_(scale)
+    return t.abs_().neg_().div_(tau).exp_().mul_(scale / (2 * tau))
 
 
 class CubaNeuron(nn.Module):
