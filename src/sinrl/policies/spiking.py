@@ -10,10 +10,12 @@ Plugged into Stable-Baselines3 at its two plug points:
   identity) and whose critic decodes the SFE output and runs an MLP.
 
 Every forward is a full, stateless pass over the human axis, so PPO's minibatch re-evaluation
-is exact. While the weights are frozen and autograd is off (rollouts, evaluations), the SD
-policy's ``forward`` / ``get_distribution`` / ``predict_values`` take
-:class:`~sinrl.snn.inference.SDInference` (the same numbers, a fraction of the torch
-operations); the PPO update runs the blocks.
+is exact. The SD policy skips the blocks where it can (the same numbers, a fraction of the
+torch operations; ``docs/threads.md``): while the weights are frozen and autograd is off
+(rollouts, evaluations) ``forward`` / ``get_distribution`` / ``predict_values`` take
+:class:`~sinrl.snn.inference.SDInference`; with autograd on (the PPO update's
+``evaluate_actions``, the imitation's :meth:`SpikingActorCriticPolicy.latents`) they take the
+fused path :func:`~sinrl.snn.sd_path.sd_path`. CUBA policies always run the blocks.
 """
 
 from __future__ import annotations
