@@ -16,6 +16,7 @@ two cores): the "today's alone speed" of ``docs/threads.md``.
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import statistics
@@ -78,12 +79,12 @@ def measure(tree: Path, steps: int) -> dict:
 
 def main(argv: list[str] | None = None) -> dict:
     cli = parser(__doc__)
-    cli.add_argument("--against", action="append", required=False, default=[],
-                     help="an earlier commit to compare with (repeatable)")
+    cli.add_argument("--against", action="append", default=[],
+                     help="an earlier commit to compare with (repeatable; needed)")
     cli.add_argument("--steps", type=int, default=65_536,
                      help="timed steps per tree and round (16 rollouts of 256 x 16)")
     cli.add_argument("--rounds", type=int, default=5)
-    cli.add_argument("--single", type=Path, help=argparse_suppress())
+    cli.add_argument("--single", type=Path, help=argparse.SUPPRESS)
     args = cli.parse_args(argv)
     if args.single:
         single(args.single, args.steps)
@@ -127,11 +128,6 @@ def markdown(result: dict) -> str:
                     f"{100 * result['vs_base'][name]:.0f} % | "
                     f"{100 * min(per):.0f}-{100 * max(per):.0f} % |")
     return "\n".join(rows)
-
-
-def argparse_suppress() -> str:
-    import argparse
-    return argparse.SUPPRESS
 
 
 if __name__ == "__main__":

@@ -17,11 +17,13 @@ def gradients(net, outputs, upstream):
     return {n: p.grad.clone() for n, p in net.named_parameters()}
 
 
-@pytest.mark.parametrize("config", [{}, {"quantized": False},
-                                    {"sfe_layers": (64,), "san_layers": (32, 16, 8),
-                                     "readout_exponent": 1}])
-def test_fused_path_equals_the_blocks(batch, config):
+@pytest.mark.parametrize("config, dense_exponent", [
+    ({}, 0), ({"quantized": False}, 0),
+    ({"sfe_layers": (64,), "san_layers": (32, 16, 8), "readout_exponent": 1}, 0),
+    ({}, 1)])  # a weight exponent on a dense synapse too
+def test_fused_path_equals_the_blocks(batch, config, dense_exponent):
     net = trained_like_actor(**config)
+    net.sfe.blocks[1].synapse.weight_exponent = dense_exponent
     with torch.no_grad():
         net.san.blocks[-1].synapse.weight.uniform_(-1, 1)  # gradients reach every layer
     blocks, fused = list(net.sfe.blocks), list(net.san.blocks)
@@ -59,9 +61,6 @@ def test_fused_path_needs_fixed_thresholds_and_sd_blocks():
     neuron = net.san.blocks[0].neuron
     neuron.threshold = torch.nn.Parameter(neuron.threshold.clone())  # a learnable threshold
     assert not fused_blocks(list(net.sfe.blocks), list(net.san.blocks))
-    net = trained_like_actor()
-    net.sfe.blocks[1].synapse.weight_exponent = 1  # only the readout's exponent is fused
-    assert not fused_blocks(list(net.sfe.blocks), list(net.san.blocks))
 
 
 def test_policy_update_runs_the_fused_path_with_the_blocks_numbers():
@@ -82,10 +81,13 @@ def test_policy_update_runs_the_fused_path_with_the_blocks_numbers():
     for a, b in zip(policy.latents(obs),  # what the imitation trains through
                     policy.mlp_extractor(policy.extract_features(obs)), strict=True):
         torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
+    update = policy._lean_latents(obs)
     with torch.no_grad():
         assert policy._lean_latents(obs) is None  # inference, weights not frozen: blocks
         with frozen_weights(policy):
-            assert policy._lean_latents(obs) is not None  # rollout: the lean inference
+            rollout = policy._lean_latents(obs)  # rollout: the lean inference
+    for a, b in zip(update, rollout, strict=True):  # the update sees the rollout's numbers
+        torch.testing.assert_close(a.detach(), b, atol=0, rtol=0)
 
 
 def test_cuba_policy_update_keeps_the_blocks():

@@ -12,9 +12,9 @@ def test_distribution_checks_are_off_only_inside():
     with unchecked_distributions():
         torch.distributions.Normal(torch.tensor([float("nan")]), torch.tensor([1.0]))
     assert torch.distributions.Distribution._validate_args == before
-    with pytest.raises(ValueError, match="loc"):
-        torch.distributions.Normal(torch.tensor([float("nan")]), torch.tensor([1.0]),
-                                   validate_args=True)
+    if before:  # restored: checked again outside
+        with pytest.raises(ValueError, match="loc"):
+            torch.distributions.Normal(torch.tensor([float("nan")]), torch.tensor([1.0]))
 
 
 def test_parameters_that_are_not_finite_stop_the_run_naming_them():

@@ -13,7 +13,7 @@ order); the decoded means agree to float rounding.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -83,7 +83,8 @@ def _neuron(z, bias, theta, accumulate, quantized):
 
 @njit(**_OPTIONS)
 def _readout(events, n_valid, weight_t, bias):
-    """The sigma readout's window mean ``(B, out)``: accumulated mean, then the synapse."""
+    """The sigma readout's window mean ``(B, out)``: accumulated mean ``(B, in)`` (returned
+    too), then the synapse."""
     hidden = _accumulated_mean(events, n_valid)
     b, n_in = hidden.shape
     mean = np.empty((b, weight_t.shape[1]), np.float32)
@@ -93,7 +94,16 @@ def _readout(events, n_valid, weight_t, bias):
             for k in range(n_in):
                 acc += hidden[i, k] * weight_t[k, j]
             mean[i, j] = acc + bias[j]
-    return mean
+    return mean, hidden
+
+
+def sd_layout(sfe: list, san: list) -> bool:
+    """Whether SFE blocks ``SDInput, SDDense...`` and SAN blocks ``SDDense..., SDOutput``
+    (every dense block with a bias) are what :class:`SDInference` runs."""
+    if not sfe or not san or not isinstance(sfe[0], SDInput) \
+            or not isinstance(san[-1], SDOutput):
+        return False
+    return all(isinstance(d, SDDense) and d.bias is not None for d in (*sfe[1:], *san[:-1]))
 
 
 @dataclass(frozen=True)
@@ -113,12 +123,11 @@ class SDInference:
     @classmethod
     def from_blocks(cls, sfe: list, san: list) -> SDInference:
         """From the SFE's ``SDInput, SDDense...`` and the SAN's ``SDDense..., SDOutput``."""
+        if not sd_layout(sfe, san):
+            raise TypeError("SDInference needs SDInput, SDDense... (with biases), SDOutput")
         first, *sfe_dense = sfe
         *san_dense, out = san
         dense = [*sfe_dense, *san_dense]
-        if not (isinstance(first, SDInput) and isinstance(out, SDOutput)
-                and all(isinstance(d, SDDense) and d.bias is not None for d in dense)):
-            raise TypeError("SDInference needs SDInput, SDDense... (with biases), SDOutput")
         with torch.no_grad():
             weights = tuple(d.synapse.quantized_weight().t().contiguous() for d in dense)
             biases = tuple(_numpy(d.bias) for d in dense)
@@ -129,23 +138,47 @@ class SDInference:
                        weights, biases, thetas, len(sfe_dense),
                        _numpy(out.synapse.quantized_weight().t()), out_bias)
 
-    def __call__(self, robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor
-                 ) -> tuple[torch.Tensor, torch.Tensor]:
+    def __call__(self, robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor,
+                 trace: Trace | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Action mean ``(B, action_dim)`` and the decoded SFE output ``(B, width)`` of
-        robot ``(B, 6)``, humans ``(B, H, F)`` (closest first) and mask ``(B, H)``."""
+        robot ``(B, 6)``, humans ``(B, H, F)`` (closest first) and mask ``(B, H)``.
+        ``trace`` collects what a backward pass needs (:mod:`sinrl.snn.sd_path`)."""
         x, n_valid = _input_events(_numpy(robot), _numpy(humans), _numpy(mask))
         h = _neuron(x, np.zeros(x.shape[2], np.float32), self.input_theta, False,
                     self.quantized)
         decoded = None
         for layer, (weight_t, bias) in enumerate(zip(self.weights, self.biases, strict=True)):
             steps, b, width = h.shape
-            z = torch.from_numpy(h.reshape(steps * b, width)) @ weight_t
-            h = _neuron(z.numpy().reshape(steps, b, -1), bias, self.thetas[layer], True,
-                        self.quantized)
+            z = (torch.from_numpy(h.reshape(steps * b, width)) @ weight_t).numpy()
+            z = z.reshape(steps, b, -1)
+            if trace is None:
+                events = _neuron(z, bias, self.thetas[layer], True, self.quantized)
+            else:  # the ReLU mask too, and the batch split over the thread budget
+                events, active = np.empty_like(z), np.empty(z.shape, np.uint8)
+                kernels.split_run(kernels.sd_forward, kernels.sd_forward_parallel, b, z, bias,
+                                  self.thetas[layer], True, self.quantized, events, active,
+                                  np.empty((0, 0, 0), np.float32))
+                trace.inputs.append(torch.from_numpy(h))
+                trace.actives.append(torch.from_numpy(active))
+            h = events
             if layer == self.n_sfe - 1:
                 decoded = _accumulated_mean(h, n_valid)
-        mean = _readout(h, n_valid, self.out_weight_t, self.out_bias)
+        mean, hidden = _readout(h, n_valid, self.out_weight_t, self.out_bias)
+        if trace is not None:
+            trace.n_valid, trace.hidden = n_valid, torch.from_numpy(hidden)
         return torch.from_numpy(mean), torch.from_numpy(decoded)
+
+
+@dataclass
+class Trace:
+    """What :meth:`SDInference.__call__` leaves for a backward pass: each dense layer's input
+    events ``(T, B, in)`` and ReLU mask ``(T, B, out)`` (uint8), the valid humans per sample
+    ``(B,)`` and the readout's input mean ``(B, in)``."""
+
+    inputs: list[torch.Tensor] = field(default_factory=list)
+    actives: list[torch.Tensor] = field(default_factory=list)
+    n_valid: np.ndarray | None = None
+    hidden: torch.Tensor | None = None
 
 
 def _numpy(x: torch.Tensor) -> np.ndarray:
