@@ -13,6 +13,15 @@ from sinrl.sim import SimConfig
 
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
 MODELS = sorted(p.parent for p in RESULTS.glob("*/reference.json"))
+#: rates and counts must match exactly on any CPU
+EXACT = {"goal_rate", "collision_rate", "timeout_rate", "pv"}
+#: continuous metrics (the distance ratio, a mean of path lengths) of a float32 policy differ
+#: in their last digits across CPUs: torch and MKL pick other SIMD kernels (AVX2, AVX-512)
+#: whose float32 sums round differently, so an action moves by ~1e-7 relative and a path by
+#: as much (measured: 2.191419089 on an AMD EPYC vs 2.191419087 here, 1e-9 relative). 1e-6
+#: relative is a thousand times that, far below what any change of behaviour does (a
+#: different action changes a distance ratio by ~1e-3).
+CONTINUOUS_REL = 1e-6
 
 
 def test_every_saved_model_has_a_reference():
@@ -28,4 +37,8 @@ def test_a_saved_model_evaluates_as_recorded(model):
     for scenario, expected in reference["metrics"].items():
         sim = SimConfig(scenario=scenario, awareness=reference["awareness"])
         metrics, _ = evaluate(policy, sim, reference["episodes"], reference["seed"])
-        assert {k: metrics[k] for k in expected} == pytest.approx(expected, abs=1e-9), scenario
+        exact = {k: v for k, v in expected.items() if k in EXACT}
+        assert {k: metrics[k] for k in exact} == exact, scenario
+        for key in set(expected) - EXACT:
+            assert metrics[key] == pytest.approx(expected[key], rel=CONTINUOUS_REL), (scenario,
+                                                                                      key)

@@ -4,18 +4,21 @@
 # robustness over the awareness presets, density sweep, the paper's claims, the behaviour
 # figure) beside the ORCA, SFM and blind goal-seeker references. `make readme` renders it.
 #   bash tools/readme_runs.sh [APPROACH ...]        (default: all four)
-# PPO approaches: seeds 0-2, imitation of the cautious ORCA robot + STEPS PPO steps each;
+# Spiking-PPO-SD: seeds 0-4, the other PPO approaches seeds 0-2, each the imitation of the
+# cautious ORCA robot + STEPS PPO steps on its training distribution (docs/generalization.md);
 # SARL: seed 0, 3,000 imitation episodes + SARL_STEPS RL steps. JOBS trainings run at once,
 # each on one thread (two single-threaded runs on two cores beat one two-threaded run).
+# Runs resume from their checkpoints and finished ones are skipped: rerun to continue.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
-STEPS=${STEPS:-4000000}
+STEPS=${STEPS:-3000000}
 SARL_STEPS=${SARL_STEPS:-1000000}
 JOBS=${JOBS:-2}
 jobs=()
 for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do
   seeds="0 1 2"; steps=$STEPS
+  if [ "$a" = spiking-ppo-sd ]; then seeds="0 1 2 3 4"; fi
   if [ "$a" = sarl ]; then seeds="0"; steps=$SARL_STEPS; fi
   for s in $seeds; do
     run="runs/grid/$a/circle_crossing/seed_$s"

@@ -8,12 +8,14 @@ import sys
 from pathlib import Path
 
 from sinrl.configs import MAX_SEED, check_mapping, check_seed
+from sinrl.eval.suite import SUITES
 from sinrl.export import FORMATS
 from sinrl.pipelines import demo, report, reproduce, scripted_demo
 from sinrl.pipelines.executors import EXECUTORS
 from sinrl.pipelines.model import (
     energy_of_model,
     evaluate_model,
+    evaluate_suite_model,
     export_model,
     render_model,
     train_seeds,
@@ -98,6 +100,20 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _eval(args: argparse.Namespace) -> int:
+    if args.suite:
+        if args.scenario:
+            raise ValueError("--suite sets the scenarios itself; leave --scenario out")
+        results = evaluate_suite_model(args.model, args.suite, sim_config(args, "circle_crossing"),
+                                       args.episodes, args.seed, args.out, args.n_envs,
+                                       progress=not args.no_progress)
+        for name, cells in results.items():
+            print(f"{name}: " + ", ".join(f"{c} {m['goal_rate']:.1f} %"
+                                          for c, m in cells.items()))
+        print(f"wrote {Path(args.out) / 'suite.md'}")
+        return 0
+    if not args.scenario:
+        raise ValueError(f"eval needs --scenario ({', '.join(SCENARIOS)}) or --suite "
+                         f"({', '.join(SUITES)})")
     metrics = evaluate_model(args.model, sim_config(args, args.scenario), args.episodes,
                              args.seed, args.out, args.n_envs, progress=not args.no_progress)
     print(json.dumps({k: metrics[k] for k in ("goal_rate", "collision_rate", "timeout_rate",
@@ -185,10 +201,11 @@ def _add_human_args(parser: argparse.ArgumentParser, sim: bool = True
     return parser
 
 
-def _add_episode_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+def _add_episode_args(parser: argparse.ArgumentParser, scenario_required: bool = True
+                      ) -> argparse.ArgumentParser:
     """The arguments of every command that runs a trained policy for some episodes."""
     parser.add_argument("--model", required=True, help=MODEL_HELP)
-    parser.add_argument("--scenario", required=True, choices=SCENARIOS)
+    parser.add_argument("--scenario", required=scenario_required, choices=SCENARIOS)
     parser.add_argument("--episodes", type=_positive_int, default=200)
     parser.add_argument("--seed", type=_seed, default=0)
     parser.add_argument("--out", required=True)
@@ -256,7 +273,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_executor_args(train)
     train.set_defaults(func=_train)
 
-    ev = _add_episode_args(command("eval", help="evaluate a trained policy"))
+    ev = _add_episode_args(command("eval", help="evaluate a trained policy on a scenario, "
+                                                "or on every condition of a suite"),
+                           scenario_required=False)
+    ev.add_argument("--suite", choices=list(SUITES),
+                    help="conditions no training scenario shows (docs/generalization.md), "
+                         "beside the goal-seeker and the ORCA robot; instead of --scenario")
     ev.set_defaults(func=_eval)
 
     en = _add_episode_args(command(

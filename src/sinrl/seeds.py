@@ -9,6 +9,8 @@ Seeding).
 
 from __future__ import annotations
 
+import numpy as np
+
 #: seeds of one run's envs are ``k * STRIDE + e``: up to 10,000 envs per batch stay disjoint
 STRIDE = 10_000
 TRAIN_OFFSET = 0
@@ -42,6 +44,12 @@ def imitation_seed(seed: int) -> int:
 def eval_seed(seed: int) -> int:
     """The first env's seed of evaluation seed ``seed`` (``sinrl eval --seed``)."""
     return EVAL_OFFSET + seed * STRIDE
+
+
+def episode_seed(seed: int, episode: int) -> np.random.SeedSequence:
+    """The generator seed of evaluation episode ``episode`` of evaluation seed ``seed``:
+    the same episode whichever environment of however large a batch runs it."""
+    return np.random.SeedSequence((EVAL_OFFSET, seed, episode))
 
 
 def resumed_seed(seed: int, steps: int) -> int:

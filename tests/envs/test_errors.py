@@ -28,7 +28,8 @@ def test_bad_n_envs(n):
     ("v_pref_range", (-1.0, 1.0), r"v_pref_range\[0\] must be in \[0.0"),
     ("proxemic_range", (0.3, -0.7), r"proxemic_range\[1\] must be in"),
     ("v_pref_range", (1.0, 0.5), r"low <= high"),
-    ("n_agents", 1, r"n_agents must be in \[2"),
+    ("n_agents", 0, r"n_agents must be in \[1"),
+    ("n_agents", 10**9, r"n_agents must be in \[1, 1000\]"),
     ("dt", float("nan"), r"dt must be in"),
 ])
 def test_bad_sim_config(field, value, message):

@@ -2,7 +2,8 @@ import json
 
 import pytest
 
-from sinrl.pipelines.report import aggregate, find_runs, report
+from sinrl.eval.aggregate import aggregate
+from sinrl.pipelines.report import find_runs, report
 from sinrl.train import resolve_config, train_run
 from sinrl.viz.tables import latex, markdown
 

@@ -113,3 +113,17 @@ def test_cuba_policy_keeps_the_blocks():
     with torch.no_grad(), frozen_weights(policy):
         assert policy._lean_latents(obs) is None
         assert np.isfinite(policy.predict_values(obs).numpy()).all()
+
+
+def test_lean_inference_equals_the_blocks_for_a_robot_alone(batch):
+    net = trained_like_actor()
+    robot, humans, mask = batch
+    mask = mask.clone()
+    mask[:10] = 0  # ten samples without any human
+    humans = humans * mask[:, :, None]
+    with torch.no_grad():
+        mean, decoded = reference(net, robot, humans, mask)
+        plan = SDInference.from_blocks(list(net.sfe.blocks), list(net.san.blocks))
+        lean_mean, lean_decoded = plan(robot, humans, mask)
+    torch.testing.assert_close(lean_mean, mean, atol=1e-5, rtol=1e-5)
+    torch.testing.assert_close(lean_decoded, decoded, atol=1e-5, rtol=1e-5)

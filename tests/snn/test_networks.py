@@ -134,3 +134,21 @@ def test_accumulated_mean_is_the_mean_of_sigma_and_has_its_gradient():
     expected = window_mean(x.cumsum(-1), window)
     torch.testing.assert_close(accumulated_mean(x, window), expected)
     assert torch.autograd.gradcheck(lambda v: accumulated_mean(v, window), (x,))
+
+
+@pytest.mark.parametrize("neuron", ["sd", "cuba"])
+def test_a_robot_alone_still_sees_its_goal(batch, neuron):
+    """With no human present bin 0 carries the robot's observation: the action depends on
+    where the goal is (before, the whole input was masked and every goal got one action)."""
+    net = actor(neuron)
+    robot, humans, mask = batch
+    alone = torch.zeros_like(mask)
+    left, right = robot.clone(), robot.clone()
+    left[:, 1:3] = torch.tensor([0.0, 3.0])
+    right[:, 1:3] = torch.tensor([0.0, -3.0])
+    x = stack_agents(left, humans * 0, alone)
+    assert torch.equal(x[:, :6, 0], left)  # the robot's part of bin 0
+    assert not x[:, 6:].any() and not x[:, :, 1:].any()
+    with torch.no_grad():
+        a, b = net(left, humans * 0, alone), net(right, humans * 0, alone)
+    assert (a - b).abs().max() > 1e-3

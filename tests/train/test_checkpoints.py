@@ -99,3 +99,61 @@ def test_kill_9_leaves_every_file_readable_and_resumable(tmp_path):
     done = int(kept.name.split("_")[1])
     train_run({**config, "steps": done + 128}, run, resume=True, progress=False)
     assert json.loads((run / "policy.json").read_text())["timesteps"] == done + 128
+
+
+def test_a_corrupt_newest_checkpoint_falls_back_to_the_one_before(tmp_path, capsys):
+    net = torch.nn.Linear(3, 2)
+    opt = torch.optim.Adam(net.parameters())
+    config = {"algo": "x"}
+    save_checkpoint(tmp_path, 1, {"net": net}, {"opt": opt}, {"n": 1}, config)
+    newest = save_checkpoint(tmp_path, 2, {"net": net}, {"opt": opt}, {"n": 2}, config)
+    state = json.loads((newest / "state.json").read_text())
+    del state["numpy_global"]  # a state file torn in a way JSON still parses
+    (newest / "state.json").write_text(json.dumps(state))
+    loaded, _, used = checkpoints.load_newest(tmp_path, {"net": net}, {"opt": opt}, config)
+    assert loaded == {"n": 1} and used.name == "ckpt_1_steps"
+    assert "skipping checkpoint ckpt_2_steps" in capsys.readouterr().err
+    (used / "net.safetensors").write_bytes(b"garbage")
+    with pytest.raises(ValueError, match="no checkpoint .* loads"):
+        checkpoints.load_newest(tmp_path, {"net": net}, {"opt": opt}, config)
+
+
+def test_resume_refuses_a_shorter_target(tmp_path):
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", SMALL)
+    run = train_run(config, tmp_path / "run", progress=False)
+    shorter = {**config, "steps": 128}
+    with pytest.raises(ValueError, match="would shorten it"):
+        train_run(shorter, run, resume=True, progress=False)
+
+
+def test_a_kill_during_the_imitation_resumes_it(tmp_path):
+    """Killed in the middle of the imitation's fit (before any PPO checkpoint): --resume
+    continues the fit from its last epoch and gives the run an uninterrupted one gives."""
+    slow = {**SMALL, "imitation": {"episodes": 30, "epochs": 40}}
+    out = tmp_path / "killed"
+    def cmd_for(folder):
+        return [sys.executable, "-m", "sinrl.cli", "train", "--algo", "spiking-ppo-sd",
+                "--scenario", "circle_crossing", "--steps", "128", "--out", str(folder),
+                "--no-progress", "--config", str(tmp_path / "c.json")]
+
+    cmd = cmd_for(out)
+    (tmp_path / "c.json").write_text(json.dumps(slow))
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 240
+    fit = out / "imitation" / "fit"
+    while len(checkpoints.checkpoints(fit)) < 2:
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.monotonic() < deadline, "the fit never checkpointed"
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not checkpoints.checkpoints(out / "checkpoints")
+    done_epochs = int(checkpoints.latest(fit).name.split("_")[1])
+    assert done_epochs < 40
+    subprocess.run([*cmd, "--resume"], env=env, check=True, stdout=subprocess.DEVNULL)
+    lines = (out / "imitation.csv").read_text().splitlines()
+    assert len(lines) == 41  # header + every epoch once
+    whole = tmp_path / "whole"
+    subprocess.run(cmd_for(whole), env=env, check=True, stdout=subprocess.DEVNULL)
+    assert (whole / "imitation.csv").read_text() == (out / "imitation.csv").read_text()

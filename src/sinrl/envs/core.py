@@ -90,10 +90,12 @@ class CrowdNavCore:
                              f" -> {config.agents}) of a running env")
         self.sim_config = self.sim.config = config
 
-    def reset(self, envs: Sequence[int] | np.ndarray | None = None) -> None:
-        """New episodes in ``envs`` (all when ``None``); their frame history restarts."""
+    def reset(self, envs: Sequence[int] | np.ndarray | None = None,
+              seeds: Sequence[Any] | None = None) -> None:
+        """New episodes in ``envs`` (all when ``None``), from fresh generators seeded with
+        ``seeds`` when given (:meth:`CrowdSim.reset`); their frame history restarts."""
         envs = np.arange(self.n_envs) if envs is None else np.asarray(envs, dtype=np.int64)
-        self.sim.reset(envs)
+        self.sim.reset(envs, seeds)
         frames = current_frames(self.sim.state)[envs]
         self.history[envs] = fresh_history(frames, self.obs_config.history)
 

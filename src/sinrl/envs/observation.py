@@ -131,8 +131,8 @@ def _rot(x, y, c, s):
 
 
 @njit(cache=True, parallel=True)
-def _build(pos, goal, heading, v_pref, radius, hist, max_humans, robot_frame, out):
-    n_env, n_hum, n_frames = hist.shape[0], hist.shape[2], hist.shape[1]
+def _build(pos, goal, heading, v_pref, radius, present, hist, max_humans, robot_frame, out):
+    n_env, n_frames = hist.shape[0], hist.shape[1]
     f = 2 + FRAME_FEATURES * n_frames
     mask0 = ROBOT_FEATURES + max_humans * f
     for e in prange(n_env):
@@ -145,8 +145,12 @@ def _build(pos, goal, heading, v_pref, radius, hist, max_humans, robot_frame, ou
         row[3] = (heading[e] + math.pi) % (2.0 * math.pi) - math.pi
         row[4], row[5] = v_pref[e, 0], radius[e, 0]
         order = np.argsort(hist[e, 0, :, 0], kind="mergesort")
-        for slot in range(min(max_humans, n_hum)):
-            j = order[slot]
+        slot = 0
+        for j in order:
+            if slot >= max_humans:
+                break
+            if not present[e, j + 1]:
+                continue
             base = ROBOT_FEATURES + slot * f
             row[base] = radius[e, j + 1]
             row[base + 1] = radius[e, j + 1] + radius[e, 0]
@@ -159,6 +163,7 @@ def _build(pos, goal, heading, v_pref, radius, hist, max_humans, robot_frame, ou
                 row[o + 3] = _clip(vx)
                 row[o + 4] = _clip(vy)
             row[mask0 + slot] = 1.0
+            slot += 1
 
 
 def build_observation(state: CrowdState, history: np.ndarray,
@@ -169,8 +174,8 @@ def build_observation(state: CrowdState, history: np.ndarray,
         history: ``(E, k + 1, N - 1, 5)`` raw frames, current first (see :func:`push_frames`).
     """
     out = np.empty((state.n_envs, config.size), np.float32)
-    _build(state.pos, state.goal, state.heading, state.v_pref, state.radius, history,
-           config.max_humans, config.frame == "robot", out)
+    _build(state.pos, state.goal, state.heading, state.v_pref, state.radius, state.present,
+           history, config.max_humans, config.frame == "robot", out)
     return out
 
 

@@ -9,7 +9,7 @@ the state each environment was last reset to.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -51,6 +51,10 @@ class CrowdNavVecEnv(VecEnv):
         self.core = CrowdNavCore(sim_config, n_envs, obs_config, reward_config)
         self.render_mode = render_mode
         self._actions: np.ndarray | None = None
+        #: ``None`` (each env draws its episodes from its own generator, SB3's convention),
+        #: or a function of the envs about to start an episode -> one seed for each: their
+        #: episodes then depend on those seeds alone (evaluation: per-episode seeds)
+        self.episode_seeds: Callable[[list[int]], list[Any]] | None = None
         self._was_reset = False
         super().__init__(n_envs, observation_space(self.core.obs_config), ACTION_SPACE)
 
@@ -58,7 +62,7 @@ class CrowdNavVecEnv(VecEnv):
         self._was_reset = True
         if any(s is not None for s in self._seeds):
             self.core.seed(self._seeds)
-        self.core.reset()
+        self.core.reset(None, self._episode_seeds(range(self.num_envs)))
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = self.core.infos(None)
@@ -83,11 +87,14 @@ class CrowdNavVecEnv(VecEnv):
                 infos[e]["terminal_observation"] = obs[e].copy()
                 infos[e]["TimeLimit.truncated"] = bool(result.events[e] == TIMEOUT)
                 infos[e]["episode_metrics"] = self.core.episode_metrics(e, int(result.events[e]))
-            self.core.reset(ended)
+            self.core.reset(ended, self._episode_seeds(ended.tolist()))
             for e, info in zip(ended, self.core.infos(None, ended), strict=True):
                 self.reset_infos[e] = info
             obs = self.core.observe()
         return obs, result.reward, done, infos
+
+    def _episode_seeds(self, envs: Iterable[int]) -> list[Any] | None:
+        return None if self.episode_seeds is None else self.episode_seeds(list(envs))
 
     def close(self) -> None:
         pass

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -28,8 +29,10 @@ def evaluate(policy: Policy | StatePolicy, sim: SimConfig | str, episodes: int, 
     """Run ``episodes`` deterministic episodes; returns ``(metrics, trajectories)``.
 
     ``sim``: the full simulator configuration, or a scenario name (default humans: ORCA,
-    ``mixed`` awareness). ``obs_config``: default the policy's own. ``env_seed``: the first
-    env's seed instead of evaluation seed ``seed``'s (``sinrl.seeds``).
+    ``mixed`` awareness). ``obs_config``: default the policy's own. Episode ``k`` is seeded
+    by :func:`sinrl.seeds.episode_seed` ``(seed, k)``, so the metrics do not depend on
+    ``n_envs``; ``env_seed`` instead seeds env ``e`` with ``env_seed + e`` for all its
+    episodes (SB3's convention; ``sinrl tune`` and SARL's validation).
     """
     check_seed(seed)
     sim = SimConfig(scenario=sim) if isinstance(sim, str) else sim
@@ -37,9 +40,13 @@ def evaluate(policy: Policy | StatePolicy, sim: SimConfig | str, episodes: int, 
                        seed=seeds.eval_seed(seed) if env_seed is None else env_seed,
                        sim_config=sim,
                        obs_config=obs_config or observation_config(policy))
-    ep = collect_episodes(env, policy, episodes, deterministic=True, progress=progress)
+    per_episode = None if env_seed is not None else partial(seeds.episode_seed, seed)
+    ep = collect_episodes(env, policy, episodes, deterministic=True, progress=progress,
+                          episode_seed=per_episode)
     metrics = summarize(ep, sim.goal_tolerance, sim.dt, sim.interaction_radius)
     metrics["sim"] = sim.to_dict()  # under which humans the numbers were made
+    metrics["run"] = {"episodes": episodes, "seed": seed, "n_envs": env.num_envs,
+                      "episode_seeds": "per episode" if per_episode else f"env {env_seed} + e"}
     return metrics, ep
 
 

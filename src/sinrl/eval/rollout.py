@@ -1,11 +1,15 @@
 """Run ``n`` episodes of any policy in the batched VecEnv and keep every trajectory.
 
-Episode ``k`` runs in environment ``k % E`` (the ``k // E``-th episode of that env), so the
-episodes of a seed do not depend on the policy's speed.
+With ``episode_seed`` (evaluation), episode ``k`` is drawn from a generator seeded with
+``episode_seed(k)`` in whichever environment starts it, so episode ``k`` of a seed is the same
+episode however many environments run the batch (``docs/decisions.md``, Seeding). Without,
+episode ``k`` runs in environment ``k % E`` (the ``k // E``-th episode of that env's own
+stream). Either way the episodes of a seed do not depend on the policy's speed.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from contextlib import nullcontext
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -85,11 +89,38 @@ class Episodes:
 
 
 def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
-                     deterministic: bool = True, progress: bool = False) -> Episodes:
-    """Run ``n_episodes`` episodes (env already seeded, not yet reset) and record them."""
+                     deterministic: bool = True, progress: bool = False,
+                     episode_seed: Callable[[int], Any] | None = None) -> Episodes:
+    """Run ``n_episodes`` episodes (env already seeded, not yet reset) and record them;
+    ``episode_seed(k)`` seeds episode ``k`` (module docstring)."""
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
-    n_env, s = env.num_envs, env.core.sim_config.time_limit
+    n_env = env.num_envs
+    current = np.arange(n_env)  # episode index each env is running (>= n: idle)
+    started = [0]  # episodes started so far (per-episode seeds)
+
+    def seeds_for(envs: list[int]) -> list[Any]:
+        out = []
+        for e in envs:
+            current[e] = started[0]
+            out.append(episode_seed(started[0]))
+            started[0] += 1
+        return out
+
+    if episode_seed is not None:
+        env.episode_seeds = seeds_for
+    try:
+        return _run(env, policy, n_episodes, deterministic, progress, current,
+                    step=n_env if episode_seed is None else 0)
+    finally:
+        env.episode_seeds = None
+
+
+def _run(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
+         deterministic: bool, progress: bool, current: np.ndarray, step: int) -> Episodes:
+    """The loop of :func:`collect_episodes`; ``current[e] += step`` when env ``e`` ends an
+    episode (``step = 0``: the env's seeder has already set it)."""
+    s = env.core.sim_config.time_limit
     n_hum = env.core.sim_config.agents - 1
     rp = np.full((n_episodes, s + 1, 2), np.nan)
     rv, hp = rp.copy(), np.full((n_episodes, s + 1, n_hum, 2), np.nan)
@@ -101,7 +132,6 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episod
     h_goal = np.zeros((n_episodes, n_hum, 2))
     aware = np.zeros((n_episodes, n_hum))
     metrics: list[dict[str, Any]] = [{} for _ in range(n_episodes)]
-    current = np.arange(n_env)  # episode index each env is running (>= n: idle)
     obs = env.reset()
     infos = env.reset_infos
 
@@ -114,23 +144,24 @@ def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episod
             h_rad[k], prox[k] = info["humans"]["radius"], info["humans"]["proxemic_radius"]
             h_goal[k], aware[k] = info["humans"]["goal"], info["humans"]["awareness"]
 
-    for e in range(min(n_env, n_episodes)):
-        record(e, 0, infos[e])
+    for e in np.flatnonzero(current < n_episodes).tolist():
+        record(int(current[e]), 0, infos[e])
     bar = tqdm(total=n_episodes, desc="episodes", disable=not progress)
     # torch policies keep their (quantized) weights fixed for the whole evaluation
     with frozen_weights(policy) if isinstance(policy, torch.nn.Module) else nullcontext():
-        while np.any(current < n_episodes):
+        while np.any(current < n_episodes):  # noqa: B023 (the seeder updates it in place)
             action = act(policy, env, obs, deterministic)
+            running = current.copy()  # a seeder moves ``current`` on inside the step
             obs, _, done, infos = env.step(np.asarray(action, dtype=np.float32))
-            for e in np.flatnonzero(current < n_episodes).tolist():
-                k, info = int(current[e]), infos[e]
+            for e in np.flatnonzero(running < n_episodes).tolist():
+                k, info = int(running[e]), infos[e]
                 t = length[k] = length[k] + 1
                 record(k, t, info)
                 if done[e]:
                     outcome[k] = info["event"]
                     metrics[k] = info["episode_metrics"]
                     bar.update(1)
-                    current[e] += n_env
+                    current[e] += step
                     if current[e] < n_episodes:
                         record(int(current[e]), 0, env.reset_infos[e])
     bar.close()

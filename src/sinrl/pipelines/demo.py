@@ -14,15 +14,16 @@ from typing import Any
 
 from sinrl.envs import make_vec_env
 from sinrl.eval import collect_episodes
+from sinrl.eval.aggregate import aggregate
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy, write_results
 from sinrl.files import make_folder, write_json, write_text
-from sinrl.pipelines.report import UNTRAINED, aggregate, human_settings
+from sinrl.pipelines.report import UNTRAINED
 from sinrl.policies import GoalSeekingPolicy
 from sinrl.sim import SimConfig
 from sinrl.train import load_policy, resolve_config, train_run
 from sinrl.viz import plot_episode
 from sinrl.viz.energy import plot_energy
-from sinrl.viz.tables import markdown
+from sinrl.viz.tables import human_settings, markdown
 
 
 def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = 250_000,

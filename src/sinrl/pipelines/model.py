@@ -7,15 +7,20 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from tqdm.auto import tqdm
+
+from sinrl.eval.aggregate import aggregate
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy, write_results
+from sinrl.eval.suite import get_suite
 from sinrl.export import FORMATS, export_netx, export_nir
-from sinrl.files import make_folder, write_json
+from sinrl.files import make_folder, write_json, write_text
 from sinrl.pipelines.executors import Job, execute
 from sinrl.sim import SimConfig
 from sinrl.train import load_policy, resolve_config, train_run
 from sinrl.viz import plot_episode
 from sinrl.viz.animation import animate_episode
 from sinrl.viz.energy import plot_energy
+from sinrl.viz.tables import human_settings, suite_markdown
 
 
 def evaluate_model(model: str | Path, sim: SimConfig, episodes: int, seed: int, out: str | Path,
@@ -28,6 +33,43 @@ def evaluate_model(model: str | Path, sim: SimConfig, episodes: int, seed: int, 
               "episodes": episodes, "seed": seed, "sim": sim.to_dict(), "policy": policy.spec}
     write_results(out, metrics, trajectories, config)
     return metrics
+
+
+SUITE_REFERENCES = ("goal-seeker", "orca")
+
+
+def evaluate_suite_model(model: str | Path, suite: str, base: SimConfig, episodes: int,
+                         seed: int, out: str | Path, n_envs: int = 16, progress: bool = True
+                         ) -> dict[str, dict[str, Any]]:
+    """Every condition of ``suite`` (:mod:`sinrl.eval.suite`) for ``model`` and, beside it,
+    the blind goal-seeker and the ORCA robot; ``base`` gives the humans. Writes
+    ``suite.json`` (every metric), ``suite.md`` (the table) and ``config.json`` under
+    ``out``; returns ``{policy: {condition: metrics}}``."""
+    conditions = get_suite(suite)
+    out = make_folder(out)
+    results: dict[str, dict[str, Any]] = {}
+    rows: list[dict[str, Any]] = []
+    names = [str(model)] + [r for r in SUITE_REFERENCES if r != str(model)]
+    bar = tqdm(total=len(names) * len(conditions), desc=f"suite {suite}", disable=not progress)
+    for name in names:
+        policy = load_policy(name)
+        results[name] = {}
+        for condition in conditions:
+            metrics = evaluate(policy, condition.sim(base), episodes, seed, n_envs)[0]
+            results[name][condition.name] = metrics
+            rows.append({"algo": name, "train_scenario": "", "seed": seed,
+                         "condition": condition.name, "metrics": metrics})
+            bar.update(1)
+    bar.close()
+    caption = (f"Suite `{suite}`, Goal / Col. / TO (%), {episodes} deterministic episodes per "
+               f"condition, evaluation seed {seed}; humans: {human_settings(base, False)}.")
+    write_json(out / "suite.json", results)
+    write_text(out / "suite.md", suite_markdown(aggregate(rows),
+                                                {c.name: c.label for c in conditions}, caption))
+    write_json(out / "config.json", {"command": "eval", "suite": suite, "model": str(model),
+                                     "episodes": episodes, "seed": seed, "n_envs": n_envs,
+                                     "sim": base.to_dict()})
+    return results
 
 
 def energy_of_model(model: str | Path, sim: SimConfig, episodes: int, seed: int,

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 from collections import defaultdict
 from collections.abc import Sequence
@@ -28,11 +27,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from tqdm.auto import tqdm
 
+from sinrl.eval.aggregate import aggregate
 from sinrl.eval.claims import check_claims, claims_markdown
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy
+from sinrl.eval.suite import GENERALIZATION
 from sinrl.files import make_folder, write_json, write_text
 from sinrl.pipelines.behaviour import behaviour_figure
 from sinrl.sim import SCENARIOS, SimConfig
@@ -40,9 +40,16 @@ from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
 from sinrl.sim.scenarios import fitted_arena
 from sinrl.train import get_approach, load_policy, untrained
 from sinrl.viz import plot_training_curves
-from sinrl.viz.curves import plot_density
+from sinrl.viz.curves import plot_density, plot_efficiency
 from sinrl.viz.energy import plot_energy
-from sinrl.viz.tables import latex, markdown, robustness_markdown, write_csv
+from sinrl.viz.tables import (
+    human_settings,
+    latex,
+    markdown,
+    robustness_markdown,
+    suite_markdown,
+    write_csv,
+)
 
 #: the training-scenario label of the untrained rows
 UNTRAINED = "none (model-based)"
@@ -70,8 +77,7 @@ def find_runs(root: str | Path, skipped: list[tuple[Path, str]] | None = None) -
     """Every trained run (a folder with a ``policy.json`` that loads) below ``root``; the
     others go to ``skipped`` as ``(folder, reason)``."""
     runs = []
-    found = [Path(folder) / "policy.json" for folder, _, files in
-             os.walk(root, followlinks=True) if "policy.json" in files]  # links to runs too
+    found = [folder / "policy.json" for folder in _folders(Path(root))]
     for spec_path in sorted(found):
         try:
             spec = load_policy(spec_path.parent).spec
@@ -86,16 +92,24 @@ def find_runs(root: str | Path, skipped: list[tuple[Path, str]] | None = None) -
     return runs
 
 
+def _folders(root: Path) -> list[Path]:
+    """The folders below ``root`` that hold a ``policy.json``, links to runs followed; each
+    real folder once, so a link back up (a cycle) or two links to one run count it once."""
+    seen: set[str] = set()
+    holding = []
+    for folder, dirs, files in os.walk(root, followlinks=True):
+        real = os.path.realpath(folder)
+        if real in seen:
+            dirs.clear()
+            continue
+        seen.add(real)
+        if "policy.json" in files:
+            holding.append(Path(folder))
+    return holding
+
+
 def named_run(name: str) -> Run:
     return Run(None, name, UNTRAINED, 0, name)
-
-
-def human_settings(sim: SimConfig, agents: bool = True) -> str:
-    """One line saying how the humans of ``sim`` behave, for table captions."""
-    mix = sim.awareness_mix
-    name = sim.awareness if isinstance(sim.awareness, str) else "custom"
-    text = f"{sim.human_model.upper()} humans, awareness `{name}` ({mix.describe()})"
-    return text + (f", {sim.agents} agents" if agents else "")
 
 
 def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
@@ -115,36 +129,6 @@ def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
     make_folder(folder)
     write_json(path, metrics)
     return metrics
-
-
-def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Rows of mean ± std across seeds. Each result has ``algo``, ``train_scenario``,
-    ``eval_scenario``, ``seed`` and ``metrics`` (and maybe the run's ``path``); results that
-    agree on every other key (e.g. ``awareness``, ``n_agents``) form one row."""
-    groups: dict[tuple, list[dict[str, Any]]] = defaultdict(list)
-    for r in results:
-        key = tuple(sorted((k, v) for k, v in r.items()
-                           if k not in ("metrics", "seed", "path")))
-        groups[key].append(r["metrics"])
-    rows = []
-    for key, ms in sorted(groups.items(), key=lambda kv: [str(v) for _, v in kv[0]]):
-        row: dict[str, Any] = {**dict(key), "seeds": len(ms),
-                               "episodes": sum(m["episodes"] for m in ms)}
-        for name, metric in (("goal", "goal_rate"), ("collision", "collision_rate"),
-                             ("timeout", "timeout_rate"), ("pv", "pv")):
-            values = np.array([m[metric] for m in ms], dtype=float)
-            row[f"{name}_mean"], row[f"{name}_std"] = float(values.mean()), float(values.std())
-        for metric in ("speed_near_humans", "speed_away", "pass_behind_rate"):
-            values = np.array([m.get(metric, np.nan) for m in ms], dtype=float)
-            row[metric] = float(np.nanmean(values)) if np.isfinite(values).any() else math.nan
-        n = np.array([m["episodes"] for m in ms], dtype=float)
-        mu = np.array([m["dr_mean"] for m in ms])
-        sd = np.array([m["dr_std"] for m in ms])
-        pooled = float((n * mu).sum() / n.sum())
-        var = float((n * (sd**2 + (mu - pooled) ** 2)).sum() / n.sum())
-        row["dr_mean"], row["dr_std"] = pooled, math.sqrt(var)
-        rows.append(row)
-    return rows
 
 
 def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
@@ -226,6 +210,20 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
         write_csv(robust, out / "robustness.csv", extra=("awareness",))
         write_csv(density, out / "density.csv", extra=("n_agents",))
         lines += _robustness_section(robust, density, sim, out)
+    plot_efficiency(main, out / "efficiency.png")
+    lines += ["## Success against path efficiency", "",
+              f"Every policy on each scenario (humans: {caption}): goal rate against the "
+              "distance ratio and against the time to goal.", "",
+              "![success against path efficiency](efficiency.png)", ""]
+    suite = aggregate(_evaluate_grid(
+        everyone, [({"eval_scenario": c.scenario, "condition": c.name},
+                    c.sim(sim("circle_crossing"))) for c in GENERALIZATION],
+        episodes, seed, cache, "generalization", progress))
+    write_csv(suite, out / "generalization.csv", extra=("condition",))
+    lines += ["## Generalization", "",
+              "Conditions no training scenario shows (`sinrl eval --suite generalization`, "
+              f"docs/generalization.md); humans: {human_settings(sim('circle_crossing'), False)}.",
+              "", suite_markdown(suite, {c.name: c.label for c in GENERALIZATION}), ""]
     lines += _training_section(runs, out)
     claims = check_claims(main, runs)
     write_json(out / "claims.json", claims)
@@ -233,7 +231,8 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     behaviour = _behaviour_section(runs, sim("circle_crossing"), episodes, seed, out)
     lines += behaviour
     lines += _energy_section(runs, sim, energy_episodes, seed, out)
-    write_json(out / "rows.json", {"main": main, "robustness": robust, "density": density})
+    write_json(out / "rows.json", {"main": main, "robustness": robust, "density": density,
+                                   "generalization": suite})
     write_json(out / "report.json", {
         "humans": caption, "awareness": awareness, "episodes": episodes, "seed": seed,
         "runs": len(runs), "baselines": list(baselines),

@@ -126,10 +126,21 @@ def joint_state(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, goal: np.
     return np.stack(own_n + human, axis=-1).astype(np.float32)
 
 
+#: how far behind a robot alone its stand-in human stands (metres)
+ALONE_DISTANCE = 10.0
+
+
 def state_joint(state: CrowdState) -> np.ndarray:
-    """:func:`joint_state` of a simulator state: ``(E, n, 13)``."""
-    return joint_state(state.pos, state.vel, state.heading, state.goal[:, 0],
-                       state.v_pref[:, 0], state.radius)
+    """:func:`joint_state` of a simulator state: ``(E, n, 13)``. A robot alone gets one
+    standing stand-in human 10 m behind it (the attention needs someone to attend to; at
+    that distance no lookahead reward reaches it)."""
+    pos, vel, radius = state.pos, state.vel, state.radius
+    if state.n_agents == 1:
+        behind = np.stack([np.cos(state.heading), np.sin(state.heading)], -1) * -ALONE_DISTANCE
+        pos = np.concatenate([pos, (pos[:, 0] + behind)[:, None]], axis=1)
+        vel = np.concatenate([vel, np.zeros_like(vel)], axis=1)
+        radius = np.concatenate([radius, radius], axis=1)
+    return joint_state(pos, vel, state.heading, state.goal[:, 0], state.v_pref[:, 0], radius)
 
 
 def mlp(sizes: list[int], last_relu: bool) -> nn.Sequential:
@@ -155,6 +166,9 @@ class ValueNetwork(nn.Module):
         self.mlp3 = mlp([SELF_FEATURES + c.mlp2[-1], *c.mlp3, 1], last_relu=False)
 
     def forward(self, joint: torch.Tensor) -> torch.Tensor:
+        if joint.shape[1] == 0:
+            raise ValueError("ValueNetwork needs at least one human (state_joint gives a robot "
+                             "alone a stand-in)")
         own = joint[:, 0, :SELF_FEATURES]
         embed = self.mlp1(joint)  # (B, n, 100)
         feature = self.mlp2(embed)  # (B, n, 50)

@@ -30,6 +30,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
 from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig, split_observation
+from sinrl.policies.bounds import bounded
 from sinrl.snn.blocks import Synapse
 from sinrl.snn.config import SNNConfig
 from sinrl.snn.inference import SDInference
@@ -106,7 +107,18 @@ class SpikingActorCritic(nn.Module):
         return self.forward_actor(features), self.forward_critic(features)
 
 
-class SpikingActorCriticPolicy(ActorCriticPolicy):
+class BoundedMean:
+    """Mixin for SB3 ``ActorCriticPolicy`` subclasses: the action mean's gradient carries the
+    bounds loss :func:`~sinrl.policies.bounds.bounded` with coefficient ``bounds_coef``."""
+
+    bounds_coef: float = 0.0
+
+    def _get_action_dist_from_latent(self, latent_pi: torch.Tensor):
+        mean = bounded(self.action_net(latent_pi), self.bounds_coef)
+        return self.action_dist.proba_distribution(mean, self.log_std)
+
+
+class SpikingActorCriticPolicy(BoundedMean, ActorCriticPolicy):
     """``ActorCriticPolicy`` with the SFE, the SAN and the ANN critic.
 
     Args:
@@ -121,7 +133,9 @@ class SpikingActorCriticPolicy(ActorCriticPolicy):
                  lr_schedule, obs_config: dict[str, Any] | None = None,
                  snn_config: dict[str, Any] | None = None,
                  critic_arch: list[int] | None = None,
-                 action_bias_init: list[float] | None = None, **kwargs: Any) -> None:
+                 action_bias_init: list[float] | None = None, bounds_coef: float = 0.0,
+                 **kwargs: Any) -> None:
+        self.bounds_coef = bounds_coef
         self.obs_config = obs_config or {}
         self.snn_config = snn_config or {}
         self.critic_arch = list(critic_arch or [128, 128])
@@ -147,7 +161,8 @@ class SpikingActorCriticPolicy(ActorCriticPolicy):
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
         data.update(obs_config=self.obs_config, snn_config=self.snn_config,
-                    critic_arch=self.critic_arch, action_bias_init=self.action_bias_init)
+                    critic_arch=self.critic_arch, action_bias_init=self.action_bias_init,
+                    bounds_coef=self.bounds_coef)
         return data
 
     # -- inference: SB3's forward / get_distribution / predict_values, with the lean SD path
@@ -235,7 +250,7 @@ def as_log_std(value: float | list[float] | torch.Tensor) -> float | torch.Tenso
         else value
 
 
-class SIPPOPolicy(ActorCriticPolicy):
+class SIPPOPolicy(BoundedMean, ActorCriticPolicy):
     """SI-PPO: SB3's ``ActorCriticPolicy`` (LSTM features extractor given in the kwargs) with
     a per-dimension initial log-std and an initial action bias, as the spiking policies."""
 
@@ -244,7 +259,8 @@ class SIPPOPolicy(ActorCriticPolicy):
 
     def __init__(self, observation_space: gym.spaces.Box, action_space: gym.spaces.Box,
                  lr_schedule, action_bias_init: list[float] | None = None,
-                 **kwargs: Any) -> None:
+                 bounds_coef: float = 0.0, **kwargs: Any) -> None:
+        self.bounds_coef = bounds_coef
         self.action_bias_init = list(action_bias_init or [0.0, 0.0])
         kwargs["log_std_init"] = as_log_std(kwargs.get("log_std_init", 0.0))
         super().__init__(observation_space, action_space, lr_schedule, **kwargs)
@@ -256,5 +272,5 @@ class SIPPOPolicy(ActorCriticPolicy):
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
-        data.update(action_bias_init=self.action_bias_init)
+        data.update(action_bias_init=self.action_bias_init, bounds_coef=self.bounds_coef)
         return data

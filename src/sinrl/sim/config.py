@@ -22,6 +22,9 @@ from sinrl.configs import (
 from sinrl.sim.awareness import AwarenessMix, resolve_awareness
 
 HUMAN_MODELS = ("orca", "sfm")
+#: the most agents one environment may hold, and the fastest preferred speed (m/s)
+MAX_AGENTS = 1000
+MAX_SPEED = 10.0
 SCENARIOS = ("circle_interaction", "circle_crossing", "random")
 #: Default agent count ``N`` (robot + humans) per scenario (paper §"Experimental Setup").
 DEFAULT_AGENTS = {"circle_interaction": 8, "circle_crossing": 8, "random": 10}
@@ -66,6 +69,50 @@ class SfmConfig:
 
 
 @dataclass(frozen=True)
+class VariationConfig:
+    """Per-episode changes to a scenario's layout (``docs/generalization.md``).
+
+    With probability ``share`` an episode is *varied*; the others are the plain scenario (and
+    draw no extra random numbers, so ``share = 0`` replays the plain scenario's episodes):
+
+    * ``crowd``: ``(lo, hi)`` shares of the scenario's ``N - 1`` humans; the number present
+      is drawn uniformly from the integers in ``[lo (N - 1), hi (N - 1)]`` (rounded inward)
+      and the absent ones are parked out of everyone's reach (``sinrl.sim.scenarios.PARK``)
+      and masked out of the observation;
+    * ``heading``: ``(lo, hi)`` radians, the robot's initial heading is turned from its goal
+      by an angle of magnitude uniform in ``[lo, hi]`` and random sign;
+    * ``human_speed``: ``(lo, hi)`` m/s, the humans' preferred speeds (``None``: the
+      scenario's ``v_pref_range``);
+    * ``standing``: each present human stands still at its start with this probability.
+    """
+
+    share: float = 0.0
+    crowd: tuple[float, float] = (1.0, 1.0)
+    heading: tuple[float, float] = (0.0, 0.0)
+    human_speed: tuple[float, float] | None = None
+    standing: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_types(self, "sim.variation")
+        check_range("variation.share", self.share, 0.0, 1.0)
+        check_interval("variation.crowd", self.crowd)
+        check_range("variation.crowd[1]", self.crowd[1], 0.0, 1.0)
+        check_interval("variation.heading", self.heading)
+        check_range("variation.heading[1]", self.heading[1], 0.0, math.pi)
+        if self.human_speed is not None:
+            check_interval("variation.human_speed", self.human_speed)
+            check_range("variation.human_speed[1]", self.human_speed[1], 0.0, MAX_SPEED)
+            if self.human_speed[0] <= 0:
+                raise ValueError("variation.human_speed must be positive speeds, got "
+                                 f"{self.human_speed!r}")
+        check_range("variation.standing", self.standing, 0.0, 1.0)
+
+    @property
+    def active(self) -> bool:
+        return self.share > 0.0
+
+
+@dataclass(frozen=True)
 class SimConfig:
     """Simulator configuration; ``n_agents`` counts the robot and the humans.
 
@@ -93,6 +140,7 @@ class SimConfig:
     interaction_radius: float = 2.0
     orca: OrcaConfig = field(default_factory=OrcaConfig)
     sfm: SfmConfig = field(default_factory=SfmConfig)
+    variation: VariationConfig = field(default_factory=VariationConfig)
 
     def __post_init__(self) -> None:
         if isinstance(self.awareness, dict):  # a mapping becomes a mix (or an error)
@@ -102,7 +150,7 @@ class SimConfig:
         check_choice("human_model", self.human_model, HUMAN_MODELS)
         resolve_awareness(self.awareness)
         if self.n_agents is not None:
-            check_range("n_agents", self.n_agents, 2)
+            check_range("n_agents", self.n_agents, 1, MAX_AGENTS)
         check_range("dt", self.dt, 0.0, low_open=True)
         check_range("time_limit", self.time_limit, 1)
         check_range("radius", self.radius, 0.0, low_open=True)
@@ -145,7 +193,7 @@ def with_overrides(config: SimConfig, values: Mapping[str, Any]) -> SimConfig:
         ValueError: an unknown setting (the message lists the valid ones) or a bad value.
     """
     data = config.to_dict()
-    nested = {"orca": OrcaConfig, "sfm": SfmConfig}
+    nested = {"orca": OrcaConfig, "sfm": SfmConfig, "variation": VariationConfig}
     valid = [f.name for f in fields(SimConfig) if f.name not in nested] + [
         f"{section}.{f.name}" for section, cls in nested.items() for f in fields(cls)]
     for key, value in values.items():

@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from sinrl.sim.awareness import RECIPROCAL
-from sinrl.sim.config import SCENARIOS, SimConfig
+from sinrl.sim.config import SCENARIOS, SimConfig, VariationConfig
 
 SCENARIO_CODES = {name: code for code, name in enumerate(SCENARIOS)}
 ANGLE_JITTER = math.radians(5.0)
@@ -32,9 +32,13 @@ RADIUS_JITTER = 0.2
 GOAL_JITTER = 0.5
 MIN_START_GOAL = 4.0
 MAX_TRIES = 1000
+#: where absent humans stand (metres from the origin, 100 m apart from each other): farther
+#: than any neighbour distance, interaction radius or observation reaches
+PARK = 1.0e4
+PARK_SPACING = 100.0
 
 
-@dataclass(frozen=True)
+@dataclass
 class Layout:
     """One episode's layout for ``n`` agents (robot at index 0).
 
@@ -44,6 +48,9 @@ class Layout:
         proxemic: ``(n,)`` proxemic radii measured from the body edge (0 for the robot).
         awareness: ``(n,)`` each human's share of the avoidance toward the robot
             (:mod:`sinrl.sim.awareness`; 0.5 for the robot, unused).
+        heading: the robot's initial heading (rad; toward its goal unless varied).
+        present: ``(n,)`` whether each agent takes part (absent humans are parked at
+            :data:`PARK`, see :class:`~sinrl.sim.config.VariationConfig`).
     """
 
     start: np.ndarray
@@ -51,6 +58,8 @@ class Layout:
     v_pref: np.ndarray
     proxemic: np.ndarray
     awareness: np.ndarray
+    heading: float
+    present: np.ndarray
 
 
 @njit(cache=True)
@@ -135,7 +144,35 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
     proxemic[robot] = 0.0
     awareness = config.awareness_mix.sample(rng, n)  # last: constant mixes draw nothing
     awareness[robot] = RECIPROCAL
-    return Layout(start[order], goal[order], v_pref[order], proxemic[order], awareness[order])
+    start, goal, v_pref = start[order], goal[order], v_pref[order]
+    to_goal = goal[0] - start[0]
+    layout = Layout(start, goal, v_pref, proxemic[order], awareness[order],
+                    float(np.arctan2(to_goal[1], to_goal[0])), np.ones(n, np.bool_))
+    variation = config.variation
+    if variation.active and rng.random() < variation.share:  # no draw when inactive
+        vary(layout, variation, rng)
+    return layout
+
+
+def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator) -> None:
+    """Apply one draw of ``variation`` to ``layout`` in place (humans at indices 1..)."""
+    n_humans = len(layout.start) - 1
+    lo = math.ceil(variation.crowd[0] * n_humans - 1e-9)
+    hi = max(math.floor(variation.crowd[1] * n_humans + 1e-9), lo)
+    present = int(rng.integers(lo, hi + 1))
+    absent = 1 + rng.permutation(n_humans)[present:]
+    a, b = variation.heading
+    turn = (a + (b - a) * rng.random()) * (1.0 if rng.random() < 0.5 else -1.0)
+    layout.heading = float(np.arctan2(np.sin(layout.heading + turn),
+                                      np.cos(layout.heading + turn)))
+    if variation.human_speed is not None:
+        s_lo, s_hi = variation.human_speed
+        layout.v_pref[1:] = s_lo + (s_hi - s_lo) * rng.random(n_humans)
+    standing = rng.random(n_humans) < variation.standing
+    layout.goal[1:][standing] = layout.start[1:][standing]
+    for k, i in enumerate(np.sort(absent)):
+        layout.present[i] = False
+        layout.start[i] = layout.goal[i] = (PARK + PARK_SPACING * k, PARK)
 
 
 def fitted_arena(config: SimConfig) -> SimConfig:

@@ -9,6 +9,7 @@ seeded with ``s`` replays exactly the episodes of a single environment seeded wi
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -40,8 +41,11 @@ class CrowdSim:
             raise ValueError(f"need {self.n_envs} seeds, got {len(seeds)}")
         self.rngs = [np.random.default_rng(s) for s in seeds]
 
-    def reset(self, envs: Sequence[int] | np.ndarray | None = None) -> None:
-        """Start a new episode in the given environments (all when ``None``).
+    def reset(self, envs: Sequence[int] | np.ndarray | None = None,
+              seeds: Sequence[Any] | None = None) -> None:
+        """Start a new episode in the given environments (all when ``None``); with ``seeds``
+        (one per env, anything ``numpy.random.default_rng`` takes) each env's generator is
+        replaced by a fresh one first, so that episode depends on its seed alone.
 
         The state arrays are replaced, never written in place, so views handed out earlier
         (``info`` entries) keep their values.
@@ -49,6 +53,11 @@ class CrowdSim:
         envs = np.arange(self.n_envs) if envs is None else np.asarray(envs, dtype=np.int64)
         if envs.size == 0:
             return
+        if seeds is not None:
+            if len(seeds) != envs.size:
+                raise ValueError(f"need {envs.size} seeds, got {len(seeds)}")
+            for e, s in zip(envs.tolist(), seeds, strict=True):
+                self.rngs[e] = np.random.default_rng(s)
         layouts = [sample_layout(self.config, self.rngs[e]) for e in envs.tolist()]
         self.state = self.state.copy()
         self.state.place(envs, layouts, self.config.radius)

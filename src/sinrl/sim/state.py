@@ -23,6 +23,9 @@ class CrowdState:
             preferred speed.
         awareness: ``(E, N)`` each human's share of the avoidance toward the robot
             (:mod:`sinrl.sim.awareness`; hidden from the robot; 0.5 at index 0, unused).
+        present: ``(E, N)`` whether each agent takes part in the episode; absent humans are
+            parked out of reach (:class:`~sinrl.sim.config.VariationConfig`) and the
+            observation leaves them out (the robot, index 0, is always present).
         heading: ``(E,)`` robot heading in ``[-pi, pi)``.
         steps: ``(E,)`` steps taken in the current episode.
         start_dist: ``(E,)`` straight-line start-goal distance of the robot.
@@ -42,6 +45,7 @@ class CrowdState:
     proxemic: np.ndarray
     v_pref: np.ndarray
     awareness: np.ndarray
+    present: np.ndarray
     heading: np.ndarray
     steps: np.ndarray
     start_dist: np.ndarray
@@ -60,7 +64,8 @@ class CrowdState:
         return cls(
             pos=np.zeros((e, n, 2)), vel=np.zeros((e, n, 2)), goal=np.zeros((e, n, 2)),
             radius=np.zeros((e, n)), proxemic=np.zeros((e, n)), v_pref=np.ones((e, n)),
-            awareness=np.full((e, n), RECIPROCAL), heading=np.zeros(e),
+            awareness=np.full((e, n), RECIPROCAL), present=np.ones((e, n), np.bool_),
+            heading=np.zeros(e),
             steps=np.zeros(e, np.int64), start_dist=np.ones(e), path_length=np.zeros(e),
             min_gap=np.full(e, np.inf), pv_count=np.zeros(e, np.int64),
             inside=np.zeros((e, n), np.bool_), speed_dev_sum=np.zeros(e),
@@ -89,8 +94,9 @@ class CrowdState:
         self.proxemic[envs] = np.stack([lay.proxemic for lay in layouts])
         self.v_pref[envs] = np.stack([lay.v_pref for lay in layouts])
         self.awareness[envs] = np.stack([lay.awareness for lay in layouts])
+        self.present[envs] = np.stack([lay.present for lay in layouts])
         to_goal = goal[:, 0] - start[:, 0]
-        self.heading[envs] = np.arctan2(to_goal[:, 1], to_goal[:, 0])
+        self.heading[envs] = [lay.heading for lay in layouts]
         self.start_dist[envs] = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
         self.min_gap[envs] = np.inf
         for arr in (self.steps, self.path_length, self.pv_count, self.inside,

@@ -39,8 +39,9 @@ def _encode_input(robot, humans, mask, bins):
     for i in range(b):
         for t in range(min(bins, humans.shape[1])):
             m = mask[i, t]
+            seen = np.float32(1.0) if t == 0 else m  # bin 0 carries the robot alone too
             for k in range(r + f):
-                v = (robot[i, k] if k < r else humans[i, t, k - r]) * m
+                v = robot[i, k] * seen if k < r else humans[i, t, k - r] * m
                 x[t, i, k] = min(max(np.rint(v * _STEPS), lo), hi) * inv
     return x
 

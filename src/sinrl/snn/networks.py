@@ -32,14 +32,25 @@ def stack_agents(robot: torch.Tensor, humans: torch.Tensor, mask: torch.Tensor,
 
     Args:
         robot: ``(B, 6)``; humans: ``(B, H, F)`` closest first; mask: ``(B, H)`` 1 for a real
-            human. Padded and extra bins are all zeros.
+            human. Padded and extra bins are all zeros, except that bin 0 always carries the
+            robot's observation (:func:`robot_bins`).
     """
     b, h, _ = humans.shape
-    cols = torch.cat([robot[:, None, :].expand(b, h, robot.shape[1]), humans], dim=2)
-    cols = (cols * mask[:, :, None]).transpose(0, 1)  # (H, B, 6 + F), time first
+    seen = robot_bins(mask)
+    cols = torch.cat([robot[:, None, :] * seen[:, :, None], humans * mask[:, :, None]], dim=2)
+    cols = cols.transpose(0, 1)  # (H, B, 6 + F), time first
     if extra_bins:
         cols = torch.cat([cols, cols.new_zeros(extra_bins, b, cols.shape[2])], dim=0)
     return time_last(cols.contiguous())
+
+
+def robot_bins(mask: torch.Tensor) -> torch.Tensor:
+    """``(B, H)`` where the robot's observation enters: the valid humans' bins, and bin 0
+    also when no human is present, so that a robot alone still sees its goal
+    (``docs/generalization.md``)."""
+    seen = mask.clone()
+    seen[:, :1] = 1.0
+    return seen
 
 
 class SpikingFeatureExtractor(nn.Module):

@@ -22,6 +22,16 @@ from sinrl.configs import check_choice, check_keys, check_range, check_types, de
 from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
 from sinrl.snn.config import SNNConfig
 
+#: the training distribution of the PPO approaches (PD, ``docs/generalization.md``): half of
+#: the episodes are the scenario's own, the other half vary what the generalization suite
+#: probes: any share of the crowd (none included), the initial heading turned by up to 180
+#: degrees, humans at 0.5-1.3 m/s, each human standing still with probability 0.2
+NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589793],
+              "human_speed": [0.5, 1.3], "standing": 0.2}
+
+#: weight of the bounds loss on the action mean (PD, :mod:`sinrl.policies.bounds`)
+BOUNDS_COEF = 10.0
+
 
 @dataclass(frozen=True)
 class PPOConfig:
@@ -40,6 +50,7 @@ class PPOConfig:
     n_envs: int = 16
     log_std_init: tuple[float, ...] = (-1.0, -3.0)
     action_bias_init: tuple[float, ...] = (1.0, 0.0)
+    bounds_coef: float = BOUNDS_COEF
 
     def __post_init__(self) -> None:
         check_types(self, "ppo")
@@ -49,11 +60,12 @@ class PPOConfig:
         check_range("ppo.gamma", self.gamma, 0.0, 1.0)
         check_range("ppo.gae_lambda", self.gae_lambda, 0.0, 1.0)
         check_range("ppo.clip_range", self.clip_range, 0.0, low_open=True)
+        check_range("ppo.bounds_coef", self.bounds_coef, 0.0)
 
     def sb3_kwargs(self) -> dict[str, Any]:
         """Keyword arguments for ``stable_baselines3.PPO``."""
         d = asdict(self)
-        for key in ("n_envs", "log_std_init", "action_bias_init"):
+        for key in ("n_envs", "log_std_init", "action_bias_init", "bounds_coef"):
             d.pop(key)
         return d
 
@@ -104,7 +116,7 @@ def policy_kwargs(algo: Algorithm, obs_config: dict[str, Any], overrides: dict[s
     """The SB3 ``policy_kwargs`` built from JSON-able settings (no pickled objects)."""
     kw = {**algo.policy_kwargs, **overrides}
     common = {"log_std_init": list(ppo.log_std_init), "optimizer_kwargs": {"fused": True},
-              "action_bias_init": list(ppo.action_bias_init)}
+              "action_bias_init": list(ppo.action_bias_init), "bounds_coef": ppo.bounds_coef}
     if algo.policy is SpikingActorCriticPolicy:
         return {**common, "obs_config": obs_config, "snn_config": kw["snn_config"],
                 "critic_arch": kw["critic_arch"]}

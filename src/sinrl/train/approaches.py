@@ -15,7 +15,7 @@ and social-force robots and the blind goal-seeker.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -31,10 +31,10 @@ from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
 from sinrl.sim import SimConfig
 from sinrl.sim.config import SCENARIOS
 from sinrl.train import checkpoints, runner, sarl
-from sinrl.train.algorithms import ALGORITHMS
+from sinrl.train.algorithms import ALGORITHMS, NAVIGATION
 from sinrl.train.callbacks import Report
 from sinrl.train.io import SPEC, WEIGHTS, read_spec, sha256_of
-from sinrl.train.runs import prepare_run_folder, versions
+from sinrl.train.runs import run_folder, versions
 from sinrl.train.threads import set_threads, thread_budget
 
 #: a function that reads one config section of the overrides (``{}`` when absent)
@@ -62,6 +62,9 @@ class Approach:
         module: ``policy -> torch module`` holding the saved weights (``None``: no weights).
         energy: how ``sinrl energy`` estimates its cost per inference: ``"spiking"`` (events
             of its spiking path), ``"dense"`` (MACs of an ANN) or ``None`` (no estimate).
+        training_sim: defaults of the ``sim`` section of its training runs, under the
+            user's (the training distribution, e.g. a ``variation``; evaluation never
+            sees them).
     """
 
     name: str
@@ -73,6 +76,7 @@ class Approach:
     train: Callable[..., Path] | None = None
     module: Callable[[Any], torch.nn.Module] | None = None
     energy: Literal["spiking", "dense"] | None = None
+    training_sim: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def trainable(self) -> bool:
@@ -141,7 +145,7 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
         return {**(defaults or {}), **check_mapping(overrides.get(name, {}), name)}
 
     sim = SimConfig.from_dict({**SimConfig(scenario=scenario, human_model=human_model).to_dict(),
-                               **section("sim"), "scenario": scenario})
+                               **section("sim", approach.training_sim), "scenario": scenario})
     common = {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
               "threads": thread_budget(threads), "sim": sim.to_dict(),
               "reward": RewardConfig.from_dict(section("reward")).to_dict(),
@@ -165,8 +169,8 @@ def train_run(config: dict[str, Any], out: str | Path, resume: bool = False,
     if not approach.trainable:
         raise ValueError(f"{approach.name} needs no training")
     set_threads(config.get("threads") or thread_budget())
-    out = prepare_run_folder(out, resume, force)
-    return approach.train(config, out, resume, progress, checkpoint_every, report)
+    with run_folder(out, resume, force) as folder:
+        return approach.train(config, folder, resume, progress, checkpoint_every, report)
 
 
 def load_policy(directory: str | Path) -> Any:
@@ -252,7 +256,8 @@ for _algo in ALGORITHMS.values():
         _algo.name, _algo.summary, "observation", runner.build_ppo_policy,
         sections=("ppo", "policy", "imitation", "curriculum"),
         configure=runner.ppo_sections(_algo), train=runner.train_ppo,
-        module=lambda policy: policy, energy="spiking" if _algo.spiking else "dense"))
+        module=lambda policy: policy, energy="spiking" if _algo.spiking else "dense",
+        training_sim={"variation": NAVIGATION}))
 register(Approach("sarl", "SARL: attention value network, ORCA imitation, one-step lookahead",
                   "state", _build_sarl, sections=("sarl", "sarl_train"),
                   configure=_sarl_sections, train=sarl.train_sarl,

@@ -23,6 +23,7 @@ import math
 import random
 import re
 import shutil
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -211,23 +212,56 @@ def load_checkpoint(path: str | Path, modules: dict[str, torch.nn.Module],
             module.load_state_dict(tensors[name])
         for name, optimizer in optimizers.items():
             _restore_optimizer(optimizer, tensors[f"{name}.optim"], meta["optimizers"][name])
-    except (KeyError, RuntimeError, ValueError) as err:
-        raise ValueError(f"checkpoint {path} does not fit this run's networks: {err}") from err
-    torch.set_rng_state(tensors["rng"]["torch"])
-    kind, keys, pos, has_gauss, gauss = meta["numpy_global"]
-    np.random.set_state((kind, np.asarray(keys, dtype=np.uint32), pos, has_gauss,  # noqa: NPY002
-                         gauss))
-    random.setstate(_tupled(meta["python_random"]))
-    return meta["state"], {name: tensors[name] for name in extra}
+    except (KeyError, IndexError, TypeError, AttributeError, RuntimeError, ValueError) as err:
+        raise ValueError(f"checkpoint {path} does not fit this run's networks: {err!r}") from err
+    try:
+        generators = (tensors["rng"]["torch"], meta["numpy_global"], meta["python_random"])
+        kind, keys, pos, has_gauss, gauss = generators[1]
+        torch.set_rng_state(generators[0])
+        np.random.set_state((kind, np.asarray(keys, dtype=np.uint32), pos,  # noqa: NPY002
+                             has_gauss, gauss))
+        random.setstate(_tupled(generators[2]))
+        return meta["state"], {name: tensors[name] for name in extra}
+    except (KeyError, IndexError, TypeError, AttributeError, RuntimeError, ValueError) as err:
+        raise ValueError(f"checkpoint {path} has a corrupt state file: {err!r}") from err
+
+
+def load_newest(folder: str | Path, modules: dict[str, torch.nn.Module],
+                optimizers: dict[str, torch.optim.Optimizer], config: dict[str, Any],
+                extra: tuple[str, ...] = ()) -> tuple[dict[str, Any], dict[str, Any], Path]:
+    """:func:`load_checkpoint` of the newest checkpoint under ``folder`` that loads; a
+    broken one is reported on stderr and the one before it is tried. Returns the state, the
+    extra tensors and the checkpoint used.
+
+    Raises:
+        ValueError: no checkpoint under ``folder`` loads (each one's reason is listed).
+    """
+    reasons = []
+    for path in reversed(checkpoints(folder)):
+        try:
+            state, tensors = load_checkpoint(path, modules, optimizers, config, extra)
+        except ValueError as err:
+            reasons.append(str(err))
+            print(f"sinrl: skipping checkpoint {path.name}: {err}", file=sys.stderr)
+            continue
+        return state, tensors, path
+    raise ValueError("--resume: no checkpoint in " + str(folder) + " loads: "
+                     + "; ".join(reasons or ["there is none"]))
 
 
 def check_resume(out: Path, config: dict[str, Any]) -> Path:
-    """The newest checkpoint of the run in ``out``, after checking that ``config`` is the
-    run's own (only :data:`RESUMABLE` settings may change); the
-    saved ``config.json`` then records a longer target."""
+    """The newest checkpoint of the run in ``out``, after :func:`check_settings`."""
     found = latest(out / "checkpoints")
     if found is None:
         raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
+    check_settings(out, config)
+    return found
+
+
+def check_settings(out: Path, config: dict[str, Any]) -> None:
+    """Check that ``config`` is the run's own in ``out`` (only :data:`RESUMABLE` settings
+    may change, ``steps`` may not shrink); the saved ``config.json`` then records a longer
+    target."""
     try:
         saved = json.loads((out / "config.json").read_text())
     except (OSError, json.JSONDecodeError) as err:
@@ -237,6 +271,9 @@ def check_resume(out: Path, config: dict[str, Any]) -> Path:
         raise ValueError(f"--resume: the settings differ from the run in {out}: "
                          f"{'; '.join(changed[:8])}; resume with the run's own settings or "
                          "train into another folder")
+    if isinstance(saved.get("steps"), int) and config["steps"] < saved["steps"]:
+        raise ValueError(f"--resume: the run in {out} trains {saved['steps']:,} steps; "
+                         f"--steps {config['steps']:,} would shorten it (give at least "
+                         f"{saved['steps']}, or use its checkpoints as they are)")
     if saved.get("steps") != config["steps"]:
         write_json(out / "config.json", {**saved, "steps": config["steps"]})
-    return found

@@ -32,8 +32,9 @@ from tqdm.auto import tqdm
 
 from sinrl.configs import check_choice, check_range, check_types, from_mapping
 from sinrl.envs.vec_env import CrowdNavVecEnv
-from sinrl.files import csv_text, write_text
+from sinrl.files import csv_text, replacing, write_text
 from sinrl.policies.model_based import ROBOT_MODELS, ModelBasedPolicy
+from sinrl.train import checkpoints
 
 
 @dataclass(frozen=True)
@@ -117,17 +118,30 @@ def latents(policy, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
 
 
 def fit_policy(policy, obs: np.ndarray, actions: np.ndarray, returns: np.ndarray,
-               config: ImitationConfig, seed: int = 0, progress: bool = False
+               config: ImitationConfig, seed: int = 0, progress: bool = False,
+               saved: Path | None = None, run_config: dict[str, Any] | None = None
                ) -> list[dict[str, float]]:
     """Regress an SB3 ``ActorCriticPolicy``'s action mean onto ``actions`` and its value onto
-    ``returns``; returns each epoch's mean losses."""
+    ``returns``; returns each epoch's mean losses.
+
+    With ``saved`` (a folder) the fit checkpoints itself after every epoch there
+    (:mod:`sinrl.train.checkpoints`, checked against ``run_config``) and continues from the
+    newest intact checkpoint it finds: a killed fit loses at most one epoch. Epoch ``k``
+    shuffles with its own generator (``seed``, ``k``), so a continued fit is the fit that
+    was interrupted.
+    """
     policy.set_training_mode(True)
     optimizer = torch.optim.Adam(policy.parameters(), lr=config.learning_rate)
     x, a = torch.as_tensor(obs, dtype=torch.float32), torch.as_tensor(actions)
     g = torch.as_tensor(returns)
-    generator = torch.Generator().manual_seed(seed)
-    history = []
-    for epoch in tqdm(range(config.epochs), desc="imitation", disable=not progress):
+    history: list[dict[str, float]] = []
+    if saved is not None and checkpoints.checkpoints(saved):
+        state, _, _ = checkpoints.load_newest(saved, {"policy": policy},
+                                              {"policy": optimizer}, run_config or {})
+        history = state["history"]
+    for epoch in tqdm(range(len(history), config.epochs), desc="imitation",
+                      disable=not progress, initial=len(history), total=config.epochs):
+        generator = torch.Generator().manual_seed(seed * 1_000_003 + epoch)
         order = torch.randperm(len(x), generator=generator)
         sums = np.zeros(2)
         for lo in range(0, len(x), config.batch_size):
@@ -143,17 +157,43 @@ def fit_policy(policy, obs: np.ndarray, actions: np.ndarray, returns: np.ndarray
             sums += [pi_loss.item() * len(idx), vf_loss.item() * len(idx)]
         history.append({"epoch": epoch + 1, "action_mse": sums[0] / len(x),
                         "value_mse": sums[1] / len(x)})
+        if saved is not None:
+            checkpoints.save_checkpoint(saved, epoch + 1, {"policy": policy},
+                                        {"policy": optimizer}, {"history": history},
+                                        run_config or {})
     policy.set_training_mode(False)
     return history
 
 
+#: where a run keeps its imitation's dataset and fit checkpoints (``imitation/``)
+FOLDER = "imitation"
+
+
 def imitate(policy, env: CrowdNavVecEnv, config: ImitationConfig, gamma: float, seed: int,
-            out: Path, progress: bool = False) -> list[dict[str, float]]:
-    """Steps 1-2 of the module docstring on ``policy``; writes ``out/imitation.csv``."""
-    teacher = ModelBasedPolicy(config.teacher, responsibility=config.responsibility)
-    obs, actions, returns = teacher_rollouts(env, teacher, config.episodes, gamma,
-                                             lambda _env, o: o, progress, "teacher episodes")
-    history = fit_policy(policy, obs, actions, returns, config, seed, progress)
+            out: Path, progress: bool = False, run_config: dict[str, Any] | None = None
+            ) -> list[dict[str, float]]:
+    """Steps 1-2 of the module docstring on ``policy``; writes ``out/imitation.csv``.
+
+    The teacher's dataset is kept in ``out/imitation/dataset.npz`` and the fit checkpoints
+    each epoch beside it, so an imitation killed half-way continues where it stopped when
+    called again on the same ``out``.
+    """
+    folder = out / FOLDER
+    folder.mkdir(parents=True, exist_ok=True)
+    data = folder / "dataset.npz"
+    if data.exists():
+        with np.load(data) as saved:
+            obs, actions, returns = saved["obs"], saved["actions"], saved["returns"]
+    else:
+        teacher = ModelBasedPolicy(config.teacher, responsibility=config.responsibility)
+        obs, actions, returns = teacher_rollouts(env, teacher, config.episodes, gamma,
+                                                 lambda _env, o: o, progress,
+                                                 "teacher episodes")
+        with replacing(data) as tmp:
+            with tmp.open("wb") as f:
+                np.savez(f, obs=obs, actions=actions, returns=returns)
+    history = fit_policy(policy, obs, actions, returns, config, seed, progress,
+                         saved=folder / "fit", run_config=run_config)
     fields = ("epoch", "action_mse", "value_mse")
     write_text(out / "imitation.csv",
                csv_text([fields, *([row[f] for f in fields] for row in history)]))

@@ -50,6 +50,7 @@ from sinrl.train.algorithms import (
 )
 from sinrl.train.callbacks import CurveCallback, Report
 from sinrl.train.curriculum import CurriculumCallback, CurriculumConfig
+from sinrl.train.imitation import FOLDER as IMITATION_FOLDER
 from sinrl.train.imitation import ImitationConfig, imitate
 from sinrl.train.io import save_policy
 from sinrl.train.threads import batch_threads, torch_threads
@@ -108,28 +109,34 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     env = VecMonitor(make_vec_env(sim.scenario, ppo.n_envs,
                                   seed=seeds.train_seed(config["seed"]), sim_config=sim,
                                   obs_config=obs, reward_config=reward))
-    found = checkpoints.check_resume(out, config) if resume else None
+    # a run killed during its imitation has no checkpoint yet: it continues the imitation
+    in_imitation = resume and not checkpoints.checkpoints(out / "checkpoints") and (
+        out / IMITATION_FOLDER).is_dir()
+    if in_imitation:
+        checkpoints.check_settings(out, config)
+    found = checkpoints.check_resume(out, config) if resume and not in_imitation else None
     kwargs = policy_kwargs(spec, config["obs"], config["policy"], ppo)
     model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
                      device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
                      **ppo.sb3_kwargs())
     if found is not None:
-        state, _ = checkpoints.load_checkpoint(found, {"policy": model.policy},
-                                               {"policy": model.policy.optimizer}, config)
+        state, _, _ = checkpoints.load_newest(found.parent, {"policy": model.policy},
+                                              {"policy": model.policy.optimizer}, config)
         model.num_timesteps, model._n_updates = state["num_timesteps"], state["n_updates"]
         # fresh episodes after a resume (the envs' states are not saved): their own seeds
         env.seed(seeds.resumed_seed(config["seed"], model.num_timesteps))
-    else:
+        return model, config["steps"] - model.num_timesteps
+    if not in_imitation:
         write_json(out / "config.json", config)
-        imitation = ImitationConfig.from_dict(config.get("imitation", {}))
-        if imitation.episodes > 0:
-            teacher_env = make_vec_env(
-                sim.scenario, ppo.n_envs,
-                seed=seeds.imitation_seed(config["seed"]),
-                sim_config=sim, obs_config=obs, reward_config=reward)
-            with torch_threads(batch_threads()):
-                imitate(model.policy, teacher_env, imitation, ppo.gamma, config["seed"], out,
-                        progress)
+    imitation = ImitationConfig.from_dict(config.get("imitation", {}))
+    if imitation.episodes > 0:
+        teacher_env = make_vec_env(
+            sim.scenario, ppo.n_envs, seed=seeds.imitation_seed(config["seed"]),
+            sim_config=sim, obs_config=obs, reward_config=reward)
+        with torch_threads(batch_threads()):
+            imitate(model.policy, teacher_env, imitation, ppo.gamma, config["seed"], out,
+                    progress, run_config=config)
+        save_state(model, config, out)  # a resume after this point skips the imitation
     return model, config["steps"] - model.num_timesteps
 
 

@@ -196,9 +196,9 @@ def train_sarl(config: dict[str, Any], out: str | Path, resume: bool = False,
     latest = checkpoints.check_resume(out, config) if resume else None
     if latest is not None:
         target = copy.deepcopy(network)
-        state, extra = checkpoints.load_checkpoint(
-            latest, {"network": network, "target": target}, {"optimizer": optimizer}, config,
-            extra=("best",))
+        state, extra, _ = checkpoints.load_newest(
+            latest.parent, {"network": network, "target": target}, {"optimizer": optimizer},
+            config, extra=("best",))
         best, run = extra["best"], Progress(**state["progress"])
     # the same seeded env gives the same demonstrations again on a resume
     demos = demonstrations(env, cfg.il_episodes, sarl.gamma, progress) \

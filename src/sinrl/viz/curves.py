@@ -74,3 +74,40 @@ def plot_density(rows: Sequence[Mapping], path: str | Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return save_figure(fig, path)
+
+
+def plot_efficiency(rows: Sequence[Mapping], path: str | Path) -> Path:
+    """Success against path efficiency: one row of two panels per evaluation scenario, every
+    policy a point (goal % against the distance ratio, and against the time to goal), error
+    bars over seeds. ``rows`` are aggregated cross-validation rows (``algo``,
+    ``train_scenario``, ``eval_scenario``, ``goal_mean``, ``goal_std``, ``dr_mean``,
+    ``time_to_goal_s``)."""
+    plt = pyplot()
+    scenarios = list(dict.fromkeys(r["eval_scenario"] for r in rows))
+    fig, axes = plt.subplots(len(scenarios), 2, figsize=(8.4, 2.9 * len(scenarios)),
+                             layout="constrained", squeeze=False)
+    markers = "osD^v<>ph*"
+    policies = sorted({(r["train_scenario"], r["algo"]) for r in rows},
+                      key=lambda k: (k[0].startswith("none"), k))
+    for i, scenario in enumerate(scenarios):
+        for k, (train, algo) in enumerate(policies):
+            found = [r for r in rows if (r["train_scenario"], r["algo"], r["eval_scenario"])
+                     == (train, algo, scenario)]
+            if not found:
+                continue
+            r = found[0]
+            label = algo if train in ("circle_crossing",) or train.startswith("none") else (
+                f"{algo} ({train.replace('_', ' ')})")
+            style = {"marker": markers[k % len(markers)], "ms": 6, "capsize": 3,
+                     "ls": "none", "mfc": "none" if train.startswith("none") else None}
+            axes[i, 0].errorbar(r["dr_mean"], r["goal_mean"], yerr=r["goal_std"],
+                                label=label, **style)
+            axes[i, 1].errorbar(r.get("time_to_goal_s", float("nan")), r["goal_mean"],
+                                yerr=r["goal_std"], label=label, **style)
+        axes[i, 0].set_xlabel("distance ratio (path / straight line)")
+        axes[i, 1].set_xlabel("time to goal (s, successful episodes)")
+        for ax in axes[i]:
+            ax.set_ylabel(f"goal rate (%), {scenario.replace('_', ' ')}")
+            ax.grid(alpha=0.3)
+    axes[0, 1].legend(fontsize=7, loc="lower right")
+    return save_figure(fig, path)

@@ -13,12 +13,20 @@ from pathlib import Path
 from typing import Any
 
 from sinrl.files import write_text
-from sinrl.sim import SCENARIOS
+from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS
 
 COLUMNS = ("goal", "collision", "timeout", "pv", "dr")
 HEADERS = {"goal": "Goal (%)", "collision": "Col. (%)", "timeout": "TO (%)", "pv": "PV",
            "dr": "DR"}
+
+
+def human_settings(sim: SimConfig, agents: bool = True) -> str:
+    """One line saying how the humans of ``sim`` behave, for table captions."""
+    mix = sim.awareness_mix
+    name = sim.awareness if isinstance(sim.awareness, str) else "custom"
+    text = f"{sim.human_model.upper()} humans, awareness `{name}` ({mix.describe()})"
+    return text + (f", {sim.agents} agents" if agents else "")
 
 
 def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
@@ -119,3 +127,31 @@ def robustness_markdown(rows: Sequence[dict[str, Any]]) -> str:
         lines.append("| " + " | ".join([algo, train.replace("_", " "), preset, str(seeds)] + [
             _outcome(cells[ev]) if ev in cells else "–" for ev in evals]) + " |")
     return "\n".join(lines)
+
+
+def suite_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str],
+                   caption: str = "") -> str:
+    """A suite's table: one row per policy, one column per condition (``labels``: condition
+    name -> column title), ``Goal / Col. / TO`` (%) means over seeds, the goal's std after
+    it when there are several. ``rows`` are aggregated rows with a ``condition``."""
+    lines = [caption, ""] if caption else []
+    lines.append("| policy | " + " | ".join(labels.values()) + " |")
+    lines.append("|---|" + "---|" * len(labels))
+    policies = sorted({(r["train_scenario"], r["algo"]) for r in rows},
+                      key=lambda k: (k[0].startswith("none"), k))
+    for train, algo in policies:
+        cells = {r["condition"]: r for r in rows
+                 if (r["train_scenario"], r["algo"]) == (train, algo)}
+        row = []
+        for name in labels:
+            r = cells.get(name)
+            if r is None:
+                row.append("")
+                continue
+            spread = f" ± {r['goal_std']:.1f}" if r["seeds"] > 1 else ""
+            row.append(f"{r['goal_mean']:.1f}{spread} / {r['collision_mean']:.1f} / "
+                       f"{r['timeout_mean']:.1f}")
+        label = algo if train == "circle_crossing" or train.startswith("none") else (
+            f"{algo} ({train.replace('_', ' ')})")
+        lines.append(f"| {label} | " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,94 @@
+"""Time to a trained policy: env-steps and wall-clock until the training goal rate first
+reaches 90 % and 95 %, per approach and seed, on ``circle_crossing`` under ``mixed`` humans.
+
+Each run is a plain ``sinrl train`` (the approach's defaults: its imitation, its training
+distribution, its PPO hyperparameters) in ``--runs DIR/<approach>/seed_<k>``, ``--jobs``
+single-threaded runs at a time; a run already there is resumed or, when finished, only read
+again, so the benchmark continues where it stopped. The rate is the training curve's
+``goal_rate``: the last 100 (stochastic) training episodes, of the training distribution.
+Wall-clock counts the PPO phase from the curve's ``wall_time_s`` plus the imitation
+(measured as the gap between the run's start and its first curve row).
+
+    python benchmarks/bench_learn.py [--steps N] [--seeds 0-2] [--algos A B] [--runs DIR]
+                                     [--jobs 2] [--json] [--out FILE]
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from common import emit, parser
+
+ALGOS = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo")
+LEVELS = (90.0, 95.0)
+
+
+def train(algo: str, seed: int, steps: int, folder: Path) -> None:
+    if (folder / "policy.json").exists():
+        return
+    resume = ["--resume"] if (folder / "checkpoints").is_dir() else []
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    subprocess.run([sys.executable, "-m", "sinrl.cli", "train", "--algo", algo, "--scenario",
+                    "circle_crossing", "--seed", str(seed), "--steps", str(steps), "--out",
+                    str(folder), "--threads", "1", "--no-progress", *resume],
+                   check=True, env=env, stdout=subprocess.DEVNULL)
+
+
+def first_reach(curve: Path) -> dict[str, dict[str, float] | None]:
+    """``{level: {"env_steps", "wall_s"}}`` of the first curve row at or above each level."""
+    rows = list(csv.DictReader(curve.open()))
+    found: dict[str, dict[str, float] | None] = {}
+    for level in LEVELS:
+        hit = next((r for r in rows if 100 * float(r["goal_rate"]) >= level), None)
+        found[f"{level:.0f}"] = None if hit is None else {
+            "env_steps": int(hit["timesteps"]), "wall_s": float(hit["wall_time_s"])}
+    return found
+
+
+def markdown(result: dict) -> str:
+    rows = ["| approach | seed | steps trained | final goal % | to 90 %: steps / wall | "
+            "to 95 %: steps / wall |", "|---|---:|---:|---:|---|---|"]
+    for r in result["runs"]:
+        cells = []
+        for level in ("90", "95"):
+            hit = r["reach"][level]
+            cells.append("not reached" if hit is None else
+                         f"{hit['env_steps'] / 1e6:.2f}M / {hit['wall_s'] / 60:.0f} min")
+        rows.append(f"| {r['algo']} | {r['seed']} | {r['steps'] / 1e6:.1f}M | "
+                    f"{r['final_goal']:.0f} | {cells[0]} | {cells[1]} |")
+    return "\n".join(rows)
+
+
+def main() -> None:
+    p = parser(__doc__)
+    p.add_argument("--steps", type=int, default=4_000_000)
+    p.add_argument("--seeds", default="0-2")
+    p.add_argument("--algos", nargs="+", default=list(ALGOS))
+    p.add_argument("--runs", default="runs/bench_learn")
+    p.add_argument("--jobs", type=int, default=2)
+    args = p.parse_args()
+    from sinrl.train import parse_seeds
+
+    jobs = [(a, s, Path(args.runs) / a / f"seed_{s}") for a in args.algos
+            for s in parse_seeds(args.seeds)]
+    with ThreadPoolExecutor(args.jobs) as pool:
+        list(pool.map(lambda job: train(job[0], job[1], args.steps, job[2]), jobs))
+    runs = []
+    for algo, seed, folder in jobs:
+        curve = folder / "training_curve.csv"
+        last = list(csv.DictReader(curve.open()))[-1]
+        runs.append({"algo": algo, "seed": seed, "steps": int(last["timesteps"]),
+                     "final_goal": 100 * float(last["goal_rate"]), "reach": first_reach(curve)})
+    result = {"scenario": "circle_crossing", "awareness": "mixed", "levels": list(LEVELS),
+              "runs": runs}
+    print(markdown(result))
+    emit(result, args)
+
+
+if __name__ == "__main__":
+    main()

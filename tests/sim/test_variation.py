@@ -1,0 +1,84 @@
+"""Per-episode variation of the layouts (sinrl.sim.config.VariationConfig) and the robot alone."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sinrl.envs import make_vec_env
+from sinrl.sim import CrowdSim, SimConfig, sample_layout
+from sinrl.sim.config import VariationConfig
+from sinrl.sim.scenarios import PARK
+
+
+def config(**variation):
+    return SimConfig(scenario="circle_crossing", variation=VariationConfig(**variation))
+
+
+def test_inactive_variation_draws_nothing():
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    plain = sample_layout(SimConfig(), a)
+    off = sample_layout(config(share=0.0, crowd=(0.0, 0.5), standing=1.0), b)
+    np.testing.assert_array_equal(plain.start, off.start)
+    assert a.random() == b.random()  # the same numbers were drawn
+    assert off.present.all()
+
+
+def test_heading_turns_by_the_drawn_angle():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        lay = sample_layout(config(share=1.0, heading=(math.pi / 2, math.pi / 2)), rng)
+        to_goal = lay.goal[0] - lay.start[0]
+        turn = lay.heading - math.atan2(to_goal[1], to_goal[0])
+        assert abs(abs(math.remainder(turn, 2 * math.pi)) - math.pi / 2) < 1e-9
+
+
+def test_crowd_share_and_parking():
+    rng = np.random.default_rng(1)
+    counts = set()
+    for _ in range(200):
+        lay = sample_layout(config(share=1.0, crowd=(0.0, 1.0)), rng)
+        assert lay.present[0]
+        absent = ~lay.present
+        counts.add(int(lay.present[1:].sum()))
+        # absent humans stand at their goals, far beyond every neighbour distance
+        assert np.all(np.linalg.norm(lay.start[absent], axis=1) >= PARK)
+        np.testing.assert_array_equal(lay.start[absent], lay.goal[absent])
+    assert counts == set(range(8))
+
+
+def test_standing_and_speeds():
+    lay = sample_layout(config(share=1.0, standing=1.0, human_speed=(1.2, 1.3)),
+                        np.random.default_rng(2))
+    np.testing.assert_array_equal(lay.goal[1:], lay.start[1:])
+    assert np.all((lay.v_pref[1:] >= 1.2) & (lay.v_pref[1:] <= 1.3))
+    assert 0.5 <= lay.v_pref[0] <= 1.0  # the robot keeps its own range
+
+
+@pytest.mark.parametrize("bad", [{"share": 1.5}, {"crowd": (0.5, 0.2)}, {"crowd": (0.0, 2.0)},
+                                 {"heading": (0.0, 4.0)}, {"human_speed": (0.0, 1.0)},
+                                 {"standing": -0.1}, {"share": float("nan")}])
+def test_bad_variation_is_refused(bad):
+    with pytest.raises(ValueError, match="variation"):
+        SimConfig.from_dict({"variation": bad})
+
+
+def test_absent_humans_are_not_observed_and_never_met():
+    sim = config(share=1.0, crowd=(0.0, 0.0))
+    env = make_vec_env("circle_crossing", 4, seed=0, sim_config=sim)
+    obs = env.reset()
+    assert np.all(obs[:, -9:] == 0)  # no slot is a human
+    for _ in range(30):
+        obs, reward, done, infos = env.step(np.tile([1.0, 0.0], (4, 1)))
+        assert not any(i["event"] == "collision" for i in infos)
+        assert np.all(obs[:, -9:] == 0)
+
+
+def test_robot_alone_through_the_simulator():
+    sim = CrowdSim(SimConfig(n_agents=1), 3)
+    sim.seed([0, 1, 2])
+    sim.reset()
+    assert sim.state.pos.shape == (3, 1, 2)
+    for _ in range(10):
+        events = sim.step(np.tile([0.5, 0.0], (3, 1)))
+    assert np.all(events != 2)
