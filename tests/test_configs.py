@@ -70,3 +70,44 @@ def test_cli_config_errors_are_one_line(tmp_path, capsys, content, message):
     err = capsys.readouterr().err
     assert exc.value.code == 2 and message in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "run").exists()  # nothing written for a refused run
+
+
+NAN = float("nan")
+
+
+@pytest.mark.parametrize("section, values, message", [
+    ("ppo", {"ent_coef": NAN}, r"ppo.ent_coef must be in"),
+    ("ppo", {"max_grad_norm": -1}, r"ppo.max_grad_norm must be in \(0.0"),
+    ("ppo", {"vf_coef": -5}, r"ppo.vf_coef must be in \[0.0"),
+    ("ppo", {"action_bias_init": []}, r"ppo.action_bias_init needs 2 values"),
+    ("ppo", {"log_std_init": [1, 2, 3]}, r"ppo.log_std_init needs 1 or 2 values"),
+    ("ppo", {"n_envs": 10**12}, r"ppo.n_envs must be in \[1, 10000\]"),
+    ("ppo", {"n_envs": 5000, "n_steps": 5000}, r"fit in memory"),
+    ("policy", {"critic_arch": [0]}, r"policy.critic_arch widths must be in \[1"),
+    ("policy", {"snn_config": {"extra": {"x": 1}}}, r"snn_config.extra is reserved"),
+    ("policy", {"snn_config": {"readout_exponent": 400}}, r"readout_exponent must be in"),
+    ("policy", {"snn_config": {"action_dim": 3}}, r"action_dim must be 2"),
+    ("policy", {"snn_config": {"sfe": {"threshold": 0}}}, r"snn_config.sfe: threshold must"),
+    ("sim", {"circle_radius": 1e308}, r"circle_radius must be in \(0.0, 1000.0\]"),
+    ("sim", {"time_limit": 10**9}, r"time_limit must be in \[1, 100000\]"),
+    ("obs", {"max_humans": 10**8}, r"max_humans must be in \[1, 1000\]"),
+])
+def test_values_out_of_range_are_refused_before_anything_is_written(section, values, message):
+    with pytest.raises(ValueError, match=message):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 1000, None, "orca",
+                       {section: values})
+
+
+def test_the_command_line_refuses_conflicts(tmp_path, capsys):
+    config = tmp_path / "c.json"
+    config.write_text(json.dumps({"sim": {"scenario": "random"}}))
+    base = ["train", "--algo", "spiking-ppo-sd", "--steps", "64", "--out", str(tmp_path / "r")]
+    for extra, message in (
+            (["--scenario", "circle_crossing", "--config", str(config)], "differs from --scenario"),
+            (["--scenario", "random", "--sim", "n_agents=4", "n_agents=5"], "sets n_agents twice"),
+            (["--scenario", "random", "--seeds", "0-99999999999"], "at most 10,000")):
+        with pytest.raises(SystemExit) as stop:
+            main(base + extra)
+        assert stop.value.code == 2
+        assert message in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()

@@ -36,6 +36,8 @@ def parse_assignments(items: list[str] | None) -> dict[str, object]:
         key, sep, text = item.partition("=")
         if not sep or not key.strip():
             raise ValueError(f"--sim takes KEY=VALUE (e.g. n_agents=16), got {item!r}")
+        if key.strip() in values:
+            raise ValueError(f"--sim sets {key.strip()} twice; give each setting once")
         try:
             values[key.strip()] = json.loads(text)
         except json.JSONDecodeError:
@@ -52,8 +54,12 @@ def sim_config(args: argparse.Namespace, scenario: str,
     if "scenario" in overrides:
         raise ValueError("--sim cannot set the scenario; use --scenario")
     flags = {"human_model": args.human_model, "awareness": getattr(args, "awareness", None)}
-    config = SimConfig.from_dict({**SimConfig(scenario=scenario).to_dict(),
-                                  **check_mapping(base or {}, "sim"), "scenario": scenario})
+    base = check_mapping(base or {}, "sim")
+    if base.get("scenario", scenario) != scenario:
+        raise ValueError(f"the config's sim.scenario {base['scenario']!r} differs from "
+                         f"--scenario {scenario!r}; give the scenario once, with --scenario")
+    config = SimConfig.from_dict({**SimConfig(scenario=scenario).to_dict(), **base,
+                                  "scenario": scenario})
     return with_overrides(config, {**{k: v for k, v in flags.items() if v is not None},
                                    **overrides})
 
@@ -352,6 +358,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _message(err: Exception) -> str:
+    """One line for an error: an OS error's reason and the path it concerns."""
+    if isinstance(err, OSError) and err.strerror:
+        where = str(err.filename or "")
+        return err.strerror if where in err.strerror else f"{err.strerror}: {where}"
+    return str(err)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -359,9 +373,14 @@ def main(argv: list[str] | None = None) -> int:
         set_threads(thread_budget(args.threads))
         return args.func(args)
     except (ValueError, FileNotFoundError) as err:
-        parser.exit(2, f"sinrl {args.command}: error: {err}\n")
+        parser.exit(2, f"sinrl {args.command}: error: {_message(err)}\n")
     except FloatingPointError as err:  # a run that diverged: not bad input, no traceback
         parser.exit(1, f"sinrl {args.command}: error: {err}\n")
+    except OSError as err:  # permissions, a file where a folder should be, a full disk
+        parser.exit(1, f"sinrl {args.command}: error: {_message(err)}\n")
+    except MemoryError as err:
+        parser.exit(1, f"sinrl {args.command}: error: not enough memory ({err}); ask for "
+                       "fewer envs, agents, episodes or steps\n")
 
 
 if __name__ == "__main__":

@@ -130,7 +130,13 @@ def from_mapping(cls: type, data: Any, section: str) -> Any:
     for name, value in values.items():
         nested = [t for t in _options(_hints(cls)[name]) if is_dataclass(t)]
         if nested and isinstance(value, Mapping):
-            values[name] = from_mapping(nested[0], value, f"{section}.{name}")
+            where = f"{section}.{name}"
+            try:
+                values[name] = from_mapping(nested[0], value, where)
+            except ValueError as err:  # name the section the bad value sits in
+                if where in str(err):
+                    raise
+                raise ValueError(f"{where}: {err}") from err
     return cls(**values)
 
 

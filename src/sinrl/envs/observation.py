@@ -60,8 +60,8 @@ class ObservationConfig:
 
     def __post_init__(self) -> None:
         check_types(self, "obs")
-        check_range("max_humans", self.max_humans, 1)
-        check_range("history", self.history, 0)
+        check_range("max_humans", self.max_humans, 1, 1000)
+        check_range("history", self.history, 0, 100)
         check_choice("frame", self.frame, FRAMES)
 
     @classmethod

@@ -25,6 +25,11 @@ HUMAN_MODELS = ("orca", "sfm")
 #: the most agents one environment may hold, and the fastest preferred speed (m/s)
 MAX_AGENTS = 1000
 MAX_SPEED = 10.0
+#: the longest episode (steps) and the largest arena (metres) a config may ask for: the
+#: episode arrays of an evaluation grow with the time limit, and the parking place of absent
+#: humans (10 km) must stay out of reach
+MAX_TIME_LIMIT = 100_000
+MAX_ARENA = 1000.0
 SCENARIOS = ("circle_interaction", "circle_crossing", "random")
 #: Default agent count ``N`` (robot + humans) per scenario (paper §"Experimental Setup").
 DEFAULT_AGENTS = {"circle_interaction": 8, "circle_crossing": 8, "random": 10}
@@ -151,19 +156,21 @@ class SimConfig:
         resolve_awareness(self.awareness)
         if self.n_agents is not None:
             check_range("n_agents", self.n_agents, 1, MAX_AGENTS)
-        check_range("dt", self.dt, 0.0, low_open=True)
-        check_range("time_limit", self.time_limit, 1)
-        check_range("radius", self.radius, 0.0, low_open=True)
+        check_range("dt", self.dt, 0.0, 10.0, low_open=True)
+        check_range("time_limit", self.time_limit, 1, MAX_TIME_LIMIT)
+        check_range("radius", self.radius, 0.0, 10.0, low_open=True)
         check_interval("v_pref_range", self.v_pref_range)
+        check_range("v_pref_range[1]", self.v_pref_range[1], 0.0, MAX_SPEED)
         if self.v_pref_range[0] <= 0:
             raise ValueError(f"v_pref_range must be positive speeds, got {self.v_pref_range!r}")
         check_interval("proxemic_range", self.proxemic_range)
-        check_range("goal_tolerance", self.goal_tolerance, 0.0, low_open=True)
+        check_range("proxemic_range[1]", self.proxemic_range[1], 0.0, MAX_ARENA)
         check_range("max_dtheta", self.max_dtheta, 0.0, math.pi, low_open=True)
-        check_range("circle_radius", self.circle_radius, 0.0, low_open=True)
-        check_range("square_size", self.square_size, 0.0, low_open=True)
-        check_range("min_spacing", self.min_spacing, 0.0)
-        check_range("interaction_radius", self.interaction_radius, 0.0)
+        check_range("circle_radius", self.circle_radius, 0.0, MAX_ARENA, low_open=True)
+        check_range("square_size", self.square_size, 0.0, 2 * MAX_ARENA, low_open=True)
+        check_range("min_spacing", self.min_spacing, 0.0, MAX_ARENA)
+        check_range("interaction_radius", self.interaction_radius, 0.0, MAX_ARENA)
+        check_range("goal_tolerance", self.goal_tolerance, 0.0, MAX_ARENA, low_open=True)
 
     @property
     def agents(self) -> int:

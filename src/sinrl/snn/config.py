@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from sinrl.configs import check_choice, check_types, from_mapping
+from sinrl.configs import check_choice, check_range, check_types, from_mapping
 
 NEURON_TYPES = ("sd", "cuba")
 
@@ -23,6 +23,11 @@ class NeuronParams:
 
     def __post_init__(self) -> None:
         check_types(self, "snn_config.neuron")
+        check_range("threshold", self.threshold, 0.0, 100.0, low_open=True)
+        check_range("tau_grad", self.tau_grad, 0.0, 1000.0, low_open=True)
+        check_range("scale_grad", self.scale_grad, 0.0, 1000.0, low_open=True)
+        check_range("current_decay", self.current_decay, 0.0, 1.0)
+        check_range("voltage_decay", self.voltage_decay, 0.0, 1.0)
 
 
 PAPER_PARAMS = {
@@ -63,9 +68,17 @@ class SNNConfig:
             object.__setattr__(self, "san", PAPER_PARAMS[self.neuron]["san"])
         if not self.sfe_layers or not self.san_layers:
             raise ValueError("sfe_layers and san_layers need at least one layer each")
-        if any(w < 1 for w in (*self.sfe_layers, *self.san_layers)):
-            raise ValueError(f"layer widths must be >= 1, got {self.sfe_layers}, "
-                             f"{self.san_layers}")
+        if any(not 1 <= w <= 4096 for w in (*self.sfe_layers, *self.san_layers)) or len(
+                self.sfe_layers) > 16 or len(self.san_layers) > 16:
+            raise ValueError(f"snn_config layers: at most 16 layers of widths in [1, 4096], got "
+                             f"{self.sfe_layers}, {self.san_layers}")
+        if self.action_dim != 2:
+            raise ValueError(f"snn_config.action_dim must be 2 (speed, turn: the env's "
+                             f"action), got {self.action_dim}")
+        check_range("snn_config.readout_exponent", self.readout_exponent, -8, 7)
+        if self.extra:
+            raise ValueError(f"snn_config.extra is reserved and must be empty, got "
+                             f"{self.extra!r}")
 
     @property
     def delay(self) -> int:

@@ -29,6 +29,12 @@ from sinrl.snn.config import SNNConfig
 NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589793],
               "human_speed": [0.5, 1.3], "standing": 0.2}
 
+#: the action's size (speed, turn), and what one run may ask of this machine's memory
+ACTION_DIM = 2
+MAX_ENVS = 10_000
+MAX_ROLLOUT = 10_000_000
+MAX_WIDTH = 4096
+
 #: weight of the bounds loss on the action mean (PD, :mod:`sinrl.policies.bounds`)
 BOUNDS_COEF = 10.0
 
@@ -47,6 +53,7 @@ class PPOConfig:
     ent_coef: float = 0.0
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
+    target_kl: float | None = None
     n_envs: int = 16
     log_std_init: tuple[float, ...] = (-1.0, -3.0)
     action_bias_init: tuple[float, ...] = (1.0, 0.0)
@@ -54,13 +61,29 @@ class PPOConfig:
 
     def __post_init__(self) -> None:
         check_types(self, "ppo")
-        check_range("ppo.learning_rate", self.learning_rate, 0.0, low_open=True)
-        for name in ("n_steps", "batch_size", "n_epochs", "n_envs"):
-            check_range(f"ppo.{name}", getattr(self, name), 1)
+        check_range("ppo.learning_rate", self.learning_rate, 0.0, 1.0, low_open=True)
+        for name, high in (("n_steps", 100_000), ("batch_size", 1_000_000), ("n_epochs", 1000),
+                           ("n_envs", MAX_ENVS)):
+            check_range(f"ppo.{name}", getattr(self, name), 1, high)
+        if self.n_steps * self.n_envs > MAX_ROLLOUT:
+            raise ValueError(f"ppo.n_steps x ppo.n_envs = {self.n_steps * self.n_envs:,} "
+                             f"steps per rollout; at most {MAX_ROLLOUT:,} fit in memory")
         check_range("ppo.gamma", self.gamma, 0.0, 1.0)
         check_range("ppo.gae_lambda", self.gae_lambda, 0.0, 1.0)
         check_range("ppo.clip_range", self.clip_range, 0.0, low_open=True)
+        check_range("ppo.ent_coef", self.ent_coef, 0.0)
+        check_range("ppo.vf_coef", self.vf_coef, 0.0)
+        check_range("ppo.max_grad_norm", self.max_grad_norm, 0.0, low_open=True)
         check_range("ppo.bounds_coef", self.bounds_coef, 0.0)
+        for name, size in (("log_std_init", (1, ACTION_DIM)), ("action_bias_init", (ACTION_DIM,))):
+            values = getattr(self, name)
+            if len(values) not in size:
+                raise ValueError(f"ppo.{name} needs {' or '.join(map(str, size))} values (one "
+                                 f"per action dimension), got {list(values)!r}")
+            for k, v in enumerate(values):
+                check_range(f"ppo.{name}[{k}]", v, -20.0, 20.0)
+        if self.target_kl is not None:
+            check_range("ppo.target_kl", self.target_kl, 0.0, low_open=True)
 
     def sb3_kwargs(self) -> dict[str, Any]:
         """Keyword arguments for ``stable_baselines3.PPO``."""
@@ -135,12 +158,17 @@ def check_policy_kwargs(algo: Algorithm, kwargs: dict[str, Any]) -> None:
     for key, value in kwargs.items():
         if not fits(value, types[key]):
             raise ValueError(f"policy.{key} must be {describe(types[key])}, got {value!r}")
+    for width in kwargs.get("critic_arch", ()):
+        check_range("policy.critic_arch widths", width, 1, MAX_WIDTH)
+    if "lstm_hidden" in kwargs:
+        check_range("policy.lstm_hidden", kwargs["lstm_hidden"], 1, MAX_WIDTH)
     if "snn_config" in kwargs:
         SNNConfig.from_dict(kwargs["snn_config"])
     for head, sizes in kwargs.get("net_arch", {}).items():
-        if head not in ("pi", "vf") or not fits(sizes, tuple[int, ...]):
-            raise ValueError(f"policy.net_arch must map pi and vf to lists of layer widths, "
-                             f"got {kwargs['net_arch']!r}")
+        if head not in ("pi", "vf") or not fits(sizes, tuple[int, ...]) or any(
+                not 1 <= w <= MAX_WIDTH for w in sizes):
+            raise ValueError(f"policy.net_arch must map pi and vf to lists of layer widths in "
+                             f"[1, {MAX_WIDTH}], got {kwargs['net_arch']!r}")
 
 
 def with_overrides(ppo: PPOConfig, values: dict[str, Any]) -> PPOConfig:

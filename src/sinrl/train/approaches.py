@@ -191,6 +191,10 @@ def load_policy(directory: str | Path) -> Any:
         approach = APPROACHES[str(directory)]
         return _carry(approach.build({"algo": approach.name}), approach)
     directory = Path(directory)
+    if directory.exists() and not directory.is_dir():
+        raise ValueError(f"--model {str(directory)!r} is a file; give the run folder that "
+                         f"holds policy.json and model.safetensors, or one of "
+                         f"{', '.join(untrained())}")
     if not directory.is_dir():
         raise FileNotFoundError(f"model directory {str(directory)!r} does not exist (give a "
                                 f"run folder written by 'sinrl train', or one of "
@@ -200,6 +204,8 @@ def load_policy(directory: str | Path) -> Any:
         if not path.exists():
             raise FileNotFoundError(f"{str(directory)!r} holds no saved policy: {path.name} is "
                                     "missing (train one with 'sinrl train')")
+        if not path.is_file():
+            raise ValueError(f"{path} is not a file (a folder of that name?)")
     spec = read_spec(spec_path, trainable())
     approach = APPROACHES[spec["algo"]]
     if approach.acts_on == "observation" and "obs_config" not in spec:
@@ -221,6 +227,15 @@ def load_policy(directory: str | Path) -> Any:
     expected = module.state_dict()
     missing, extra = set(expected) - set(state), set(state) - set(expected)
     wrong = [k for k in set(expected) & set(state) if expected[k].shape != state[k].shape]
+    bad_type = sorted(k for k in set(expected) & set(state)
+                      if state[k].dtype != expected[k].dtype)
+    if bad_type:
+        raise ValueError(f"{weights}: {bad_type[0]} holds {state[bad_type[0]].dtype}, the "
+                         f"policy needs {expected[bad_type[0]].dtype}")
+    not_finite = sorted(k for k, v in state.items() if v.is_floating_point()
+                        and not torch.isfinite(v).all())
+    if not_finite:
+        raise ValueError(f"{weights}: {', '.join(not_finite[:3])} hold NaN or infinity")
     if missing or extra or wrong:
         raise ValueError(f"{weights} does not fit the policy of {SPEC} (algo "
                          f"{spec['algo']!r}): missing {sorted(missing)[:5]}, unexpected "

@@ -26,6 +26,13 @@ def sha256_of(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+#: every key a ``policy.json`` may hold (the PPO approaches' and SARL's)
+SPEC_KEYS = frozenset({
+    "format", "sha256", "algo", "obs_config", "ppo", "policy", "trained_on", "seed",
+    "timesteps", "human_model", "sarl", "sarl_train", "reward", "il_losses", "selected_step",
+    "validation", "safety_space", "responsibility"})
+
+
 def read_spec(path: Path, known: tuple[str, ...]) -> dict[str, Any]:
     """A ``policy.json``, checked: a JSON object of this format with the weights' SHA-256,
     an ``algo`` among ``known`` and an ``obs_config`` object where it has one; else a
@@ -43,6 +50,10 @@ def read_spec(path: Path, known: tuple[str, ...]) -> dict[str, Any]:
                          "(save it with sinrl.save_policy)")
     if spec.get("algo") not in known:
         raise ValueError(f"{path} has algo {spec.get('algo')!r}; valid: {', '.join(known)}")
+    unknown = sorted(set(spec) - SPEC_KEYS)
+    if unknown:
+        raise ValueError(f"{path} has unknown key(s) {', '.join(map(repr, unknown))}; valid: "
+                         f"{', '.join(sorted(SPEC_KEYS))}")
     if not isinstance(spec.get("obs_config", {}), dict):
         raise ValueError(f"{path} needs obs_config, an object of observation settings, got "
                          f"{spec.get('obs_config')!r}")

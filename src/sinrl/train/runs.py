@@ -19,6 +19,7 @@ import stable_baselines3
 import torch
 
 from sinrl._version import __version__
+from sinrl.configs import MAX_SEED
 from sinrl.files import make_folder, write_json
 
 
@@ -27,6 +28,10 @@ def versions() -> dict[str, str]:
             "numba": numba.__version__, "gymnasium": gymnasium.__version__,
             "stable_baselines3": stable_baselines3.__version__,
             "python": platform.python_version()}
+
+
+#: the most seeds one command trains
+MAX_SEEDS = 10_000
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -39,6 +44,9 @@ def parse_seeds(text: str) -> list[int]:
         lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
         if hi < lo:
             raise ValueError(f"bad seed range {part!r}: end before start")
+        if hi >= MAX_SEED or len(seeds) + hi - lo + 1 > MAX_SEEDS:
+            raise ValueError(f"bad seed list {text!r}: seeds are integers in [0, {MAX_SEED}), "
+                             f"at most {MAX_SEEDS:,} of them")
         seeds.extend(range(lo, hi + 1))
     return seeds
 
