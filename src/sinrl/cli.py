@@ -24,7 +24,7 @@ from sinrl.pipelines.tune import PRUNERS, tune
 from sinrl.sim import HUMAN_MODELS, SCENARIOS, SimConfig
 from sinrl.sim.awareness import AWARENESS_PRESETS
 from sinrl.sim.config import with_overrides
-from sinrl.train import parse_seeds, trainable, untrained
+from sinrl.train import get_approach, parse_seeds, trainable, untrained
 from sinrl.train.threads import set_threads, thread_budget
 
 
@@ -94,11 +94,18 @@ def read_config(path: str | None) -> dict:
     return dict(check_mapping(data, "config"))
 
 
+def training_sim(args: argparse.Namespace, algo: str, overrides: dict) -> SimConfig:
+    """The simulator of a training: the approach's training distribution (its
+    ``training_sim``), then the config file's ``sim`` section and the flags over it."""
+    base = {**get_approach(algo).training_sim, **check_mapping(overrides.get("sim", {}), "sim")}
+    return sim_config(args, args.scenario, base)
+
+
 def _train(args: argparse.Namespace) -> int:
     overrides = read_config(args.config)
     seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
     train_seeds(args.algo, args.scenario, seeds, args.steps, args.out,
-                sim_config(args, args.scenario, overrides.get("sim")), overrides, args.n_envs,
+                training_sim(args, args.algo, overrides), overrides, args.n_envs,
                 args.threads, one_folder=not args.seeds, resume=args.resume, force=args.force,
                 checkpoint_every=args.checkpoint_every, progress=not args.no_progress,
                 executor=args.executor, address=args.address, cpus_per_run=args.cpus_per_run)
@@ -144,7 +151,7 @@ def _render(args: argparse.Namespace) -> int:
 
 def _tune(args: argparse.Namespace) -> int:
     overrides = read_config(args.config)
-    sim = sim_config(args, args.scenario, overrides.get("sim"))
+    sim = training_sim(args, args.algo, overrides)
     best = tune(args.algo, args.scenario, args.trials, args.study, args.out, args.budget, sim,
                 args.storage, args.space, overrides, args.episodes, args.seed, args.pruner,
                 args.heartbeat, args.threads, progress=not args.no_progress)

@@ -82,3 +82,17 @@ def test_robot_alone_through_the_simulator():
     for _ in range(10):
         events = sim.step(np.tile([0.5, 0.0], (3, 1)))
     assert np.all(events != 2)
+
+
+def test_training_runs_get_the_training_distribution_evaluations_do_not():
+    from sinrl.cli import build_parser, sim_config, training_sim
+    from sinrl.train.algorithms import NAVIGATION
+
+    args = build_parser().parse_args(["train", "--algo", "spiking-ppo-sd", "--scenario",
+                                      "circle_crossing", "--steps", "8", "--out", "x"])
+    assert training_sim(args, "spiking-ppo-sd", {}).variation.share == NAVIGATION["share"]
+    off = training_sim(args, "spiking-ppo-sd", {"sim": {"variation": {"share": 0.0}}})
+    assert not off.variation.active
+    ev = build_parser().parse_args(["eval", "--model", "orca", "--scenario",
+                                    "circle_crossing", "--out", "x"])
+    assert not sim_config(ev, "circle_crossing").variation.active

@@ -20,7 +20,7 @@ from sinrl.files import make_folder, write_json, write_text
 from sinrl.pipelines.report import UNTRAINED
 from sinrl.policies import GoalSeekingPolicy
 from sinrl.sim import SimConfig
-from sinrl.train import load_policy, resolve_config, train_run
+from sinrl.train import get_approach, load_policy, resolve_config, train_run
 from sinrl.viz import plot_episode
 from sinrl.viz.energy import plot_energy
 from sinrl.viz.tables import human_settings, markdown
@@ -32,8 +32,13 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = 250_000,
     """The whole demo under ``out`` (see the module docstring); returns the SD policy's
     metrics and its energy report."""
     out = make_folder(out)
+    overrides = overrides or {}
+    # trained on the approach's training distribution, evaluated on the plain scenario
+    variation = overrides.get("sim", {}).get(
+        "variation", get_approach("spiking-ppo-sd").training_sim.get("variation", {}))
     config = resolve_config("spiking-ppo-sd", sim.scenario, seed, steps, None,
-                            sim.human_model, {**(overrides or {}), "sim": sim.to_dict()},
+                            sim.human_model,
+                            {**overrides, "sim": {**sim.to_dict(), "variation": variation}},
                             threads)
     print(f"[1/4] training spiking-ppo-sd on {sim.scenario} for {steps:,} steps")
     policy = load_policy(train_run(config, out / "model", progress=progress, force=True))
