@@ -2,12 +2,12 @@
 reaches 90 % and 95 %, per approach and seed, on ``circle_crossing`` under ``mixed`` humans.
 
 Each run is a plain ``sinrl train`` (the approach's defaults: its imitation, its training
-distribution, its PPO hyperparameters) in ``--runs DIR/<approach>/seed_<k>``, ``--jobs``
+distribution, its PPO hyperparameters) in ``--runs DIR/<approach>/circle_crossing/seed_<k>``
+(the layout of ``tools/readme_runs.sh``, whose grid it can read), ``--jobs``
 single-threaded runs at a time; a run already there is resumed or, when finished, only read
 again, so the benchmark continues where it stopped. The rate is the training curve's
 ``goal_rate``: the last 100 (stochastic) training episodes, of the training distribution.
-Wall-clock counts the PPO phase from the curve's ``wall_time_s`` plus the imitation
-(measured as the gap between the run's start and its first curve row).
+Wall-clock is the curve's ``wall_time_s``: the PPO phase, after the imitation.
 
     python benchmarks/bench_learn.py [--steps N] [--seeds 0-2] [--algos A B] [--runs DIR]
                                      [--jobs 2] [--json] [--out FILE]
@@ -69,12 +69,12 @@ def main() -> None:
     p.add_argument("--steps", type=int, default=4_000_000)
     p.add_argument("--seeds", default="0-2")
     p.add_argument("--algos", nargs="+", default=list(ALGOS))
-    p.add_argument("--runs", default="runs/bench_learn")
+    p.add_argument("--runs", default="runs/grid")
     p.add_argument("--jobs", type=int, default=2)
     args = p.parse_args()
     from sinrl.train import parse_seeds
 
-    jobs = [(a, s, Path(args.runs) / a / f"seed_{s}") for a in args.algos
+    jobs = [(a, s, Path(args.runs) / a / "circle_crossing" / f"seed_{s}") for a in args.algos
             for s in parse_seeds(args.seeds)]
     with ThreadPoolExecutor(args.jobs) as pool:
         list(pool.map(lambda job: train(job[0], job[1], args.steps, job[2]), jobs))

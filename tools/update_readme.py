@@ -76,7 +76,10 @@ def _budget(run: Path) -> str:
         else {}
     il = spec.get("sarl_train", {}).get("il_episodes") or config.get("imitation", {}).get(
         "episodes")
-    return f"imitation of {il:,} ORCA episodes + {text}" if il else text
+    text = f"imitation of {il:,} ORCA episodes + {text}" if il else text
+    varied = config.get("sim", {}).get("variation", {}).get("share", 0) > 0
+    return text + (" on the training distribution of docs/generalization.md" if varied else
+                   " on the plain scenario (the training of December 16)")
 
 
 def keep_best(runs: list[dict]) -> dict[str, dict]:
@@ -94,6 +97,8 @@ def keep_best(runs: list[dict]) -> dict[str, dict]:
             chosen[r["algo"]] = r
     for algo, r in chosen.items():
         run, keep = Path(r["path"]), ROOT / "docs/results" / algo
+        if run.resolve() == keep.resolve():  # a kept model linked into the grid: as it is
+            continue
         if keep.exists():
             shutil.rmtree(keep)
         keep.mkdir(parents=True)
@@ -186,11 +191,12 @@ def report_results() -> str | None:
         return None
     figures = {}
     for name in ("training_rewards.png", "density.png", "behaviour.png",
-                 "energy_spiking-ppo-sd.png"):
+                 "energy_spiking-ppo-sd.png", "efficiency.png"):
         if (root / name).exists():
             shutil.copy(root / name, ROOT / f"docs/report_{name}")
             figures[name] = f"docs/report_{name}"
-    for name in ("results.md", "robustness.md", "report.md", "claims.json"):
+    for name in ("results.md", "robustness.md", "report.md", "claims.json",
+                 "generalization.md"):
         if (root / name).exists():
             shutil.copy(root / name, ROOT / f"docs/report_{name}")
     meta = json.loads((root / "report.json").read_text())
@@ -216,6 +222,13 @@ def report_results() -> str | None:
     if "density.png" in figures:
         out += ["Density sweep (circle crossing, the arena grows from 8 to 20 agents, "
                 f"`mixed`): ![goal rate vs crowd size]({figures['density.png']})", ""]
+    if (root / "generalization.md").exists():
+        out += ["Generalization (`sinrl eval --suite generalization`, docs/generalization.md): "
+                "conditions no training scenario shows, Goal / Col. / TO (%), the goal's std "
+                "over seeds:", "", (root / "generalization.md").read_text().strip(), ""]
+    if "efficiency.png" in figures:
+        out += ["Success against path efficiency (goal rate against the distance ratio and "
+                f"the time to goal): ![success vs efficiency]({figures['efficiency.png']})", ""]
     out += ["The paper's claims, checked on these numbers (`claims.json`):", "",
             claims_markdown(claims), ""]
     if "behaviour.png" in figures:
@@ -241,6 +254,16 @@ def report_results() -> str | None:
         rows.append("| " + " | ".join(cells) + " |")
     return "\n".join([*out, "The paper (Table \"Evaluation results\", trained on circle "
                       "crossing, 10 seeds, its own humans):", "", *rows])
+
+
+def bench_learn() -> str | None:
+    path = ROOT / "benchmarks/results/bench_learn.json"
+    if not path.exists():
+        return None
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_learn import markdown
+
+    return markdown(json.loads(path.read_text()))
 
 
 def demo() -> str | None:
@@ -286,6 +309,7 @@ def main() -> None:
             threads.write_text(replace(threads.read_text(), name, body))
     makers = {"calibration": calibration, "bench_sim": bench_sim, "bench_snn": bench_snn,
               "bench_train": bench_train, "bench_baselines": bench_baselines,
+              "bench_learn": bench_learn,
               "report_results": report_results,
               "demo": demo}
     for name, make in makers.items():

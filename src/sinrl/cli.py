@@ -295,7 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.set_defaults(func=_eval)
 
     en = _add_episode_args(command(
-        "energy", help="energy per inference of a trained policy, 6 devices"))
+        "energy", help="energy per inference of a trained policy on every device of "
+                   "devices.json (the paper's six)"))
     en.set_defaults(func=_energy)
 
     re_ = command("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")

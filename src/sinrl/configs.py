@@ -25,7 +25,7 @@ import numbers
 import types
 import typing
 from collections.abc import Mapping
-from dataclasses import fields, is_dataclass
+from dataclasses import MISSING, fields, is_dataclass
 from functools import cache
 from typing import Any
 
@@ -126,6 +126,13 @@ def from_mapping(cls: type, data: Any, section: str) -> Any:
     """An instance of dataclass ``cls`` from a JSON mapping ``data``; fields annotated with a
     dataclass (or a union holding one) are built from nested mappings the same way."""
     check_keys(data, [f.name for f in fields(cls)], section)
+    required = [f.name for f in fields(cls) if f.default is MISSING
+                and f.default_factory is MISSING]
+    missing = [name for name in required if name not in data]
+    if missing:
+        raise ValueError(f"{section} lacks the setting(s) {', '.join(missing)}; it needs "
+                         f"{', '.join(required)} (and may set "
+                         f"{', '.join(f.name for f in fields(cls) if f.name not in required)})")
     values = dict(data)
     for name, value in values.items():
         nested = [t for t in _options(_hints(cls)[name]) if is_dataclass(t)]

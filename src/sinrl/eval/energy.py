@@ -1,4 +1,5 @@
-"""Energy per inference on six devices (paper §"Energy Calculation", docs/decisions.md, Energy).
+"""Energy per inference on the devices of ``devices.json`` (the paper's six; paper
+§"Energy Calculation", docs/decisions.md, Energy).
 
 ``E = N_synops E_synop + N_neuron_updates E_neuron``, with neuromorphic synaptic operations
 (events × fan-out) on event-driven devices and conventional ones (every connection, every
@@ -16,27 +17,53 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from sinrl.configs import check_choice, check_mapping, check_range, check_types, from_mapping
 from sinrl.envs.observation import ObservationConfig, split_observation
 from sinrl.policies.spiking import SpikingActorCriticPolicy
 from sinrl.snn.counting import EventCounts, count_events
 from sinrl.snn.networks import spiking_path
 
+DEVICE_KINDS = ("conventional", "neuromorphic")
+
 
 @dataclass(frozen=True)
 class Device:
+    """One device of the energy estimate: energy per synaptic operation and per neuron
+    update (J), and whether it is event-driven (``neuromorphic``) or computes every
+    connection in every bin (``conventional``)."""
+
     name: str
-    label: str
     synop: float
     neuron: float
     kind: str
-    source: str
+    label: str = ""
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        check_types(self, f"devices.{self.name}")
+        check_range(f"devices.{self.name}.synop", self.synop, 0.0, 1.0)
+        check_range(f"devices.{self.name}.neuron", self.neuron, 0.0, 1.0)
+        check_choice(f"devices.{self.name}.kind", self.kind, DEVICE_KINDS)
+        if not self.label:
+            object.__setattr__(self, "label", self.name)
+
+
+def read_devices(data: dict) -> dict[str, Device]:
+    """Devices from a ``devices.json`` mapping ``{"devices": {name: fields}}``; unknown or
+    missing fields and bad values are a ``ValueError`` naming the device and the fields."""
+    entries = check_mapping(data, "devices.json").get("devices")
+    out = {}
+    for name, fields in check_mapping(entries, "devices.json devices").items():
+        out[name] = from_mapping(Device, {"name": name, **check_mapping(
+            fields, f"devices.{name}")}, f"devices.{name}")
+    return out
 
 
 @cache
 def devices() -> dict[str, Device]:
-    """The six devices of the paper's table, keyed ``cpu_x86 ... loihi``."""
+    """The devices of ``devices.json`` (the paper's six, ``cpu_x86 ... loihi``), in order."""
     data = json.loads(resources.files("sinrl.eval").joinpath("devices.json").read_text())
-    return {k: Device(name=k, **v) for k, v in data["devices"].items()}
+    return read_devices(data)
 
 
 def energy_joules(synops_neuromorphic: np.ndarray, synops_conventional: np.ndarray,

@@ -220,6 +220,8 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
                     c.sim(sim("circle_crossing"))) for c in GENERALIZATION],
         episodes, seed, cache, "generalization", progress))
     write_csv(suite, out / "generalization.csv", extra=("condition",))
+    write_text(out / "generalization.md",
+               suite_markdown(suite, {c.name: c.label for c in GENERALIZATION}) + "\n")
     lines += ["## Generalization", "",
               "Conditions no training scenario shows (`sinrl eval --suite generalization`, "
               f"docs/generalization.md); humans: {human_settings(sim('circle_crossing'), False)}.",

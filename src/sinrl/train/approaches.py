@@ -189,7 +189,10 @@ def load_policy(directory: str | Path) -> Any:
     """
     if str(directory) in untrained() and not Path(directory).is_dir():
         approach = APPROACHES[str(directory)]
-        return _carry(approach.build({"algo": approach.name}), approach)
+        policy = approach.build({"algo": approach.name})
+        if getattr(policy, "spec", None) is None:
+            policy.spec = {"algo": approach.name, "obs_config": {}}
+        return _carry(policy, approach)
     directory = Path(directory)
     if directory.exists() and not directory.is_dir():
         raise ValueError(f"--model {str(directory)!r} is a file; give the run folder that "
