@@ -1,0 +1,67 @@
+"""The return each policy collects under the paper's reward: which behaviour the reward
+prefers (docs/training.md, "Waiting outside the crowd").
+
+    python tools/returns.py [--episodes 200] [--scenario circle_crossing] MODEL ...
+
+MODEL is a run folder or a named policy (``orca``, ``goal-seeker``, ...); ``orca-cautious``
+is the imitation's teacher (the ORCA robot taking all of each avoidance). Prints, per policy,
+the mean undiscounted and discounted (gamma 0.99) return over deterministic evaluation
+episodes, the goal rate and the distance ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from sinrl import seeds
+from sinrl.envs import make_vec_env
+from sinrl.eval.evaluate import observation_config
+from sinrl.eval.rollout import act
+from sinrl.policies import ModelBasedPolicy
+from sinrl.sim import SimConfig
+from sinrl.train import load_policy
+
+
+def returns(policy, sim: SimConfig, episodes: int, gamma: float = 0.99) -> dict[str, float]:
+    env = make_vec_env(sim.scenario, 16, sim_config=sim, obs_config=observation_config(policy))
+    started = iter(range(10**9))  # episode k gets evaluation seed 0's episode seed k
+    env.episode_seeds = lambda envs: [seeds.episode_seed(0, next(started)) for _ in envs]
+    obs = env.reset()
+    total, disc, t = np.zeros(16), np.zeros(16), np.zeros(16, int)
+    done_returns, outcomes, ratios = [], [], []
+    while len(done_returns) < episodes:
+        obs, reward, done, infos = env.step(act(policy, env, obs))
+        total += reward
+        disc += reward * gamma ** t
+        t += 1
+        for e in np.flatnonzero(done):
+            done_returns.append((total[e], disc[e]))
+            outcomes.append(infos[e]["event"])
+            ratios.append(infos[e]["episode_metrics"]["distance_ratio"])
+            total[e] = disc[e] = t[e] = 0
+    r = np.array(done_returns[:episodes])
+    return {"return": float(r[:, 0].mean()), "discounted": float(r[:, 1].mean()),
+            "goal_rate": 100 * float(np.mean([o == "goal" for o in outcomes[:episodes]])),
+            "dr_mean": float(np.mean(ratios[:episodes]))}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--episodes", type=int, default=200)
+    p.add_argument("--scenario", default="circle_crossing")
+    p.add_argument("models", nargs="+")
+    args = p.parse_args()
+    sim = SimConfig(scenario=args.scenario)
+    print("| policy | return | discounted return | goal % | DR |\n|---|---:|---:|---:|---:|")
+    for name in args.models:
+        policy = ModelBasedPolicy("orca", responsibility=1.0) if name == "orca-cautious" \
+            else load_policy(name)
+        r = returns(policy, sim, args.episodes)
+        print(f"| {name} | {r['return']:.2f} | {r['discounted']:.2f} | {r['goal_rate']:.1f} | "
+              f"{r['dr_mean']:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
