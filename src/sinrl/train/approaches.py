@@ -14,6 +14,7 @@ and social-force robots and the blind goal-seeker.
 
 from __future__ import annotations
 
+import importlib.metadata
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -287,3 +288,34 @@ for _model in ROBOT_MODELS:
 register(Approach("goal-seeker", "the blind goal-seeker: drives straight to its goal, "
                   "ignoring every human (the canary of a saturated benchmark)",
                   "observation", lambda spec: GoalSeekingPolicy()))
+
+
+#: the Python entry-point group of third-party approaches: each entry point names a module
+#: (imported: its import registers) or a callable returning an :class:`Approach`
+PLUGIN_GROUP = "sinrl.approaches"
+
+
+def load_plugins() -> list[str]:
+    """Import every installed plug-in of :data:`PLUGIN_GROUP` (once per process, before the
+    CLI builds its choices); returns the names of the entry points loaded. A plug-in that
+    fails to load is a ``RuntimeError`` naming it."""
+    loaded = []
+    for entry in importlib.metadata.entry_points(group=PLUGIN_GROUP):
+        if entry.name in _PLUGINS:
+            continue
+        try:
+            target = entry.load()
+            if callable(target):
+                made = target()
+                if isinstance(made, Approach) and made.name not in APPROACHES:
+                    register(made)
+        except Exception as err:  # a broken plug-in must say which one it is
+            raise RuntimeError(f"sinrl plug-in {entry.name!r} ({entry.value}) failed to "
+                               f"load: {err}") from err
+        _PLUGINS.add(entry.name)
+        loaded.append(entry.name)
+    return loaded
+
+
+_PLUGINS: set[str] = set()
+load_plugins()

@@ -1,0 +1,59 @@
+"""Third-party approaches arrive through the ``sinrl.approaches`` entry-point group."""
+
+import importlib.metadata
+import sys
+import types
+
+import pytest
+
+from sinrl.cli import build_parser
+from sinrl.train import approaches
+from sinrl.train.approaches import Approach, load_plugins, unregister
+
+
+class FakeEntry:
+    def __init__(self, name, value, target):
+        self.name, self.value, self._target = name, value, target
+
+    def load(self):
+        if isinstance(self._target, Exception):
+            raise self._target
+        return self._target
+
+
+def fake_entry_points(entries):
+    def entry_points(group=None):
+        return [e for e in entries] if group == approaches.PLUGIN_GROUP else []
+    return entry_points
+
+
+def test_a_plugin_registers_and_the_cli_offers_it(monkeypatch):
+    module = types.ModuleType("my_plugin")
+
+    def make():
+        from sinrl.policies import GoalSeekingPolicy
+        return Approach("plugin-robot", "a plug-in", "observation",
+                        lambda spec: GoalSeekingPolicy())
+
+    module.make = make
+    monkeypatch.setitem(sys.modules, "my_plugin", module)
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        fake_entry_points([FakeEntry("plugin-robot", "my_plugin:make", make)]))
+    try:
+        assert load_plugins() == ["plugin-robot"]
+        assert load_plugins() == []  # once per process
+        args = build_parser().parse_args(["eval", "--model", "plugin-robot", "--scenario",
+                                          "random", "--out", "x"])
+        assert args.model == "plugin-robot"
+        assert "plugin-robot" in approaches.untrained()
+        assert approaches.load_policy("plugin-robot").spec["algo"] == "plugin-robot"
+    finally:
+        unregister("plugin-robot")
+        approaches._PLUGINS.discard("plugin-robot")
+
+
+def test_a_broken_plugin_names_itself(monkeypatch):
+    monkeypatch.setattr(importlib.metadata, "entry_points", fake_entry_points(
+        [FakeEntry("broken", "nowhere:make", ImportError("no module named nowhere"))]))
+    with pytest.raises(RuntimeError, match="plug-in 'broken' .* no module named nowhere"):
+        load_plugins()
