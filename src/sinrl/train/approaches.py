@@ -191,8 +191,8 @@ def load_policy(directory: str | Path) -> Any:
     if str(directory) in untrained() and not Path(directory).is_dir():
         approach = APPROACHES[str(directory)]
         policy = approach.build({"algo": approach.name})
-        if getattr(policy, "spec", None) is None:
-            policy.spec = {"algo": approach.name, "obs_config": {}}
+        policy.spec = {"obs_config": {}, **(getattr(policy, "spec", None) or {}),
+                       "algo": approach.name}  # the name it was asked by
         return _carry(policy, approach)
     directory = Path(directory)
     if directory.exists() and not directory.is_dir():
