@@ -118,12 +118,13 @@ def test_a_corrupt_newest_checkpoint_falls_back_to_the_one_before(tmp_path, caps
         checkpoints.load_newest(tmp_path, {"net": net}, {"opt": opt}, config)
 
 
-def test_resume_refuses_a_shorter_target(tmp_path):
+def test_resume_refuses_fewer_steps_than_trained(tmp_path):
     config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", SMALL)
     run = train_run(config, tmp_path / "run", progress=False)
     shorter = {**config, "steps": 128}
-    with pytest.raises(ValueError, match="would shorten it"):
+    with pytest.raises(ValueError, match="has trained 256 steps already; --steps 128"):
         train_run(shorter, run, resume=True, progress=False)
+    assert json.loads((run / "config.json").read_text())["steps"] == 256
 
 
 def test_a_kill_during_the_imitation_resumes_it(tmp_path):

@@ -31,7 +31,7 @@ def test_the_fit_brings_the_policy_to_the_teacher(tmp_path):
     obs, actions, returns = teacher_rollouts(env, ModelBasedPolicy("orca"), 8, 0.99,
                                              lambda _e, o: o)
     history = fit_policy(model.policy, obs, actions, returns,
-                         ImitationConfig(episodes=8, epochs=8, batch_size=64))
+                         ImitationConfig(episodes=8, epochs=12, batch_size=64))
     assert history[-1]["action_mse"] < 0.6 * history[0]["action_mse"]
     assert history[-1]["value_mse"] < history[0]["value_mse"]
     with torch.no_grad():

@@ -254,14 +254,15 @@ def check_resume(out: Path, config: dict[str, Any]) -> Path:
     found = latest(out / "checkpoints")
     if found is None:
         raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
-    check_settings(out, config)
+    check_settings(out, config, int(PATTERN.fullmatch(found.name).group(1)))
     return found
 
 
-def check_settings(out: Path, config: dict[str, Any]) -> None:
+def check_settings(out: Path, config: dict[str, Any], trained: int = 0) -> None:
     """Check that ``config`` is the run's own in ``out`` (only :data:`RESUMABLE` settings
-    may change, ``steps`` may not shrink); the saved ``config.json`` then records a longer
-    target."""
+    may change, and ``steps`` not below the ``trained`` steps of the checkpoint resumed);
+    the saved ``config.json`` then records the new target, so it always agrees with the
+    policy the run saves."""
     try:
         saved = json.loads((out / "config.json").read_text())
     except (OSError, json.JSONDecodeError) as err:
@@ -271,9 +272,9 @@ def check_settings(out: Path, config: dict[str, Any]) -> None:
         raise ValueError(f"--resume: the settings differ from the run in {out}: "
                          f"{'; '.join(changed[:8])}; resume with the run's own settings or "
                          "train into another folder")
-    if isinstance(saved.get("steps"), int) and config["steps"] < saved["steps"]:
-        raise ValueError(f"--resume: the run in {out} trains {saved['steps']:,} steps; "
-                         f"--steps {config['steps']:,} would shorten it (give at least "
-                         f"{saved['steps']}, or use its checkpoints as they are)")
+    if config["steps"] < trained:
+        raise ValueError(f"--resume: the run in {out} has trained {trained:,} steps already; "
+                         f"--steps {config['steps']:,} is fewer (give at least {trained}, or "
+                         "use its checkpoint as it is)")
     if saved.get("steps") != config["steps"]:
         write_json(out / "config.json", {**saved, "steps": config["steps"]})
