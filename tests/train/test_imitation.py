@@ -51,3 +51,28 @@ def test_runs_imitate_when_asked(tmp_path):
     assert not (tmp_path / "b/imitation.csv").exists()
     with pytest.raises(ValueError, match="imitation teacher"):
         ImitationConfig(teacher="sarl")
+
+
+def test_dagger_rollouts_are_driven_by_the_student_and_labelled_by_the_teacher():
+    teacher = ModelBasedPolicy("orca", responsibility=1.0)
+    env = make_vec_env("circle_crossing", 2, seed=3)
+    stand_still = np.array([[-1.0, 0.0]], dtype=np.float32)
+    obs, actions, _ = teacher_rollouts(env, teacher, 2, 0.99, lambda _e, o: o,
+                                       driver=lambda o: np.repeat(stand_still, len(o), 0))
+    # the robot never moved (every goal distance is the first one) ...
+    np.testing.assert_allclose(obs[:, 0], obs[0, 0], atol=0.5)
+    assert len(obs) >= 2 * 200 * 0.5  # standing still ends in timeouts
+    # ... yet the labels are the teacher's, who would have driven
+    assert actions[:, 0].max() > 0.0
+
+
+def test_dagger_rounds_are_recorded(tmp_path):
+    small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 2},
+             "imitation": {"episodes": 2, "epochs": 1, "dagger_rounds": 2,
+                           "dagger_episodes": 2, "dagger_epochs": 1}}
+    config = resolve_config("spiking-ppo-sd", "random", 0, 64, None, "orca", small)
+    build_model(config, tmp_path / "a")
+    lines = (tmp_path / "a/imitation.csv").read_text().splitlines()
+    assert lines[0] == "round,epoch,action_mse,value_mse"
+    assert [line.split(",")[0] for line in lines[1:]] == ["0", "1", "2"]
+    assert (tmp_path / "a/imitation/dagger_2.npz").exists()

@@ -22,7 +22,7 @@ exploration; the teacher shows it, and PPO then improves on the teacher.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +34,7 @@ from sinrl.configs import check_choice, check_range, check_types, from_mapping
 from sinrl.envs.vec_env import CrowdNavVecEnv
 from sinrl.files import csv_text, replacing, write_text
 from sinrl.policies.model_based import ROBOT_MODELS, ModelBasedPolicy
+from sinrl.snn.blocks import frozen_weights
 from sinrl.train import checkpoints
 
 
@@ -48,14 +49,20 @@ class ImitationConfig:
     batch_size: int = 256
     learning_rate: float = 1e-3
     value_weight: float = 1.0
+    dagger_rounds: int = 0
+    dagger_episodes: int = 250
+    dagger_epochs: int = 5
 
     def __post_init__(self) -> None:
         check_types(self, "imitation")
         check_range("imitation.episodes", self.episodes, 0)
         check_choice("imitation teacher", self.teacher, ROBOT_MODELS)
         check_range("imitation.responsibility", self.responsibility, 0.0, 1.0, low_open=True)
-        for name in ("epochs", "batch_size"):
-            check_range(f"imitation.{name}", getattr(self, name), 1)
+        for name, high in (("epochs", 10_000), ("batch_size", 1_000_000),
+                           ("dagger_episodes", 1_000_000), ("dagger_epochs", 10_000)):
+            check_range(f"imitation.{name}", getattr(self, name), 1, high)
+        check_range("imitation.episodes", self.episodes, 0, 1_000_000)
+        check_range("imitation.dagger_rounds", self.dagger_rounds, 0, 100)
         check_range("imitation.learning_rate", self.learning_rate, 0.0, low_open=True)
         check_range("imitation.value_weight", self.value_weight, 0.0)
 
@@ -80,12 +87,15 @@ def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
 
 def teacher_rollouts(env: CrowdNavVecEnv, teacher: ModelBasedPolicy, n_episodes: int,
                      gamma: float, record: Callable[[CrowdNavVecEnv, np.ndarray], np.ndarray],
-                     progress: bool = False, desc: str = "teacher episodes"
+                     progress: bool = False, desc: str = "teacher episodes",
+                     driver: Callable[[np.ndarray], np.ndarray] | None = None
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``n_episodes`` episodes of ``teacher`` (env seeded, not yet reset).
+    """``n_episodes`` episodes (env seeded, not yet reset) driven by ``teacher``, or by
+    ``driver(obs) -> actions`` (DAgger: the student drives, the teacher labels).
 
     Returns ``record(env, obs)``'s per-env rows stacked over every visited step ``(M, ...)``,
-    the teacher's actions ``(M, 2)`` and the discounted returns that followed ``(M,)``.
+    the teacher's actions there ``(M, 2)`` and the discounted returns that followed in the
+    driven episodes ``(M,)``.
     """
     config = env.core.sim_config
     obs = env.reset()
@@ -95,7 +105,8 @@ def teacher_rollouts(env: CrowdNavVecEnv, teacher: ModelBasedPolicy, n_episodes:
     while len(kept) < n_episodes:
         seen = record(env, obs)
         action = teacher.predict_state(env.core.sim.state, config)
-        obs, reward, done, _ = env.step(action)
+        driven = action if driver is None else np.asarray(driver(obs), dtype=np.float32)
+        obs, reward, done, _ = env.step(driven)
         for e in range(env.num_envs):
             rows[e].append((seen[e], action[e], float(reward[e])))
             if done[e]:
@@ -172,29 +183,53 @@ FOLDER = "imitation"
 def imitate(policy, env: CrowdNavVecEnv, config: ImitationConfig, gamma: float, seed: int,
             out: Path, progress: bool = False, run_config: dict[str, Any] | None = None
             ) -> list[dict[str, float]]:
-    """Steps 1-2 of the module docstring on ``policy``; writes ``out/imitation.csv``.
+    """Steps 1-2 of the module docstring on ``policy``, then ``dagger_rounds`` rounds of
+    DAgger (Ross et al. 2011): the student drives ``dagger_episodes`` episodes, the teacher
+    labels every state it visits, and the student refits on everything gathered so far for
+    ``dagger_epochs`` epochs (its value on the returns of its own episodes). Writes
+    ``out/imitation.csv``.
 
-    The teacher's dataset is kept in ``out/imitation/dataset.npz`` and the fit checkpoints
-    each epoch beside it, so an imitation killed half-way continues where it stopped when
-    called again on the same ``out``.
+    Each round's dataset is kept under ``out/imitation/`` and every fit checkpoints each
+    epoch beside it, so an imitation killed half-way continues where it stopped when called
+    again on the same ``out``.
     """
     folder = out / FOLDER
     folder.mkdir(parents=True, exist_ok=True)
-    data = folder / "dataset.npz"
-    if data.exists():
-        with np.load(data) as saved:
-            obs, actions, returns = saved["obs"], saved["actions"], saved["returns"]
-    else:
-        teacher = ModelBasedPolicy(config.teacher, responsibility=config.responsibility)
-        obs, actions, returns = teacher_rollouts(env, teacher, config.episodes, gamma,
-                                                 lambda _env, o: o, progress,
-                                                 "teacher episodes")
-        with replacing(data) as tmp:
-            with tmp.open("wb") as f:
-                np.savez(f, obs=obs, actions=actions, returns=returns)
-    history = fit_policy(policy, obs, actions, returns, config, seed, progress,
-                         saved=folder / "fit", run_config=run_config)
-    fields = ("epoch", "action_mse", "value_mse")
+    teacher = ModelBasedPolicy(config.teacher, responsibility=config.responsibility)
+
+    def student(obs: np.ndarray) -> np.ndarray:
+        with frozen_weights(policy), torch.no_grad():
+            return policy.predict(obs, deterministic=True)[0]
+
+    data = [_dataset(folder / "dataset.npz", lambda: teacher_rollouts(
+        env, teacher, config.episodes, gamma, lambda _env, o: o, progress,
+        "teacher episodes"))]
+    history = fit_policy(policy, *data[0], config, seed, progress, saved=folder / "fit",
+                         run_config=run_config)
+    rows = [{"round": 0, **h} for h in history]
+    for k in range(1, config.dagger_rounds + 1):
+        data.append(_dataset(folder / f"dagger_{k}.npz", lambda k=k: teacher_rollouts(
+            env, teacher, config.dagger_episodes, gamma, lambda _env, o: o, progress,
+            f"DAgger round {k}", driver=student)))
+        merged = [np.concatenate(parts) for parts in zip(*data, strict=True)]
+        refit = replace(config, epochs=config.dagger_epochs)
+        history = fit_policy(policy, *merged, refit, seed + 1_000 * k, progress,
+                             saved=folder / f"fit_dagger_{k}", run_config=run_config)
+        rows += [{"round": k, **h} for h in history]
+    fields = ("round", "epoch", "action_mse", "value_mse")
     write_text(out / "imitation.csv",
-               csv_text([fields, *([row[f] for f in fields] for row in history)]))
-    return history
+               csv_text([fields, *([row[f] for f in fields] for row in rows)]))
+    return rows
+
+
+def _dataset(path: Path, collect: Callable[[], tuple[np.ndarray, ...]]
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(obs, actions, returns)`` from ``path``, or collected and saved there."""
+    if path.exists():
+        with np.load(path) as saved:
+            return saved["obs"], saved["actions"], saved["returns"]
+    obs, actions, returns = collect()
+    with replacing(path) as tmp:
+        with tmp.open("wb") as f:
+            np.savez(f, obs=obs, actions=actions, returns=returns)
+    return obs, actions, returns
