@@ -49,7 +49,8 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     for name in ("report.md", "results.csv", "results.md", "results.tex",
                  "training_rewards.png", "energy.json", "energy_spiking-ppo-sd.png",
                  "energy_si-ppo.png", "robustness.csv", "robustness.md", "density.csv",
-                 "density.png", "claims.json"):
+                 "density.png", "claims.json", "generalization.csv", "generalization.md",
+                 "efficiency.png"):
         assert (out / name).exists(), name
     rows = (out / "results.csv").read_text().splitlines()
     assert len(rows) == 1 + 5 * 3  # (2 approaches + orca, sfm, goal-seeker) x 3 scenarios
@@ -66,10 +67,14 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     energy = json.loads((out / "energy.json").read_text())
     assert set(energy["spiking-ppo-sd"]) == {"circle_interaction", "circle_crossing", "random"}
     assert "Cross-validation" in text
-    # a second report reuses the cached evaluations: per run 3 scenarios x 3 presets and
-    # 3 more crowd sizes (the mixed cells and 8 agents are the cross-validation's)
+    suite = (out / "generalization.csv").read_text().splitlines()
+    assert len(suite) == 1 + 5 * 10  # approaches x the suite's conditions
+    assert "Generalization" in text and "alone, 180°" in text
+    # a second report reuses the cached evaluations: per run 3 scenarios x 3 presets,
+    # 3 more crowd sizes (the mixed cells and 8 agents are the cross-validation's) and the
+    # suite's 7 conditions of its own (its unseen scenarios and 16 agents are cells above)
     cached = list((tmp_path / "runs").rglob("eval_cache/*.json"))
-    assert len(cached) == 3 * 12
+    assert len(cached) == 3 * 19
     report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     assert sorted((tmp_path / "runs").rglob("eval_cache/*.json")) == sorted(cached)
 
