@@ -6,7 +6,7 @@ import torch
 
 from sinrl.envs import make_vec_env
 from sinrl.policies import ModelBasedPolicy
-from sinrl.train import resolve_config
+from sinrl.train import checkpoints, resolve_config
 from sinrl.train.imitation import ImitationConfig, fit_policy, teacher_rollouts
 from sinrl.train.runner import build_model
 
@@ -75,4 +75,6 @@ def test_dagger_rounds_are_recorded(tmp_path):
     lines = (tmp_path / "a/imitation.csv").read_text().splitlines()
     assert lines[0] == "round,epoch,action_mse,value_mse"
     assert [line.split(",")[0] for line in lines[1:]] == ["0", "1", "2"]
-    assert (tmp_path / "a/imitation/dagger_2.npz").exists()
+    # the datasets and fit checkpoints go once the PPO checkpoint that follows is written
+    assert not (tmp_path / "a/imitation").exists()
+    assert checkpoints.checkpoints(tmp_path / "a/checkpoints")

@@ -22,6 +22,7 @@ being finite ends the run with an error that says so after the update that broke
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict
@@ -137,6 +138,7 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
             imitate(model.policy, teacher_env, imitation, ppo.gamma, config["seed"], out,
                     progress, run_config=config)
         save_state(model, config, out)  # a resume after this point skips the imitation
+        shutil.rmtree(out / IMITATION_FOLDER, ignore_errors=True)  # its datasets: ~30 MB
     return model, config["steps"] - model.num_timesteps
 
 
