@@ -1,0 +1,60 @@
+"""Every trained run under a folder, one CSV row each, from the runs' own files:
+approach, training scenario, seed, steps trained, final training goal / collision / timeout
+rate (last 100 episodes), PPO wall time, the training distribution and the folder.
+
+    python tools/list_runs.py runs/grid --out docs/grid_runs.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import os
+from pathlib import Path
+
+FIELDS = ("algo", "trained_on", "seed", "steps", "goal_rate", "collision_rate", "timeout_rate",
+          "wall_time_min", "variation_share", "folder")
+
+
+def rows(root: Path) -> list[dict]:
+    found = []
+    for folder, dirs, files in os.walk(root):
+        dirs.sort()
+        if "policy.json" not in files:
+            continue
+        folder = Path(folder)
+        spec = json.loads((folder / "policy.json").read_text())
+        config = json.loads((folder / "config.json").read_text()) \
+            if (folder / "config.json").exists() else {}
+        curve = folder / "training_curve.csv"
+        last = list(csv.DictReader(curve.open()))[-1] if curve.exists() else {}
+        found.append({
+            "algo": spec["algo"], "trained_on": spec.get("trained_on"),
+            "seed": spec.get("seed"), "steps": spec.get("timesteps"),
+            "goal_rate": round(100 * float(last["goal_rate"]), 1) if last else "",
+            "collision_rate": round(100 * float(last["collision_rate"]), 1) if last else "",
+            "timeout_rate": round(100 * float(last["timeout_rate"]), 1) if last else "",
+            "wall_time_min": round(float(last["wall_time_s"]) / 60, 1) if last else "",
+            "variation_share": config.get("sim", {}).get("variation", {}).get("share", 0),
+            "folder": str(folder.relative_to(root))})
+    return found
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("root")
+    p.add_argument("--out")
+    args = p.parse_args()
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=FIELDS)
+    writer.writeheader()
+    writer.writerows(rows(Path(args.root)))
+    if args.out:
+        Path(args.out).write_text(buffer.getvalue())
+    print(buffer.getvalue(), end="")
+
+
+if __name__ == "__main__":
+    main()
