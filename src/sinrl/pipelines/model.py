@@ -36,6 +36,8 @@ def evaluate_model(model: str | Path, sim: SimConfig, episodes: int, seed: int, 
 
 
 SUITE_REFERENCES = ("goal-seeker", "orca")
+#: the training-scenario label of the reference rows (the report's)
+REFERENCE_ROWS = "none (model-based)"
 
 
 def evaluate_suite_model(model: str | Path, suite: str, base: SimConfig, episodes: int,
@@ -57,8 +59,9 @@ def evaluate_suite_model(model: str | Path, suite: str, base: SimConfig, episode
         for condition in conditions:
             metrics = evaluate(policy, condition.sim(base), episodes, seed, n_envs)[0]
             results[name][condition.name] = metrics
-            rows.append({"algo": name, "train_scenario": "", "seed": seed,
-                         "condition": condition.name, "metrics": metrics})
+            trained = policy.spec.get("trained_on") or "" if name == str(model) else ""
+            rows.append({"algo": name, "train_scenario": trained or REFERENCE_ROWS,
+                         "seed": seed, "condition": condition.name, "metrics": metrics})
             bar.update(1)
     bar.close()
     caption = (f"Suite `{suite}`, Goal / Col. / TO (%), {episodes} deterministic episodes per "

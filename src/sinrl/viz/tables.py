@@ -151,7 +151,7 @@ def suite_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str],
             spread = f" ± {r['goal_std']:.1f}" if r["seeds"] > 1 else ""
             row.append(f"{r['goal_mean']:.1f}{spread} / {r['collision_mean']:.1f} / "
                        f"{r['timeout_mean']:.1f}")
-        label = algo if train == "circle_crossing" or train.startswith("none") else (
+        label = algo if train in ("", "circle_crossing") or train.startswith("none") else (
             f"{algo} ({train.replace('_', ' ')})")
         lines.append(f"| {label} | " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"
