@@ -37,10 +37,10 @@ def test_the_goal_seeker_crosses_an_empty_room_from_any_heading(condition):
 
 def test_metrics_do_not_depend_on_the_number_of_envs():
     policy = load_policy("goal-seeker")
-    runs = [evaluate(policy, SimConfig(scenario="random"), 24, 3, n_envs=n)[0]
-            for n in (1, 5, 16)]
+    runs = [evaluate(policy, SimConfig(scenario="random"), 72, 3, n_envs=n)[0]
+            for n in (1, 16, 64)]
     for m in runs[1:]:
         for key in ("goal_rate", "collision_rate", "timeout_rate", "pv"):
             assert m[key] == runs[0][key]
         np.testing.assert_allclose(m["dr_mean"], runs[0]["dr_mean"], rtol=1e-12)
-    assert runs[2]["run"]["n_envs"] == 16 and runs[0]["run"]["episodes"] == 24
+    assert runs[2]["run"]["n_envs"] == 64 and runs[0]["run"]["episodes"] == 72

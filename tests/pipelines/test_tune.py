@@ -149,3 +149,14 @@ def test_each_approach_searches_only_its_own_parameters():
     assert "policy.snn_config.sfe.current_decay" not in sd
     assert not any(k.startswith("policy.snn_config") for k in applicable(space, "si-ppo"))
     assert applicable(space, "sarl") == {}  # no PPO section: a clear error, not failed trials
+
+
+@pytest.mark.parametrize("storage, message", [
+    ("notaurl", "neither a database URL"), ("foo://x", "Can't load plugin"),
+    ("{file}/j.log", "cannot open the journal file")])
+def test_a_bad_storage_is_a_one_line_error(tmp_path, storage, message):
+    from sinrl.pipelines.tune import make_storage
+
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ValueError, match=message):
+        make_storage(storage.format(file=tmp_path / "file"), tmp_path)

@@ -144,13 +144,20 @@ def make_storage(url: str | None, out: Path, heartbeat: int = 60):
     url = url or f"sqlite:///{(out / 'study.db').resolve()}"
     if url.startswith("journal:") or url.endswith(".log"):
         path = url.removeprefix("journal:")
-        return JournalStorage(JournalFileBackend(path))
+        try:
+            return JournalStorage(JournalFileBackend(path))
+        except OSError as err:
+            raise ValueError(f"--storage: cannot open the journal file {path}: "
+                             f"{err.strerror or err}") from err
+    if "://" not in url:
+        raise ValueError(f"--storage {url!r} is neither a database URL (sqlite:///FILE, "
+                         "postgresql://HOST/DB, ...) nor a journal file (*.log)")
     for attempt in range(10):  # workers started together race to create the tables
         try:
             return RDBStorage(url, heartbeat_interval=heartbeat, grace_period=2 * heartbeat)
-        except SQLAlchemyError:
-            if attempt == 9:
-                raise
+        except SQLAlchemyError as err:
+            if attempt == 9 or "parse" in str(err).lower() or "dialect" in str(err).lower():
+                raise ValueError(f"--storage {url!r}: {str(err).splitlines()[0]}") from err
             time.sleep(0.2 + 0.3 * attempt)
     raise AssertionError("unreachable")
 
