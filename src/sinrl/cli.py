@@ -11,6 +11,7 @@ from sinrl.configs import MAX_SEED, check_mapping, check_seed
 from sinrl.eval.suite import SUITES
 from sinrl.export import FORMATS
 from sinrl.pipelines import demo, report, reproduce, scripted_demo
+from sinrl.pipelines.demo import DEMO_STEPS
 from sinrl.pipelines.executors import EXECUTORS
 from sinrl.pipelines.model import (
     energy_of_model,
@@ -256,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--scenario", default="circle_crossing", choices=SCENARIOS)
     _add_human_args(demo)
     demo.add_argument("--seed", type=_seed, default=0)
-    demo.add_argument("--steps", type=_positive_int, default=250_000)
+    demo.add_argument("--steps", type=_positive_int, default=DEMO_STEPS)
     demo.add_argument("--episodes", type=_positive_int, default=200)
     demo.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy/"
                                         "imitation/curriculum of the training")

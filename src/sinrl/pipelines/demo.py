@@ -25,8 +25,13 @@ from sinrl.viz import plot_episode
 from sinrl.viz.energy import plot_energy
 from sinrl.viz.tables import human_settings, markdown
 
+#: PPO steps of the demo (PD): the grid's first seed reached a 90 % training goal rate at
+#: 1.56M steps and 100 % deterministic goal at 2.5M (docs/generalization.md); 2M steps take
+#: about 7 minutes of PPO alone on two cores
+DEMO_STEPS = 2_000_000
 
-def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = 250_000,
+
+def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS,
          episodes: int = 200, overrides: dict[str, Any] | None = None,
          threads: int | None = None, progress: bool = True) -> dict[str, Any]:
     """The whole demo under ``out`` (see the module docstring); returns the SD policy's
