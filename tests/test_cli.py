@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from sinrl.cli import main
+from sinrl.sim import SCENARIOS
 
 
 def test_scripted_demo_writes_figure_config_and_metrics(tmp_path):
@@ -16,9 +17,14 @@ def test_scripted_demo_writes_figure_config_and_metrics(tmp_path):
 
 
 def test_unknown_scenario_names_the_choices(capsys):
+    unknown = "no-such-scenario"
+    while unknown in SCENARIOS:  # guaranteed unknown, whatever scenarios are added
+        unknown += "-x"
     with pytest.raises(SystemExit):
-        main(["demo", "--scenario", "corridor"])
-    assert "circle_interaction" in capsys.readouterr().err
+        main(["train", "--algo", "spiking-ppo-sd", "--steps", "8", "--out", "x",
+              "--scenario", unknown])
+    err = capsys.readouterr().err
+    assert all(name in err for name in SCENARIOS)
 
 
 def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):

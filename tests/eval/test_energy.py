@@ -7,9 +7,9 @@ from sinrl.snn.counting import count_events
 from ..snn.test_counting import two_layer_net
 
 
-def test_six_devices_from_the_paper():
+def test_the_papers_six_devices_come_first():
     d = devices()
-    assert list(d) == ["cpu_x86", "cpu_arm", "gpu", "spinnaker", "spinnaker2", "loihi"]
+    assert list(d)[:6] == ["cpu_x86", "cpu_arm", "gpu", "spinnaker", "spinnaker2", "loihi"]
     assert d["loihi"].synop == 2.71e-11 and d["loihi"].neuron == 8.1e-11
     assert {v.kind for v in d.values()} == {"conventional", "neuromorphic"}
 

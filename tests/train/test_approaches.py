@@ -28,12 +28,14 @@ from sinrl.train import (
 )
 
 
-def test_every_approach_is_registered_with_what_it_can_do():
-    assert set(trainable()) == {"spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl"}
-    assert set(untrained()) == {"orca", "sfm", "goal-seeker"}
-    assert {n for n, a in APPROACHES.items() if a.acts_on == "state"} == {"sarl", "orca", "sfm"}
-    assert {n for n, a in APPROACHES.items() if a.energy == "spiking"} == {
-        "spiking-ppo-sd", "spiking-ppo-cuba"}
+def test_the_built_in_approaches_are_registered_with_what_they_can_do():
+    # subsets: a registered plug-in or a new approach adds to these, it breaks nothing
+    assert {"spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl"} <= set(trainable())
+    assert {"orca", "sfm", "goal-seeker"} <= set(untrained())
+    assert {"sarl", "orca", "sfm"} <= {n for n, a in APPROACHES.items() if a.acts_on == "state"}
+    assert {"spiking-ppo-sd", "spiking-ppo-cuba"} <= {
+        n for n, a in APPROACHES.items() if a.energy == "spiking"}
+    assert not set(trainable()) & set(untrained())
     assert get_approach("si-ppo").energy == "dense"
 
 

@@ -8,6 +8,7 @@ import torch
 
 import sinrl
 from sinrl.cli import main
+from sinrl.eval.energy import devices
 from sinrl.train import load_policy, parse_seeds, resolve_config, train_run
 
 ALGOS = ["spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo"]
@@ -215,9 +216,10 @@ def test_cli_energy_writes_report_and_chart(trained, tmp_path, algo):
     assert main(["energy", "--model", str(trained[algo]), "--scenario", "circle_crossing",
                  "--episodes", "3", "--n-envs", "3", "--out", str(out), "--no-progress"]) == 0
     report = json.loads((out / "energy.json").read_text())
-    expected = {"cpu_x86", "cpu_arm", "gpu"}
+    kinds = {name: dev.kind for name, dev in devices().items()}
+    expected = {n for n, k in kinds.items() if k == "conventional"}
     if algo == "spiking-ppo-sd":
-        expected |= {"spinnaker", "spinnaker2", "loihi"}
+        expected |= {n for n, k in kinds.items() if k == "neuromorphic"}
         assert report["layers"] and report["layers"][0]["layer"] == "sfe.0"
         # event-driven devices cost less than their dense synops would
         d = report["devices"]
