@@ -44,3 +44,8 @@ def test_metrics_do_not_depend_on_the_number_of_envs():
             assert m[key] == runs[0][key]
         np.testing.assert_allclose(m["dr_mean"], runs[0]["dr_mean"], rtol=1e-12)
     assert runs[2]["run"]["n_envs"] == 64 and runs[0]["run"]["episodes"] == 72
+
+
+def test_an_evaluation_too_large_for_memory_is_refused_before_it_allocates():
+    with pytest.raises(ValueError, match="GiB for their trajectories"):
+        evaluate(load_policy("goal-seeker"), SimConfig(), 10**9, 0)

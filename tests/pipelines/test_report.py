@@ -82,3 +82,17 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
 def test_report_without_runs(tmp_path):
     with pytest.raises(FileNotFoundError, match="no readable trained runs"):
         report(tmp_path, tmp_path / "out")
+
+
+def test_find_runs_survives_a_link_loop_and_counts_a_linked_run_once(tmp_path):
+    import shutil
+    from pathlib import Path
+
+    saved = Path(__file__).resolve().parents[2] / "docs" / "results" / "spiking-ppo-sd"
+    root = tmp_path / "runs"
+    shutil.copytree(saved, root / "a" / "run")
+    (root / "a" / "up").symlink_to("..", target_is_directory=True)  # a cycle
+    (root / "b").mkdir()
+    (root / "b" / "same_run").symlink_to(root / "a" / "run", target_is_directory=True)
+    runs = find_runs(root)
+    assert len(runs) == 1

@@ -9,6 +9,7 @@ stream). Either way the episodes of a seed do not depend on the policy's speed.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from contextlib import nullcontext
 from dataclasses import dataclass, fields
@@ -88,6 +89,18 @@ class Episodes:
                 np.savez_compressed(f, **arrays)
 
 
+def check_memory(nbytes: int, what: str) -> None:
+    """A ``ValueError`` before allocating ``nbytes`` that this machine's free memory cannot
+    hold (the trajectories of an evaluation are kept whole)."""
+    try:
+        free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError):  # not a POSIX system: no check
+        return
+    if nbytes > free:
+        raise ValueError(f"{what} need {nbytes / 2**30:,.1f} GiB for their trajectories; "
+                         f"{free / 2**30:,.1f} GiB are free: evaluate fewer episodes")
+
+
 def collect_episodes(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
                      deterministic: bool = True, progress: bool = False,
                      episode_seed: Callable[[int], Any] | None = None) -> Episodes:
@@ -122,6 +135,8 @@ def _run(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
     episode (``step = 0``: the env's seeder has already set it)."""
     s = env.core.sim_config.time_limit
     n_hum = env.core.sim_config.agents - 1
+    check_memory(32 * n_episodes * (s + 1) * (n_hum + 1),
+                 f"{n_episodes:,} episodes of up to {s:,} steps with {n_hum} humans")
     rp = np.full((n_episodes, s + 1, 2), np.nan)
     rv, hp = rp.copy(), np.full((n_episodes, s + 1, n_hum, 2), np.nan)
     hv = hp.copy()
