@@ -10,14 +10,15 @@ from sinrl.envs.gym_env import CrowdNavEnv
 from sinrl.envs.observation import ObservationConfig, split_observation
 from sinrl.envs.reward import TERMS, RewardConfig, reward_terms
 from sinrl.envs.vec_env import CrowdNavVecEnv
-from sinrl.sim import AwarenessMix, SimConfig
+from sinrl.sim import SCENARIOS, AwarenessMix, SimConfig
 
-#: Registered Gymnasium ids and their scenarios.
-ENV_IDS = {
-    "sinrl/CircleInteraction-v0": "circle_interaction",
-    "sinrl/CircleCrossing-v0": "circle_crossing",
-    "sinrl/Random-v0": "random",
-}
+def env_id(scenario: str) -> str:
+    """The Gymnasium id of a scenario: ``circle_crossing`` -> ``sinrl/CircleCrossing-v0``."""
+    return "sinrl/" + "".join(part.capitalize() for part in scenario.split("_")) + "-v0"
+
+
+#: Registered Gymnasium ids and their scenarios, one per scenario of the simulator.
+ENV_IDS = {env_id(name): name for name in SCENARIOS}
 
 
 def make_vec_env(scenario: str, n_envs: int, seed: int | None = None, human_model: str = "orca",

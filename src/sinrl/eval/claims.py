@@ -25,13 +25,15 @@ from typing import Any
 
 import numpy as np
 
+from sinrl.sim import SCENARIOS
 from sinrl.train.callbacks import read_curve
 
 SD, CUBA, SIPPO, SARL = "spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl"
 SOCIALLY_INTEGRATED = (SD, CUBA, SIPPO)
 OTHERS = (SARL, "orca", "sfm")
 TRAINED_ON = "circle_crossing"
-UNSEEN = ("circle_interaction", "random")
+#: the scenarios a policy trained on TRAINED_ON never saw: every other one
+UNSEEN = tuple(name for name in SCENARIOS if name != TRAINED_ON)
 
 
 def _cell(rows: Sequence[dict], algo: str, scenario: str) -> dict | None:

@@ -92,10 +92,12 @@ def _sample(code, n, u, circle_r, square, spacing, start, goal):
                 sx, sy = circle_r * math.cos(ang), circle_r * math.sin(ang)
                 gx = -sx + GOAL_JITTER * (2.0 * u[c + 1] - 1.0)
                 gy = -sy + GOAL_JITTER * (2.0 * u[c + 2] - 1.0)
-            else:
+            elif code == 2:
                 half = 0.5 * square
                 sx, sy = square * u[c] - half, square * u[c + 1] - half
                 gx, gy = square * u[c + 2] - half, square * u[c + 3] - half
+            else:
+                return -3  # a scenario without a branch here: an error, never a fallback
             c += 4
             if code == 2 and (sx - gx) ** 2 + (sy - gy) ** 2 < MIN_START_GOAL**2:
                 continue
@@ -123,6 +125,9 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
         u = rng.random(size)
         used = _sample(code, n, u, config.circle_radius, config.square_size,
                        config.min_spacing, start, goal)
+        if used == -3:
+            raise ValueError(f"scenario {config.scenario!r} has no layout sampler (add its "
+                             "branch to sinrl.sim.scenarios._sample, docs/extending.md)")
         if used == -2:
             break
         if used >= 0:
@@ -190,4 +195,6 @@ def fitted_arena(config: SimConfig) -> SimConfig:
         return replace(config, circle_radius=max(config.circle_radius, n * s / math.pi))
     if config.scenario == "circle_interaction":
         return replace(config, circle_radius=max(config.circle_radius, n * s / (2 * math.pi)))
-    return replace(config, square_size=max(config.square_size, 2.0 * math.sqrt(n) * s))
+    if config.scenario == "random":
+        return replace(config, square_size=max(config.square_size, 2.0 * math.sqrt(n) * s))
+    raise ValueError(f"scenario {config.scenario!r} has no arena rule in fitted_arena")
