@@ -12,6 +12,7 @@ from sinrl.envs.reward import TERMS, RewardConfig, reward_terms
 from sinrl.envs.vec_env import CrowdNavVecEnv
 from sinrl.sim import SCENARIOS, AwarenessMix, SimConfig
 
+
 def env_id(scenario: str) -> str:
     """The Gymnasium id of a scenario: ``circle_crossing`` -> ``sinrl/CircleCrossing-v0``."""
     return "sinrl/" + "".join(part.capitalize() for part in scenario.split("_")) + "-v0"
