@@ -34,7 +34,11 @@ def test_fused_path_equals_the_blocks(batch, config, dense_exponent):
     got_out = sd_path(blocks, fused, *batch)
     got = gradients(net, got_out, upstream)
     for a, b in zip(got_out, expected, strict=True):
-        torch.testing.assert_close(a, b, atol=1e-6, rtol=1e-6)
+        # float32 sums of up to 128 products in another order (numba loops vs torch's GEMM,
+        # whose blocking depends on the threads and kernels of the process): 1e-6 absolute
+        # was exceeded once by 1.03e-6 in a parallel test run; 1e-5 is still ~100x below any
+        # real difference (one event more or less moves an output by >= 1/4096 weight steps)
+        torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
     for name, g in want.items():
         scale = g.abs().max().item()
         assert scale > 0, name  # every parameter is exercised
