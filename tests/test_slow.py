@@ -1,7 +1,7 @@
 """Slow checks of the issue's learning targets, outside the default run (``pytest -m slow``):
 the demo trains an SD policy that learned (>= 80 % goal on circle crossing under ``mixed``
-within 10 minutes on 2 cores), and the kept Spiking-PPO-SD crosses an empty room from any
-heading (>= 99 % goal)."""
+within 10 minutes on 2 cores), and every Spiking-PPO-SD seed of the grid crosses an empty
+room from any heading (>= 99 % goal)."""
 
 import time
 from pathlib import Path
@@ -14,7 +14,9 @@ from sinrl.pipelines import demo
 from sinrl.sim import SimConfig
 from sinrl.train import load_policy
 
-KEPT = Path(__file__).resolve().parents[1] / "docs" / "results" / "spiking-ppo-sd"
+#: every Spiking-PPO-SD seed of the grid kept under docs/grid (tools/keep_run.sh)
+GRID = sorted((Path(__file__).resolve().parents[1] / "docs" / "grid" / "spiking-ppo-sd"
+               / "circle_crossing").glob("seed_*"))
 
 
 @pytest.mark.slow
@@ -27,8 +29,9 @@ def test_the_demo_trains_a_policy_that_learned(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("run", GRID, ids=lambda p: p.name)
 @pytest.mark.parametrize("condition", [c for c in get_suite("generalization")
                                        if c.name.startswith("empty")], ids=lambda c: c.name)
-def test_the_kept_sd_policy_crosses_an_empty_room(condition):
-    metrics, _ = evaluate(load_policy(KEPT), condition.sim(SimConfig()), 200, 0)
+def test_every_sd_seed_crosses_an_empty_room(run, condition):
+    metrics, _ = evaluate(load_policy(run), condition.sim(SimConfig()), 200, 0)
     assert metrics["goal_rate"] >= 99.0

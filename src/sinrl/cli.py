@@ -354,7 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--awareness", choices=list(AWARENESS_PRESETS), default="mixed",
                     help="the humans of the cross-validation table (default: mixed)")
     rp.add_argument("--no-robustness", action="store_true",
-                    help="skip the awareness presets x scenarios table and the density sweep")
+                    help="skip the awareness presets x scenarios table, the density sweep "
+                         "and the generalization suite")
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)
 

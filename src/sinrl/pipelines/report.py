@@ -159,7 +159,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
 
     ``baselines``: untrained reference policies evaluated beside the runs;
     ``awareness``: the humans of the cross-validation table; ``robustness``: also the
-    presets table and the density sweep.
+    presets table, the density sweep and the generalization suite.
     """
     resolve_awareness(awareness)
     skipped: list[tuple[Path, str]] = []
@@ -215,17 +215,19 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
               f"Every policy on each scenario (humans: {caption}): goal rate against the "
               "distance ratio and against the time to goal.", "",
               "![success against path efficiency](efficiency.png)", ""]
-    suite = aggregate(_evaluate_grid(
-        everyone, [({"eval_scenario": c.scenario, "condition": c.name},
-                    c.sim(sim("circle_crossing"))) for c in GENERALIZATION],
-        episodes, seed, cache, "generalization", progress))
-    write_csv(suite, out / "generalization.csv", extra=("condition",))
-    write_text(out / "generalization.md",
-               suite_markdown(suite, {c.name: c.label for c in GENERALIZATION}) + "\n")
-    lines += ["## Generalization", "",
-              "Conditions no training scenario shows (`sinrl eval --suite generalization`, "
-              f"docs/generalization.md); humans: {human_settings(sim('circle_crossing'), False)}.",
-              "", suite_markdown(suite, {c.name: c.label for c in GENERALIZATION}), ""]
+    suite: list[dict[str, Any]] = []
+    if robustness:
+        suite = aggregate(_evaluate_grid(
+            everyone, [({"eval_scenario": c.scenario, "condition": c.name},
+                        c.sim(sim("circle_crossing"))) for c in GENERALIZATION],
+            episodes, seed, cache, "generalization", progress))
+        table = suite_markdown(suite, {c.name: c.label for c in GENERALIZATION})
+        write_csv(suite, out / "generalization.csv", extra=("condition",))
+        write_text(out / "generalization.md", table + "\n")
+        lines += ["## Generalization", "",
+                  "Conditions no training scenario shows (`sinrl eval --suite generalization`, "
+                  "docs/generalization.md); humans: "
+                  f"{human_settings(sim('circle_crossing'), False)}.", "", table, ""]
     lines += _training_section(runs, out)
     claims = check_claims(main, runs)
     write_json(out / "claims.json", claims)

@@ -4,8 +4,8 @@ seed, then :func:`sinrl.pipelines.report.report` (``sinrl reproduce``).
 Budgets: ``full`` is the paper's (PPO approaches: 6e6 steps on the circle scenarios, 1e7 on
 ``random``, 10 seeds; SARL: 3,000 imitation episodes + 1e6 RL steps, 5 seeds as in the paper;
 200 evaluation episodes; the ORCA and SFM robots are evaluated beside them); ``smoke`` is a
-tiny grid that checks the whole pipeline in minutes (without the robustness table and the
-density sweep, which ``tests/eval/test_report.py`` covers).
+tiny grid that checks the whole pipeline in minutes (without the robustness table, the
+density sweep and the generalization suite, which ``tests/pipelines/test_report.py`` covers).
 """
 
 from __future__ import annotations
