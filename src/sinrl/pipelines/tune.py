@@ -34,7 +34,7 @@ import io
 import json
 import time
 import warnings
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -51,6 +51,7 @@ from sinrl.configs import check_mapping
 from sinrl.eval.evaluate import evaluate
 from sinrl.files import make_folder, write_json, write_text
 from sinrl.sim import SimConfig
+from sinrl.sim.config import VariationConfig
 from sinrl.snn.config import PAPER_PARAMS
 from sinrl.train import get_approach, load_policy, resolve_config, train_run
 from sinrl.train.algorithms import ALGORITHMS, with_overrides
@@ -208,6 +209,8 @@ def tune(algo: str, scenario: str, trials: int, study_name: str, out: str | Path
                                     storage=make_storage(storage, out, heartbeat),
                                     pruner=make_pruner(pruner, budget), load_if_exists=True)
 
+    plain = replace(sim, variation=VariationConfig())  # trials train varied, score plain
+
     def objective(trial: optuna.Trial) -> float:
         config_overrides = copy.deepcopy(base)
         for path, value in suggest(trial, parameters).items():
@@ -224,7 +227,7 @@ def tune(algo: str, scenario: str, trials: int, study_name: str, out: str | Path
 
         run = train_run(config, out / "trials" / f"trial_{trial.number}", force=True,
                         progress=False, report=report)
-        metrics, _ = evaluate(load_policy(run), sim, episodes,
+        metrics, _ = evaluate(load_policy(run), plain, episodes,
                               env_seed=seeds.tune_seed(seed))
         trial.set_user_attr("metrics", {k: metrics[k] for k in (
             "goal_rate", "collision_rate", "timeout_rate", "pv", "episodes")})
