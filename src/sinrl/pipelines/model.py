@@ -28,6 +28,7 @@ def evaluate_model(model: str | Path, sim: SimConfig, episodes: int, seed: int, 
     """``metrics.json``, ``episodes.npz`` and ``config.json`` (the policy's spec and the
     simulator settings) under ``out``; returns the metrics."""
     policy = load_policy(model)
+    make_folder(out)  # a folder that cannot be made fails before the episodes run
     metrics, trajectories = evaluate(policy, sim, episodes, seed, n_envs, progress=progress)
     config = {"command": "eval", "model": str(model), "scenario": sim.scenario,
               "episodes": episodes, "seed": seed, "sim": sim.to_dict(), "policy": policy.spec}
@@ -80,6 +81,7 @@ def energy_of_model(model: str | Path, sim: SimConfig, episodes: int, seed: int,
     """``energy.json`` and ``energy.png`` under ``out`` for the inferences of ``episodes``
     evaluation episodes; returns the energy report."""
     policy = load_policy(model)
+    make_folder(out)
     _, _, report = evaluate_with_energy(policy, sim, episodes, seed, n_envs, progress=progress)
     report.update(model=str(model), scenario=sim.scenario, episodes=episodes, seed=seed,
                   sim=sim.to_dict())
