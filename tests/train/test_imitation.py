@@ -59,9 +59,9 @@ def test_dagger_rollouts_are_driven_by_the_student_and_labelled_by_the_teacher()
     stand_still = np.array([[-1.0, 0.0]], dtype=np.float32)
     obs, actions, _ = teacher_rollouts(env, teacher, 2, 0.99, lambda _e, o: o,
                                        driver=lambda o: np.repeat(stand_still, len(o), 0))
-    # the robot never moved (every goal distance is the first one) ...
-    np.testing.assert_allclose(obs[:, 0], obs[0, 0], atol=0.5)
-    assert len(obs) >= 2 * 200 * 0.5  # standing still ends in timeouts
+    # the student drove: standing still, both episodes run to the 200-step time limit
+    # (the teacher would have reached its goals far sooner) ...
+    assert len(obs) == 2 * 200
     # ... yet the labels are the teacher's, who would have driven
     assert actions[:, 0].max() > 0.0
 

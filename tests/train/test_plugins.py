@@ -42,10 +42,11 @@ def test_a_plugin_registers_and_the_cli_offers_it(monkeypatch):
     try:
         assert load_plugins() == ["plugin-robot"]
         assert load_plugins() == []  # once per process
-        args = build_parser().parse_args(["eval", "--model", "plugin-robot", "--scenario",
-                                          "random", "--out", "x"])
-        assert args.model == "plugin-robot"
         assert "plugin-robot" in approaches.untrained()
+        # the CLI builds its choices after the plug-ins load: the report accepts it
+        args = build_parser().parse_args(["report", "runs", "--out", "x", "--baselines",
+                                          "plugin-robot"])
+        assert args.baselines == ["plugin-robot"]
         assert approaches.load_policy("plugin-robot").spec["algo"] == "plugin-robot"
     finally:
         unregister("plugin-robot")

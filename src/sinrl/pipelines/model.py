@@ -60,7 +60,7 @@ def evaluate_suite_model(model: str | Path, suite: str, base: SimConfig, episode
         for condition in conditions:
             metrics = evaluate(policy, condition.sim(base), episodes, seed, n_envs)[0]
             results[name][condition.name] = metrics
-            trained = policy.spec.get("trained_on") or "" if name == str(model) else ""
+            trained = policy.spec.get("trained_on") if name == str(model) else None
             rows.append({"algo": name, "train_scenario": trained or REFERENCE_ROWS,
                          "seed": seed, "condition": condition.name, "metrics": metrics})
             bar.update(1)
