@@ -1,6 +1,13 @@
 """The paper's claims on synthetic report rows."""
 
-from sinrl.eval.claims import check_claims, claims_markdown, lowest_pv, sd_generalizes
+from sinrl.eval.claims import (
+    TRAINED_ON,
+    check_claims,
+    claims_markdown,
+    lowest_pv,
+    sd_generalizes,
+)
+from sinrl.sim import SCENARIOS
 
 
 def row(algo, ev, goal, pv, train="circle_crossing", **extra):
@@ -8,15 +15,14 @@ def row(algo, ev, goal, pv, train="circle_crossing", **extra):
             "pv_mean": pv, **extra}
 
 
-SCENARIOS = ("circle_interaction", "circle_crossing", "random")
-
-
 def test_generalization_compares_the_unseen_scenarios_only():
-    rows = [row("spiking-ppo-sd", sc, g, 10) for sc, g in zip(SCENARIOS, (90, 10, 80), strict=True)]
+    rows = [row("spiking-ppo-sd", sc, 10 if sc == TRAINED_ON else 85, 10) for sc in SCENARIOS]
     rows += [row(a, sc, 70, 10) for a in ("si-ppo", "sarl") for sc in SCENARIOS]
-    claim = sd_generalizes(rows)
+    claim = sd_generalizes(rows)  # the training scenario's 10 % does not count
     assert claim["holds"] is True and "spiking-ppo-sd 85.0 %" in claim["ours"]
-    rows[0]["goal_mean"] = 40  # (40 + 80) / 2 = 60 < 70
+    for r in rows[:len(SCENARIOS)]:
+        if r["eval_scenario"] != TRAINED_ON:
+            r["goal_mean"] = 60  # below the baselines' 70
     assert sd_generalizes(rows)["holds"] is False
 
 

@@ -11,7 +11,8 @@ from sinrl.sim.awareness import resolve_awareness
 from sinrl.sim.config import with_overrides
 
 DATA = Path(__file__).parent / "data"
-SCENARIOS = ("circle_interaction", "circle_crossing", "random")
+#: the paper's scenarios, whose recorded traces lie in ``data/``
+PAPER_SCENARIOS = ("circle_interaction", "circle_crossing", "random")
 
 
 def replay(config, seeds, commands):
@@ -27,7 +28,7 @@ def replay(config, seeds, commands):
     return np.stack(trace)
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
+@pytest.mark.parametrize("scenario", PAPER_SCENARIOS)
 @pytest.mark.parametrize("model", ["orca", "sfm"])
 def test_courteous_is_the_simulator_before_awareness(scenario, model):
     rng = np.random.default_rng(5)

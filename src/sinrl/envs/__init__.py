@@ -18,8 +18,9 @@ def env_id(scenario: str) -> str:
     return "sinrl/" + "".join(part.capitalize() for part in scenario.split("_")) + "-v0"
 
 
-#: Registered Gymnasium ids and their scenarios, one per scenario of the simulator.
-ENV_IDS = {env_id(name): name for name in SCENARIOS}
+#: Registered Gymnasium ids and their scenarios, one per scenario of the simulator (kept up
+#: to date by :func:`register_envs`).
+ENV_IDS: dict[str, str] = {}
 
 
 def make_vec_env(scenario: str, n_envs: int, seed: int | None = None, human_model: str = "orca",
@@ -46,12 +47,16 @@ def make_vec_env(scenario: str, n_envs: int, seed: int | None = None, human_mode
     return env
 
 
-def register_envs() -> None:
-    """Register the three scenarios with Gymnasium (idempotent)."""
-    for env_id, scenario in ENV_IDS.items():
-        if env_id not in gym.registry:
-            gym.register(env_id, entry_point="sinrl.envs.gym_env:CrowdNavEnv",
+def register_envs() -> dict[str, str]:
+    """Register every scenario of :data:`sinrl.sim.SCENARIOS` with Gymnasium (idempotent:
+    call it again after registering a scenario at run time); returns :data:`ENV_IDS`."""
+    for scenario in SCENARIOS:
+        name = env_id(scenario)
+        ENV_IDS[name] = scenario
+        if name not in gym.registry:
+            gym.register(name, entry_point="sinrl.envs.gym_env:CrowdNavEnv",
                          kwargs={"scenario": scenario})
+    return ENV_IDS
 
 
 __all__ = [

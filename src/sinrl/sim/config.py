@@ -20,6 +20,7 @@ from sinrl.configs import (
     from_mapping,
 )
 from sinrl.sim.awareness import AwarenessMix, resolve_awareness
+from sinrl.sim.scenarios import SCENARIOS
 
 HUMAN_MODELS = ("orca", "sfm")
 #: the most agents one environment may hold, and the fastest preferred speed (m/s)
@@ -30,9 +31,6 @@ MAX_SPEED = 10.0
 #: humans (10 km) must stay out of reach
 MAX_TIME_LIMIT = 100_000
 MAX_ARENA = 1000.0
-SCENARIOS = ("circle_interaction", "circle_crossing", "random")
-#: Default agent count ``N`` (robot + humans) per scenario (paper §"Experimental Setup").
-DEFAULT_AGENTS = {"circle_interaction": 8, "circle_crossing": 8, "random": 10}
 
 
 @dataclass(frozen=True)
@@ -151,7 +149,7 @@ class SimConfig:
         if isinstance(self.awareness, dict):  # a mapping becomes a mix (or an error)
             object.__setattr__(self, "awareness", resolve_awareness(self.awareness))
         check_types(self, "sim")
-        check_choice("scenario", self.scenario, SCENARIOS)
+        check_choice("scenario", self.scenario, tuple(SCENARIOS))
         check_choice("human_model", self.human_model, HUMAN_MODELS)
         resolve_awareness(self.awareness)
         if self.n_agents is not None:
@@ -175,7 +173,7 @@ class SimConfig:
     @property
     def agents(self) -> int:
         """Number of agents ``N`` (robot + humans) actually simulated."""
-        return self.n_agents if self.n_agents is not None else DEFAULT_AGENTS[self.scenario]
+        return self.n_agents if self.n_agents is not None else SCENARIOS[self.scenario].agents
 
     @property
     def awareness_mix(self) -> AwarenessMix:

@@ -1,11 +1,13 @@
-"""The three scenarios of the paper: start, goal and per-agent parameters
-(``docs/decisions.md``, Scenarios).
+"""The scenarios: one registry entry each, with its layout sampler, default crowd, arena rule
+and respawn rule (``docs/decisions.md``, Scenarios; ``docs/extending.md``).
 
 Every layout is drawn from a block of uniform numbers ``u`` that the caller takes from the
 environment's own generator, so one seed gives one layout whatever the batch around it. The
 samplers are compiled (numba) because a batch of 256 environments resets several of them on
-every step. The robot is put on one of the sampled start-goal pairs chosen at random and
-swapped to index 0.
+every step: a scenario's ``draw`` places one agent from four uniforms, and the compiled
+rejection loop :func:`_place` (the same for every scenario) redraws what ``draw`` rejects or
+what lands closer than ``min_spacing`` to an agent already placed. The robot is put on one
+of the sampled start-goal pairs chosen at random and swapped to index 0.
 
 * ``circle_interaction``: evenly spaced on a circle of radius ``R``, angle jitter ±5°,
   radius jitter ±0.2 m, goal = antipode.
@@ -18,24 +20,73 @@ swapped to index 0.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 
+from sinrl.plugins import load_entry_points
 from sinrl.sim.awareness import RECIPROCAL
-from sinrl.sim.config import SCENARIOS, SimConfig, VariationConfig
 
-SCENARIO_CODES = {name: code for code, name in enumerate(SCENARIOS)}
+if TYPE_CHECKING:
+    from sinrl.sim.config import SimConfig, VariationConfig
+
 ANGLE_JITTER = math.radians(5.0)
 RADIUS_JITTER = 0.2
 GOAL_JITTER = 0.5
 MIN_START_GOAL = 4.0
 MAX_TRIES = 1000
+#: uniforms one ``draw`` may read (``u[c:c + 4]``)
+DRAW_UNIFORMS = 4
 #: where absent humans stand (metres from the origin, 100 m apart from each other): farther
 #: than any neighbour distance, interaction radius or observation reaches
 PARK = 1.0e4
 PARK_SPACING = 100.0
+#: where ``respawn=True`` sends a human that reached its goal: the antipode of where it
+#: stands, or the goal of a freshly drawn layout's robot
+RESPAWN_RULES = ("antipode", "resample")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One scenario: the whole of what the simulator needs to know about it.
+
+    Attributes:
+        name: the scenario's name (``--scenario``; its Gymnasium id is derived from it).
+        summary: one line for the help texts and the docs.
+        agents: default agent count ``N`` (robot + humans).
+        draw: a numba function ``draw(i, n, u, c, circle_radius, square_size) -> (sx, sy, gx,
+            gy, ok)``: agent ``i`` of ``n``'s start and goal from the uniforms ``u[c:c + 4]``;
+            ``ok = False`` rejects the draw (it is redrawn from the next four).
+        spaced: whether starts and goals must be ``min_spacing`` apart (``draw`` spaces its
+            agents itself when not).
+        arena: ``arena(config) -> config`` with the arena grown for ``config.agents`` agents
+            and never shrunk (the density sweep's :func:`fitted_arena`).
+        respawn: one of :data:`RESPAWN_RULES`.
+    """
+
+    name: str
+    summary: str
+    agents: int
+    draw: Callable
+    spaced: bool
+    arena: Callable[[SimConfig], SimConfig]
+    respawn: str = "antipode"
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.name.replace("_", "").isalnum():
+            raise ValueError(f"scenario name must be letters, digits and '_', got {self.name!r}")
+        if isinstance(self.agents, bool) or not isinstance(self.agents, int) or self.agents < 1:
+            raise ValueError(f"scenario {self.name!r}: agents must be an integer >= 1, got "
+                             f"{self.agents!r}")
+        if self.respawn not in RESPAWN_RULES:
+            raise ValueError(f"scenario {self.name!r}: unknown respawn rule {self.respawn!r}; "
+                             f"valid choices: {', '.join(RESPAWN_RULES)}")
+        for name in ("draw", "arena"):
+            if not callable(getattr(self, name)):
+                raise ValueError(f"scenario {self.name!r}: {name} must be a function")
 
 
 @dataclass
@@ -72,43 +123,99 @@ def _far_enough(points, count, x, y, min_sq):
 
 
 @njit(cache=True)
-def _sample(code, n, u, circle_r, square, spacing, start, goal):
-    """Fill ``start``/``goal`` from the uniforms ``u``; returns how many were used or -1."""
+def _place(draw, spaced, n, u, circle_r, square, spacing, start, goal):
+    """Fill ``start``/``goal`` ``(n, 2)`` by ``draw`` from the uniforms ``u``; returns how
+    many were used, -1 when ``u`` ran out, -2 when an agent could not be placed."""
     c = 0
     m = u.shape[0]
     min_sq = spacing * spacing
     for i in range(n):
         placed = False
         for _ in range(MAX_TRIES):
-            if c + 4 > m:
+            if c + DRAW_UNIFORMS > m:
                 return -1
-            if code == 0:
-                ang = 2.0 * math.pi * i / n + ANGLE_JITTER * (2.0 * u[c] - 1.0)
-                rad = circle_r + RADIUS_JITTER * (2.0 * u[c + 1] - 1.0)
-                sx, sy = rad * math.cos(ang), rad * math.sin(ang)
-                gx, gy = -sx, -sy
-            elif code == 1:
-                ang = 2.0 * math.pi * u[c]
-                sx, sy = circle_r * math.cos(ang), circle_r * math.sin(ang)
-                gx = -sx + GOAL_JITTER * (2.0 * u[c + 1] - 1.0)
-                gy = -sy + GOAL_JITTER * (2.0 * u[c + 2] - 1.0)
-            elif code == 2:
-                half = 0.5 * square
-                sx, sy = square * u[c] - half, square * u[c + 1] - half
-                gx, gy = square * u[c + 2] - half, square * u[c + 3] - half
-            else:
-                return -3  # a scenario without a branch here: an error, never a fallback
-            c += 4
-            if code == 2 and (sx - gx) ** 2 + (sy - gy) ** 2 < MIN_START_GOAL**2:
-                continue
-            if code == 0 or (_far_enough(start, i, sx, sy, min_sq)
-                             and _far_enough(goal, i, gx, gy, min_sq)):
+            sx, sy, gx, gy, ok = draw(i, n, u, c, circle_r, square)
+            c += DRAW_UNIFORMS
+            if ok and (not spaced or (_far_enough(start, i, sx, sy, min_sq)
+                                      and _far_enough(goal, i, gx, gy, min_sq))):
                 placed = True
                 break
         if not placed:
             return -2
         start[i, 0], start[i, 1], goal[i, 0], goal[i, 1] = sx, sy, gx, gy
     return c
+
+
+@njit(cache=True)
+def draw_circle_interaction(i, n, u, c, circle_r, square):
+    """Evenly spaced on the circle, angle and radius jittered; goal = antipode."""
+    ang = 2.0 * math.pi * i / n + ANGLE_JITTER * (2.0 * u[c] - 1.0)
+    rad = circle_r + RADIUS_JITTER * (2.0 * u[c + 1] - 1.0)
+    sx, sy = rad * math.cos(ang), rad * math.sin(ang)
+    return sx, sy, -sx, -sy, True
+
+
+@njit(cache=True)
+def draw_circle_crossing(i, n, u, c, circle_r, square):
+    """Uniform on the circle; goal = antipode jittered per coordinate."""
+    ang = 2.0 * math.pi * u[c]
+    sx, sy = circle_r * math.cos(ang), circle_r * math.sin(ang)
+    gx = -sx + GOAL_JITTER * (2.0 * u[c + 1] - 1.0)
+    gy = -sy + GOAL_JITTER * (2.0 * u[c + 2] - 1.0)
+    return sx, sy, gx, gy, True
+
+
+@njit(cache=True)
+def draw_random(i, n, u, c, circle_r, square):
+    """Start and goal uniform in the square, at least :data:`MIN_START_GOAL` apart."""
+    half = 0.5 * square
+    sx, sy = square * u[c] - half, square * u[c + 1] - half
+    gx, gy = square * u[c + 2] - half, square * u[c + 3] - half
+    return sx, sy, gx, gy, (sx - gx) ** 2 + (sy - gy) ** 2 >= MIN_START_GOAL**2
+
+
+def _circle_for(per_agent: float) -> Callable[[SimConfig], SimConfig]:
+    """Arena rule: a circle with at least ``per_agent x min_spacing`` of radius per agent."""
+    def arena(config: SimConfig) -> SimConfig:
+        need = config.agents * config.min_spacing * per_agent
+        return replace(config, circle_radius=max(config.circle_radius, need))
+    return arena
+
+
+def _square_arena(config: SimConfig) -> SimConfig:
+    """Arena rule: a square of ``(2 sqrt(N) min_spacing)^2`` or more."""
+    need = 2.0 * math.sqrt(config.agents) * config.min_spacing
+    return replace(config, square_size=max(config.square_size, need))
+
+
+#: every scenario by name (:func:`register` adds one; a plug-in package declares an entry
+#: point in :data:`PLUGIN_GROUP`)
+SCENARIOS: dict[str, Scenario] = {}
+PLUGIN_GROUP = "sinrl.scenarios"
+
+
+def register(scenario: Scenario, replace_entry: bool = False) -> Scenario:
+    """Add ``scenario`` to :data:`SCENARIOS` (``replace_entry`` one of the same name)."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"register takes a Scenario, got {type(scenario).__name__}")
+    if scenario.name in SCENARIOS and not replace_entry:
+        raise ValueError(f"scenario {scenario.name!r} is already registered")
+    SCENARIOS[scenario.name] = scenario
+    return scenario
+
+
+def unregister(name: str) -> None:
+    """Remove an entry (tests that register a throwaway scenario clean up with this)."""
+    SCENARIOS.pop(name, None)
+
+
+def get_scenario(name: str) -> Scenario:
+    """The registry entry of ``name``; an unknown name is a ``ValueError`` listing them."""
+    try:
+        return SCENARIOS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown scenario {name!r}; valid choices: "
+                         f"{', '.join(SCENARIOS)}") from None
 
 
 def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
@@ -119,18 +226,13 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
     """
     n = config.agents
     start, goal = np.empty((n, 2)), np.empty((n, 2))
-    code = SCENARIO_CODES[config.scenario]
+    scenario = get_scenario(config.scenario)
     size = 64 * n
     for _ in range(8):
         u = rng.random(size)
-        used = _sample(code, n, u, config.circle_radius, config.square_size,
-                       config.min_spacing, start, goal)
-        if used == -3:
-            raise ValueError(f"scenario {config.scenario!r} has no layout sampler (add its "
-                             "branch to sinrl.sim.scenarios._sample, docs/extending.md)")
-        if used == -2:
-            break
-        if used >= 0:
+        used = _place(scenario.draw, scenario.spaced, n, u, config.circle_radius,
+                      config.square_size, config.min_spacing, start, goal)
+        if used != -1:  # placed, or cannot be placed: more uniforms would not help
             break
         size *= 8
     if used < 0:
@@ -181,7 +283,8 @@ def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator) -
 
 
 def fitted_arena(config: SimConfig) -> SimConfig:
-    """``config`` with an arena grown where ``config.agents`` need it, never shrunk.
+    """``config`` with an arena grown where ``config.agents`` need it, never shrunk (the
+    scenario's ``arena`` rule).
 
     Random sequential placement jams near 75 % of a circle's length, so ``circle_crossing``
     keeps at least twice ``min_spacing`` of circumference per agent
@@ -190,11 +293,24 @@ def fitted_arena(config: SimConfig) -> SimConfig:
     min_spacing)^2`` or more. The density sweep of ``sinrl report`` uses it (8 -> 20 agents:
     4 m -> 6.4 m on circle_crossing).
     """
-    n, s = config.agents, config.min_spacing
-    if config.scenario == "circle_crossing":
-        return replace(config, circle_radius=max(config.circle_radius, n * s / math.pi))
-    if config.scenario == "circle_interaction":
-        return replace(config, circle_radius=max(config.circle_radius, n * s / (2 * math.pi)))
-    if config.scenario == "random":
-        return replace(config, square_size=max(config.square_size, 2.0 * math.sqrt(n) * s))
-    raise ValueError(f"scenario {config.scenario!r} has no arena rule in fitted_arena")
+    return get_scenario(config.scenario).arena(config)
+
+
+register(Scenario("circle_interaction", "agents evenly spaced on a circle, each heading to "
+                  "its antipode", 8, draw_circle_interaction, False, _circle_for(0.5 / math.pi)))
+register(Scenario("circle_crossing", "agents at random on a circle, each heading near its "
+                  "antipode", 8, draw_circle_crossing, True, _circle_for(1.0 / math.pi)))
+register(Scenario("random", "random starts and goals in a square", 10, draw_random, True,
+                  _square_arena, respawn="resample"))
+
+
+def load_plugins() -> list[str]:
+    """Register the scenarios of every installed plug-in of :data:`PLUGIN_GROUP` (an entry
+    point names a callable returning a :class:`Scenario`, or a module whose import calls
+    :func:`register`); once per process, at import. A plug-in that fails is a
+    ``RuntimeError`` naming it."""
+    return load_entry_points(PLUGIN_GROUP, _PLUGINS, Scenario, register)
+
+
+_PLUGINS: set[str] = set()
+load_plugins()

@@ -15,7 +15,7 @@ import numpy as np
 
 from sinrl.sim import dynamics
 from sinrl.sim.config import SimConfig
-from sinrl.sim.scenarios import sample_layout
+from sinrl.sim.scenarios import get_scenario, sample_layout
 from sinrl.sim.state import CrowdState
 
 
@@ -77,7 +77,7 @@ class CrowdSim:
         """Send humans that reached their goal to a new goal of their scenario."""
         s = self.state
         d = np.linalg.norm(s.goal[:, 1:] - s.pos[:, 1:], axis=-1)
+        resample = get_scenario(self.config.scenario).respawn == "resample"
         for e, i in zip(*np.nonzero(d <= self.config.goal_tolerance), strict=True):
-            layout = sample_layout(self.config, self.rngs[e])
-            s.goal[e, i + 1] = layout.goal[0] if self.config.scenario == "random" else (
-                -s.pos[e, i + 1])
+            s.goal[e, i + 1] = sample_layout(self.config, self.rngs[e]).goal[0] if resample \
+                else -s.pos[e, i + 1]

@@ -14,7 +14,6 @@ and social-force robots and the blind goal-seeker.
 
 from __future__ import annotations
 
-import importlib.metadata
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -27,10 +26,11 @@ from safetensors.torch import load_file
 from sinrl.configs import check_choice, check_mapping, check_seed
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.reward import RewardConfig
+from sinrl.plugins import load_entry_points
 from sinrl.policies import ROBOT_MODELS, GoalSeekingPolicy, ModelBasedPolicy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
 from sinrl.sim import SimConfig
-from sinrl.sim.config import SCENARIOS
+from sinrl.sim.scenarios import SCENARIOS
 from sinrl.train import checkpoints, runner, sarl
 from sinrl.train.algorithms import ALGORITHMS, NAVIGATION
 from sinrl.train.callbacks import Report
@@ -299,22 +299,12 @@ def load_plugins() -> list[str]:
     """Import every installed plug-in of :data:`PLUGIN_GROUP` (once per process, before the
     CLI builds its choices); returns the names of the entry points loaded. A plug-in that
     fails to load is a ``RuntimeError`` naming it."""
-    loaded = []
-    for entry in importlib.metadata.entry_points(group=PLUGIN_GROUP):
-        if entry.name in _PLUGINS:
-            continue
-        try:
-            target = entry.load()
-            if callable(target):
-                made = target()
-                if isinstance(made, Approach) and made.name not in APPROACHES:
-                    register(made)
-        except Exception as err:  # a broken plug-in must say which one it is
-            raise RuntimeError(f"sinrl plug-in {entry.name!r} ({entry.value}) failed to "
-                               f"load: {err}") from err
-        _PLUGINS.add(entry.name)
-        loaded.append(entry.name)
-    return loaded
+    return load_entry_points(PLUGIN_GROUP, _PLUGINS, Approach, _register_new)
+
+
+def _register_new(approach: Approach) -> None:
+    if approach.name not in APPROACHES:
+        register(approach)
 
 
 _PLUGINS: set[str] = set()
