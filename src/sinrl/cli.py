@@ -297,7 +297,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     en = _add_episode_args(command(
         "energy", help="energy per inference of a trained policy on every device of "
-                   "devices.json (the paper's six)"))
+                   "devices.json (the paper's six, and any added there)"))
     en.set_defaults(func=_energy)
 
     re_ = command("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")

@@ -3,7 +3,9 @@ import json
 import pytest
 
 from sinrl.eval.aggregate import aggregate
+from sinrl.eval.suite import GENERALIZATION
 from sinrl.pipelines.report import find_runs, report
+from sinrl.sim import SCENARIOS
 from sinrl.train import resolve_config, train_run
 from sinrl.viz.tables import latex, markdown
 
@@ -53,11 +55,12 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
                  "efficiency.png"):
         assert (out / name).exists(), name
     rows = (out / "results.csv").read_text().splitlines()
-    assert len(rows) == 1 + 5 * 3  # (2 approaches + orca, sfm, goal-seeker) x 3 scenarios
-    assert sum(r.startswith("none (model-based),orca,") for r in rows) == 3
-    assert sum(r.startswith("none (model-based),goal-seeker,") for r in rows) == 3
+    n = len(SCENARIOS)  # the cross-validation runs on every registered scenario
+    assert len(rows) == 1 + 5 * n  # (2 approaches + orca, sfm, goal-seeker) x scenarios
+    assert sum(r.startswith("none (model-based),orca,") for r in rows) == n
+    assert sum(r.startswith("none (model-based),goal-seeker,") for r in rows) == n
     robust = (out / "robustness.csv").read_text().splitlines()
-    assert len(robust) == 1 + 5 * 3 * 3  # approaches x presets x scenarios
+    assert len(robust) == 1 + 5 * 3 * n  # approaches x presets x scenarios
     assert {r.split(",")[3] for r in robust[1:]} == {"courteous", "mixed", "invisible"}
     density = (out / "density.csv").read_text().splitlines()
     assert {r.split(",")[3] for r in density[1:]} == {"8", "12", "16", "20"}
@@ -65,10 +68,10 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     assert "awareness `mixed`" in text and "Density sweep" in text and "claims" in text
     assert f"`{broken}`" in text  # listed as skipped, the report still written
     energy = json.loads((out / "energy.json").read_text())
-    assert set(energy["spiking-ppo-sd"]) == {"circle_interaction", "circle_crossing", "random"}
+    assert set(energy["spiking-ppo-sd"]) == set(SCENARIOS)
     assert "Cross-validation" in text
     suite = (out / "generalization.csv").read_text().splitlines()
-    assert len(suite) == 1 + 5 * 10  # approaches x the suite's conditions
+    assert len(suite) == 1 + 5 * len(GENERALIZATION)  # approaches x the suite's conditions
     assert "Generalization" in text and "alone, 180°" in text
     # a second report reuses the cached evaluations: per run 3 scenarios x 3 presets,
     # 3 more crowd sizes (the mixed cells and 8 agents are the cross-validation's) and the

@@ -1,5 +1,5 @@
-"""Energy per inference on the devices of ``devices.json`` (the paper's six; paper
-§"Energy Calculation", docs/decisions.md, Energy).
+"""Energy per inference on the devices of ``devices.json`` (the paper's six and any added
+there; paper §"Energy Calculation", docs/decisions.md, Energy).
 
 ``E = N_synops E_synop + N_neuron_updates E_neuron``, with neuromorphic synaptic operations
 (events × fan-out) on event-driven devices and conventional ones (every connection, every
@@ -61,7 +61,7 @@ def read_devices(data: dict) -> dict[str, Device]:
 
 @cache
 def devices() -> dict[str, Device]:
-    """The devices of ``devices.json`` (the paper's six, ``cpu_x86 ... loihi``), in order."""
+    """The devices of ``devices.json`` in order: the paper's six (``cpu_x86 ... loihi``) first."""
     data = json.loads(resources.files("sinrl.eval").joinpath("devices.json").read_text())
     return read_devices(data)
 
