@@ -3,6 +3,7 @@ actions and per-layer event counts bit for bit on recorded observations."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import h5py
@@ -67,10 +68,39 @@ def test_the_file_has_lava_dls_layout(algo, neuron, tmp_path):
         hidden = dense[0]["neuron"]
         if neuron == b"CUBA":
             assert {"iDecay", "vDecay", "vThMant", "refDelay", "gradedSpike"} <= set(hidden)
-            assert int(dense[-1]["neuron"]["vThMant"][()]) == (1 << 18) - 1  # the readout
         else:
-            assert hidden["activation"][()] == b"relu" and "sigma_output" in dense[-1]["neuron"]
-        assert int(dense[-1]["neuron"]["weight_exp"][()]) == -3
+            assert hidden["activation"][()] == b"relu"
+            # the bias is the host's to inject, never netx's (which adds it before the input)
+            assert all("bias" not in g and g["sigma_bias"].shape == (int(g["outFeatures"][()]),)
+                       for g in dense)
+        readout = f["readout"]  # the host's: exact weights, lava-dl's mantissas and exponent
+        out = policy.mlp_extractor.san.blocks[-1]
+        np.testing.assert_array_equal(readout["weight"][()],
+                                      out.synapse.quantized_weight().detach().numpy())
+        assert int(readout["weight_exp"][()]) == -3
+        np.testing.assert_array_equal(readout["weight_mant"][()] / 64 * 2.0**-3,
+                                      readout["weight"][()])
+        host = load_netx(f.filename).meta["host"]
+        assert host["skip_layers"] == (1 if neuron == b"SDNN" else 2)
+
+
+def test_a_fixed_point_policy_has_biases_on_lavas_grid(tmp_path):
+    """``snn_config.fixed_point``: the sigma biases are multiples of 2^-18, so Lava's integer
+    sigma state holds them exactly; the simulator still reproduces the policy."""
+    policy = load_policy(RESULTS / "spiking-ppo-sd")
+    policy.features_extractor.snn_config = replace(policy.features_extractor.snn_config,
+                                                   fixed_point=True)
+    for block in (*policy.features_extractor.sfe.blocks, *policy.mlp_extractor.san.blocks):
+        if hasattr(block, "fixed_point"):
+            block.fixed_point = True
+    obs = recorded(policy, episodes=2)
+    net = load_netx(export_netx(policy, tmp_path / "policy.net"))
+    assert net.meta["fixed_point"] is True
+    for layer in net.layers:
+        grid = layer.bias.astype(np.float64) * 2**18
+        np.testing.assert_array_equal(grid, np.rint(grid))
+    means, _ = run_netx(net, obs)
+    np.testing.assert_array_equal(means, policy_means(policy, obs))
 
 
 def test_bad_models_formats_and_existing_files_are_one_line_errors(tmp_path, capsys):
@@ -100,3 +130,10 @@ def test_a_file_that_is_not_netx_is_refused(tmp_path):
     path.write_bytes(b"not hdf5")
     with pytest.raises(ValueError, match="is not an HDF5 file"):
         load_netx(path)
+    old = export_netx(load_policy(RESULTS / "spiking-ppo-cuba"), tmp_path / "old.net")
+    with h5py.File(old, "r+") as f:
+        meta = f["sinrl"][()].decode().replace("sinrl-netx-v2", "sinrl-netx-v1")
+        del f["sinrl"]
+        f.create_dataset("sinrl", data=meta)
+    with pytest.raises(ValueError, match="'sinrl-netx-v1' file; this sinrl reads"):
+        load_netx(old)

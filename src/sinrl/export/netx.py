@@ -1,30 +1,39 @@
-"""The deployed spiking path (SFE -> SAN) as a lava-dl ``netx`` HDF5 file, and a plain-numpy
-reference simulator that runs such a file.
+"""The deployed spiking path (SFE -> SAN) as a lava-dl ``netx`` HDF5 file, the host-side
+pieces a deployment runs around it, and a plain-numpy reference simulator of the whole.
 
 Layout (lava-dl 0.6's block ``export_hdf5`` conventions, read by
-``lava.lib.dl.netx.hdf5.Network``)::
+``lava.lib.dl.netx.hdf5.Network``; ``docs/deploy.md`` has the exact calls)::
 
-    /layer/<i>/type          b"input" | b"dense"  (S10)
-    /layer/<i>/shape         (neurons,)
-    /layer/<i>/inFeatures, outFeatures, weight   dense: (out, in) integer 8-bit weights as
-                                                 lava-dl descales them (w * 64: even
-                                                 integers in [-256, 254])
-    /layer/<i>/bias          dense: float32 bias (SD neurons' bias, the readout's bias)
-    /layer/<i>/neuron/type   b"SDNN" | b"CUBA"
-    /layer/<i>/neuron/vThMant             threshold * 64 (floored), as lava-dl
-    /layer/<i>/neuron/activation          SDNN: b"relu" (hidden) or b"identity" (input)
-    /layer/<i>/neuron/sigma_output        SDNN output layer (netx: a Sigma process)
-    /layer/<i>/neuron/iDecay, vDecay      CUBA: round(4096 alpha)
-    /layer/<i>/neuron/refDelay, gradedSpike   CUBA
-    /layer/<i>/neuron/weight_exp          the layer's weight exponent (the readout's -3)
-    /sinrl                   what this package needs besides: the observation layout, the
-                             CUBA one-bin delay per dense layer, the action decoding
+    /layer/0/type, shape         b"input", (6 + F,)
+    /layer/0/neuron/...          SD: the delta encoder of the 8-bit observation (SDNN,
+                                 identity, vThMant): runs on the host
+    /layer/<i>/type, shape       b"dense" (S10), (neurons,)
+    /layer/<i>/inFeatures, outFeatures, weight   (out, in) 8-bit weights as lava-dl descales
+                                 them (w * 64: even integers in [-256, 254])
+    /layer/<i>/neuron/type       b"SDNN" (relu, vThMant = threshold * 64 floored) | b"CUBA"
+                                 (iDecay, vDecay = round(4096 alpha), vThMant, refDelay,
+                                 gradedSpike)
+    /layer/<i>/sigma_bias        SD: the neuron's bias (float32), *not* netx's ``bias``:
+                                 netx would add it from the first time step on, before the
+                                 layer's input arrives (one step of latency per dense layer),
+                                 and fire on it alone; the consumer adds it once to the sigma
+                                 state when the layer's first input arrives (exactly, in
+                                 Lava's units of 2^-18, for a ``fixed_point`` policy)
+    /readout/...                 the readout, computed on the host from the last layer's
+                                 events: weight (float32, its exact values; 8-bit mantissas
+                                 with weight_exp, which netx cannot carry), bias, kind
+                                 (b"sigma" | b"leaky": CUBA's non-spiking voltage with iDecay,
+                                 vDecay)
+    /sinrl                       JSON: the observation layout, the host's part (``skip_layers``
+                                 and ``input_message_bits`` for netx), the decoding
 
-The simulator (:func:`run_netx`) reads nothing but the file and runs the layers with the
-arithmetic of :mod:`sinrl.snn` (8-bit input quantization, sigma-delta events floored to
-1/4096, integer CUBA states in 1/4096): its actions and per-layer event counts equal the
-policy's bit for bit (``tests/export/test_netx.py``). What a Loihi 2 still needs is in
-``docs/deploy.md``.
+The host encodes the input (:func:`host_input`: SD's delta encoder of the 8-bit observation;
+CUBA's first layer, whose input currents are floats no chip message carries), the chip runs
+the layers netx builds with ``skip_layers`` (:func:`chip_layers` simulates them with lava-dl's
+arithmetic), and the host decodes the last layer's events into the action mean
+(:func:`decode`). :func:`run_netx` runs the three: its actions and per-layer event counts equal
+the policy's bit for bit (``tests/export/test_netx.py``); ``tools/check_consumers.sh`` runs
+the chip part in Lava itself.
 """
 
 from __future__ import annotations
@@ -41,45 +50,46 @@ import torch
 from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig, split_observation
 from sinrl.files import replacing
 from sinrl.policies.spiking import trim_padding
-from sinrl.snn.blocks import CubaDense, SDDense, SDOutput, Synapse
+from sinrl.snn.blocks import SDDense, SDOutput, Synapse
 from sinrl.snn.networks import stack_agents
 from sinrl.snn.neurons import time_first
 from sinrl.snn.quantize import STATE_SCALE, THRESHOLD_SCALE, WEIGHT_SCALE
 
-FORMAT = "sinrl-netx-v1"
+FORMAT = "sinrl-netx-v2"
 SPIKING = ("spiking-ppo-sd", "spiking-ppo-cuba")
 
 
 @dataclass(frozen=True)
 class Layer:
-    """What the simulator reads of one dense layer of a netx file (the input layer holds
-    only the SD delta encoder's threshold)."""
+    """What the simulator reads of one dense layer of a netx file, or of its readout."""
 
-    weight: np.ndarray | None = None  # (out, in) int, descaled (x 64)
-    weight_exp: int = 0
-    bias: np.ndarray | None = None  # (out,) float32
+    weight: np.ndarray | None = None  # (out, in) float32: the policy's weights exactly
+    bias: np.ndarray | None = None  # (out,) float32 (SD: the sigma bias; readouts: bias)
     v_th_mant: int = 0
     i_decay: int = 0
     v_decay: int = 0
     graded: bool = False
     readout: bool = False  # CUBA without threshold (lava-dl Affine)
 
-    def float_weight(self) -> np.ndarray:
-        """The weights as the policy uses them: ``w / 64 * 2^weight_exp`` (exact)."""
-        return (self.weight.astype(np.float32) / np.float32(WEIGHT_SCALE)
-                * np.float32(2.0**self.weight_exp))
-
 
 @dataclass(frozen=True)
 class NetxNetwork:
-    """A loaded netx file: its layers and the ``/sinrl`` metadata."""
+    """A loaded netx file: its input threshold (SD), its dense layers, its readout and the
+    ``/sinrl`` metadata."""
 
+    input_threshold: np.float32
     layers: list[Layer]
+    readout: Layer
     meta: dict[str, Any]
 
     @property
     def neuron(self) -> str:
         return self.meta["neuron"]
+
+    @property
+    def host_layers(self) -> int:
+        """Dense layers the host runs before the chip (CUBA: the first)."""
+        return int(self.meta["host"]["dense_layers"])
 
 
 def _blocks(policy) -> tuple[list, list]:
@@ -97,16 +107,13 @@ def _weight(synapse: Synapse) -> np.ndarray:
         return np.rint(w.numpy() * WEIGHT_SCALE).astype(np.int16)
 
 
-def _dense(group: h5py.Group, synapse: Synapse, neuron: dict[str, Any],
-           bias: torch.Tensor | None) -> None:
+def _dense(group: h5py.Group, synapse: Synapse, neuron: dict[str, Any]) -> None:
     group.create_dataset("type", (1,), "S10", [b"dense"])
     group.create_dataset("shape", data=np.array([synapse.out_features]))
     group.create_dataset("inFeatures", data=synapse.in_features)
     group.create_dataset("outFeatures", data=synapse.out_features)
     group.create_dataset("weight", data=_weight(synapse))
-    if bias is not None:
-        group.create_dataset("bias", data=bias.detach().numpy().astype(np.float32))
-    for key, value in {**neuron, "weight_exp": synapse.weight_exponent}.items():
+    for key, value in neuron.items():
         group.create_dataset(f"neuron/{key}", data=value)
 
 
@@ -122,6 +129,35 @@ def _cuba_neuron(neuron) -> dict[str, Any]:
             "gradedSpike": bool(neuron.graded_spike)}
 
 
+def _float(t: torch.Tensor) -> np.ndarray:
+    return t.detach().numpy().astype(np.float32)
+
+
+def _readout(group: h5py.Group, block) -> None:
+    """The readout for the host: exact float weights (and lava-dl's mantissas/exponent)."""
+    with torch.no_grad():
+        group.create_dataset("weight", data=_float(block.synapse.quantized_weight()))
+    group.create_dataset("weight_mant", data=_weight(block.synapse))
+    group.create_dataset("weight_exp", data=block.synapse.weight_exponent)
+    if block.bias is not None:
+        group.create_dataset("bias", data=_float(block.bias))
+    if isinstance(block, SDOutput):
+        group.create_dataset("kind", (1,), "S10", [b"sigma"])
+    else:  # CubaReadout
+        group.create_dataset("kind", (1,), "S10", [b"leaky"])
+        group.create_dataset("iDecay", data=int(block.current_decay))
+        group.create_dataset("vDecay", data=int(block.voltage_decay))
+
+
+def _host(config) -> dict[str, Any]:
+    """What the host runs and how netx must be told (``docs/deploy.md``)."""
+    if config.neuron == "sd":
+        return {"dense_layers": 0, "skip_layers": 1, "input_message_bits": 16,
+                "input": "delta events of the 8-bit observation, in units of 1/4096"}
+    return {"dense_layers": 1, "skip_layers": 2, "input_message_bits": 0,
+            "input": "binary spikes of the first CUBA layer"}
+
+
 def export_netx(policy, path: str | Path, force: bool = False) -> Path:
     """Write ``policy``'s spiking path to ``path`` (an existing file needs ``force``)."""
     path = Path(path)
@@ -130,6 +166,7 @@ def export_netx(policy, path: str | Path, force: bool = False) -> Path:
     sfe, san = _blocks(policy)
     obs = policy.features_extractor.obs_config
     config = policy.features_extractor.snn_config
+    *hidden_san, out = san
     with replacing(path) as tmp, h5py.File(tmp, "w") as f:
         layers = f.create_group("layer")
         g = layers.create_group("0")
@@ -140,24 +177,20 @@ def export_netx(policy, path: str | Path, force: bool = False) -> Path:
             for key, value in {"type": "SDNN", "activation": "identity",
                                "vThMant": _sd_neuron(first.neuron)["vThMant"]}.items():
                 g.create_dataset(f"neuron/{key}", data=value)
-        # CUBA: the observation is injected as the first dense layer's input
-        for i, block in enumerate((*sfe, *san), start=1):
+        for i, block in enumerate((*sfe, *hidden_san), start=1):
             g = layers.create_group(str(i))
             if isinstance(block, SDDense):
-                _dense(g, block.synapse, _sd_neuron(block.neuron), block.bias)
-            elif isinstance(block, SDOutput):
-                _dense(g, block.synapse, {"type": "SDNN", "sigma_output": True}, block.bias)
-            elif isinstance(block, CubaDense):
-                _dense(g, block.synapse, _cuba_neuron(block.neuron), None)
-            else:  # CubaReadout
-                _dense(g, block.synapse, {"type": "CUBA", "iDecay": block.current_decay,
-                                          "vDecay": block.voltage_decay,
-                                          "vThMant": (1 << 18) - 1, "refDelay": 1,
-                                          "gradedSpike": False, "readout": True}, block.bias)
+                _dense(g, block.synapse, _sd_neuron(block.neuron))
+                g.create_dataset("sigma_bias", data=_float(block.effective_bias()))
+            else:  # CubaDense
+                _dense(g, block.synapse, _cuba_neuron(block.neuron))
+        _readout(f.create_group("readout"), out)
         meta = {"format": FORMAT, "algo": policy.spec["algo"], "neuron": config.neuron,
                 "policy_sha256": policy.spec.get("sha256"), "obs_config": vars(obs),
                 "delay": config.delay, "quantized": config.quantized,
-                "decoding": "mean of the output over bins [delay, delay + valid humans)"}
+                "fixed_point": config.fixed_point, "host": _host(config),
+                "latency": "one time step per dense layer the chip runs",
+                "decoding": "mean of the readout over bins [delay, delay + valid humans)"}
         f.create_dataset("sinrl", data=json.dumps(meta))
     return path
 
@@ -174,9 +207,30 @@ def _text(value) -> str:
     return value.decode("ascii") if isinstance(value, bytes) else str(value)
 
 
+def _read_layer(g: h5py.Group) -> Layer:
+    n = g["neuron"] if "neuron" in g else {}
+
+    def value(key: str, default: int = 0) -> int:
+        return int(n[key][()]) if key in n else default
+
+    weight = np.asarray(g["weight"], np.float32) / np.float32(WEIGHT_SCALE)
+    bias = np.asarray(g["sigma_bias"], np.float32) if "sigma_bias" in g else None
+    return Layer(weight, bias, value("vThMant"), value("iDecay"), value("vDecay"),
+                 bool(value("gradedSpike")))
+
+
+def _read_readout(g: h5py.Group) -> Layer:
+    leaky = _text(g["kind"]) == "leaky"
+    return Layer(np.asarray(g["weight"], np.float32),
+                 np.asarray(g["bias"], np.float32) if "bias" in g else None,
+                 (1 << 18) - 1 if leaky else 0,
+                 int(g["iDecay"][()]) if leaky else 0, int(g["vDecay"][()]) if leaky else 0,
+                 readout=leaky)
+
+
 def load_netx(path: str | Path) -> NetxNetwork:
-    """Read a netx file written by :func:`export_netx`; a file that is not one is a
-    ``ValueError`` naming it."""
+    """Read a netx file written by :func:`export_netx`; a file that is not one (or an older
+    format) is a ``ValueError`` naming it."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"netx file {path} does not exist")
@@ -189,21 +243,14 @@ def load_netx(path: str | Path) -> NetxNetwork:
             raise ValueError(f"{path} is not a netx file written by sinrl export (no /layer "
                              "or /sinrl)")
         meta = json.loads(_text(f["sinrl"]))
-        layers = []
-        for i in range(len(f["layer"])):
-            g = f["layer"][str(i)]
-            n = g["neuron"] if "neuron" in g else {}
-
-            def value(key: str, default: int = 0, n=n) -> int:
-                return int(n[key][()]) if key in n else default
-
-            layers.append(Layer(
-                weight=np.asarray(g["weight"]) if "weight" in g else None,
-                weight_exp=value("weight_exp"),
-                bias=np.asarray(g["bias"], np.float32) if "bias" in g else None,
-                v_th_mant=value("vThMant"), i_decay=value("iDecay"), v_decay=value("vDecay"),
-                graded=bool(value("gradedSpike")), readout="readout" in n))
-    return NetxNetwork(layers, meta)
+        if meta.get("format") != FORMAT:
+            raise ValueError(f"{path} is a {meta.get('format')!r} file; this sinrl reads "
+                             f"{FORMAT!r}: export the model again")
+        first = f["layer"]["0"]
+        theta = int(first["neuron"]["vThMant"][()]) if "neuron" in first else 0
+        layers = [_read_layer(f["layer"][str(i)]) for i in range(1, len(f["layer"]))]
+        return NetxNetwork(np.float32(theta / THRESHOLD_SCALE), layers,
+                           _read_readout(f["readout"]), meta)
 
 
 # --- the reference simulator -------------------------------------------------------------
@@ -265,9 +312,8 @@ def _cuba_run(z: np.ndarray, layer: Layer) -> np.ndarray:
 
 def _synapse(x: np.ndarray, layer: Layer) -> np.ndarray:
     """``(T, B, in)`` events through the layer's weights, ``(T, B, out)``."""
-    w = layer.float_weight()
     t, b, _ = x.shape
-    return (x.reshape(t * b, -1) @ w.T).reshape(t, b, -1).astype(_F32)
+    return (x.reshape(t * b, -1) @ layer.weight.T).reshape(t, b, -1).astype(_F32)
 
 
 def input_bins(meta: dict[str, Any], obs: np.ndarray
@@ -284,41 +330,64 @@ def input_bins(meta: dict[str, Any], obs: np.ndarray
     return x, n_valid, np.maximum(n_valid, 1) + delay
 
 
+def _layer_run(net: NetxNetwork, layer: Layer, h: np.ndarray) -> np.ndarray:
+    if net.neuron == "sd":
+        return _sd_neuron_run(_synapse(h, layer), layer.bias, _threshold(layer), True,
+                              bool(net.meta["quantized"]))
+    return _cuba_run(_synapse(h, layer), layer)
+
+
+def host_input(net: NetxNetwork, obs: np.ndarray
+               ) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
+    """What the host computes before the chip, for observations ``(B, D)``: the outputs
+    ``(T, B, F)`` of the input bins and of each layer the host runs (the last is what it
+    streams to the chip: SD's delta events of the 8-bit input, CUBA's first-layer spikes),
+    the valid humans ``(B,)`` and the bins processed ``(B,)``."""
+    x, n_valid, processed = input_bins(net.meta, obs)
+    if net.neuron == "sd":
+        x = np.clip(np.rint(x * _QUANT_STEPS), -128, 127).astype(_F32) / _QUANT_STEPS
+        return [_sd_neuron_run(x, np.zeros(x.shape[2], _F32), net.input_threshold, False,
+                               bool(net.meta["quantized"]))], n_valid, processed
+    outputs = [h := x]
+    for layer in net.layers[:net.host_layers]:
+        outputs.append(h := _layer_run(net, layer, h))
+    return outputs, n_valid, processed
+
+
+def chip_layers(net: NetxNetwork, streamed: np.ndarray) -> list[np.ndarray]:
+    """The outputs ``(T, B, F)`` of the layers the chip runs, on the host's stream (without
+    the chip's latency of one step per layer)."""
+    outputs = [h := streamed]
+    for layer in net.layers[net.host_layers:]:
+        outputs.append(h := _layer_run(net, layer, h))
+    return outputs[1:]
+
+
+def decode(net: NetxNetwork, last: np.ndarray, n_valid: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """The host's readout of the last layer's events ``(T, B, F)``: the action means
+    ``(B, 2)`` and the readout's values ``(T, B, 2)`` (for the event counts)."""
+    if net.neuron == "sd":
+        values = np.cumsum(_synapse(last, net.readout), axis=0, dtype=_F32) + net.readout.bias
+        return _sd_readout(last, n_valid, net.readout), values
+    values = _cuba_run(_synapse(last, net.readout), net.readout)
+    delay = int(net.meta["delay"])
+    t = np.arange(last.shape[0])[:, None]
+    window = ((t >= delay) & (t < delay + np.maximum(n_valid, 1))).astype(_F32)  # (T, B)
+    total = values[0] * window[0][:, None]
+    for step in range(1, last.shape[0]):  # in time order, as the policy sums
+        total = total + values[step] * window[step][:, None]
+    return total / window.sum(0)[:, None], values
+
+
 def run_netx(net: NetxNetwork, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Run the file's network on observations ``(B, D)``: the action means ``(B, 2)`` and the
-    events (nonzero outputs) of every layer in each sample's processed bins ``(B, L)``."""
-    x, n_valid, processed = input_bins(net.meta, obs)
-    run = _run_sd if net.neuron == "sd" else _run_cuba
-    mean, outputs = run(net, x, n_valid)
-    return mean, _events(outputs, processed)
-
-
-def _run_cuba(net: NetxNetwork, x: np.ndarray, n_valid: np.ndarray
-              ) -> tuple[np.ndarray, list[np.ndarray]]:
-    outputs = [h := x]
-    for layer in net.layers[1:]:
-        outputs.append(h := _cuba_run(_synapse(h, layer), layer))
-    delay = int(net.meta["delay"])
-    t = np.arange(x.shape[0])[:, None]
-    window = ((t >= delay) & (t < delay + np.maximum(n_valid, 1))).astype(_F32)  # (T, B)
-    total = h[0] * window[0][:, None]
-    for step in range(1, x.shape[0]):  # in time order, as the policy sums
-        total = total + h[step] * window[step][:, None]
-    return total / window.sum(0)[:, None], outputs
-
-
-def _run_sd(net: NetxNetwork, x: np.ndarray, n_valid: np.ndarray
-            ) -> tuple[np.ndarray, list[np.ndarray]]:
-    quantized = bool(net.meta["quantized"])
-    first, *hidden, out = net.layers
-    x = np.clip(np.rint(x * _QUANT_STEPS), -128, 127).astype(_F32) / _QUANT_STEPS
-    outputs = [h := _sd_neuron_run(x, np.zeros(x.shape[2], _F32), _threshold(first), False,
-                                   quantized)]
-    for layer in hidden:
-        outputs.append(h := _sd_neuron_run(_synapse(h, layer), layer.bias, _threshold(layer),
-                                           True, quantized))
-    outputs.append(np.cumsum(_synapse(h, out), axis=0, dtype=_F32) + out.bias)  # sigma
-    return _sd_readout(h, n_valid, out), outputs
+    events (nonzero outputs) of every layer in each sample's processed bins ``(B, L)``
+    (input, every dense layer, readout: the policy's event counts)."""
+    host, n_valid, processed = host_input(net, obs)
+    chip = chip_layers(net, host[-1])
+    mean, values = decode(net, chip[-1], n_valid)
+    return mean, _events([*host, *chip, values], processed)
 
 
 def _threshold(layer: Layer) -> np.float32:
@@ -334,7 +403,7 @@ def _sd_readout(h: np.ndarray, n_valid: np.ndarray, out: Layer) -> np.ndarray:
     for t in range(steps):
         w = (n - t).astype(_F32) / n.astype(_F32)
         hidden += np.where((t < n)[:, None], w[:, None] * h[t], _F32(0.0))
-    weight = out.float_weight().T  # (in, out)
+    weight = out.weight.T  # (in, out)
     acc = np.zeros((b, weight.shape[1]), _F32)
     for k in range(width):
         acc = acc + hidden[:, k, None] * weight[k][None, :]

@@ -29,7 +29,7 @@ from sinrl.snn.neurons import (
     time_first,
     time_last,
 )
-from sinrl.snn.quantize import quantize_8bit, quantize_decay
+from sinrl.snn.quantize import quantize_8bit, quantize_bias, quantize_decay
 from sinrl.snn.windows import accumulated_mean, ordered_window_mean
 
 
@@ -92,22 +92,33 @@ class SDInput(nn.Module):
 
 
 class SDDense(nn.Module):
-    """Sigma-delta dense block: events ``(B, in, T)`` to events ``(B, out, T)``."""
+    """Sigma-delta dense block: events ``(B, in, T)`` to events ``(B, out, T)``.
+
+    ``fixed_point``: the bias on the grid of Lava's fixed-point sigma state (steps of
+    ``2^-18``, :func:`~sinrl.snn.quantize.quantize_bias`), so Lava reproduces the block.
+    """
 
     def __init__(self, in_features: int, out_features: int, threshold: float,
                  tau_grad: float = 1.0, scale_grad: float = 1.0, bias: bool = True,
-                 quantized: bool = True) -> None:
+                 quantized: bool = True, fixed_point: bool = False) -> None:
         super().__init__()
         self.synapse = Synapse(in_features, out_features)
         self.neuron = SigmaDeltaNeuron(threshold, tau_grad, scale_grad, quantized=quantized)
         self.bias = nn.Parameter(torch.zeros(out_features)) if bias else None
+        self.fixed_point = fixed_point
 
     @property
     def weight(self) -> nn.Parameter:
         return self.synapse.weight
 
+    def effective_bias(self) -> torch.Tensor | None:
+        """The bias the neuron adds (on the fixed-point grid where asked)."""
+        if self.bias is None or not self.fixed_point:
+            return self.bias
+        return quantize_bias(self.bias)
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.neuron(self.synapse(x), self.bias)
+        return self.neuron(self.synapse(x), self.effective_bias())
 
 
 class SDOutput(nn.Module):

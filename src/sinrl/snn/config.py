@@ -45,7 +45,10 @@ class SNNConfig:
     The CUBA actor's non-spiking readout uses the SAN's decays (PD). ``readout_exponent``:
     weight exponent of the actor's output layer (PD -3: weight steps of 1/256, so one
     quantization step moves the action mean by ~0.004 instead of ~0.03 and PPO's updates stay
-    small against the narrow heading noise).
+    small against the narrow heading noise). ``fixed_point``: the SD hidden biases on the grid
+    of Lava's fixed-point sigma state (steps of ``2^-18``), so that Lava's fixed-point
+    simulation of the exported network reproduces the policy exactly (``docs/deploy.md``);
+    off in policies saved before it existed.
     """
 
     neuron: str = "sd"
@@ -57,6 +60,7 @@ class SNNConfig:
     graded_spike: bool = False
     quantized: bool = True
     readout_exponent: int = -3
+    fixed_point: bool = False
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:

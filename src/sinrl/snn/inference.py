@@ -131,7 +131,7 @@ class SDInference:
         dense = [*sfe_dense, *san_dense]
         with torch.no_grad():
             weights = tuple(d.synapse.quantized_weight().t().contiguous() for d in dense)
-            biases = tuple(_numpy(d.bias) for d in dense)
+            biases = tuple(_numpy(d.effective_bias()) for d in dense)
             thetas = np.array([float(d.neuron.threshold) for d in dense], np.float32)
             out_bias = (np.zeros(out.synapse.out_features, np.float32) if out.bias is None
                         else _numpy(out.bias))

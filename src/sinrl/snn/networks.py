@@ -65,7 +65,7 @@ class SpikingFeatureExtractor(nn.Module):
             blocks.append(SDInput(p.threshold, p.tau_grad, p.scale_grad, quantized=q))
             for w in config.sfe_layers:
                 blocks.append(SDDense(width, w, p.threshold, p.tau_grad, p.scale_grad,
-                                      quantized=q))
+                                      quantized=q, fixed_point=config.fixed_point))
                 width = w
         else:
             for w in config.sfe_layers:
@@ -95,7 +95,7 @@ class SpikingActorNetwork(nn.Module):
         for w in config.san_layers:
             if config.neuron == "sd":
                 blocks.append(SDDense(width, w, p.threshold, p.tau_grad, p.scale_grad,
-                                      quantized=q))
+                                      quantized=q, fixed_point=config.fixed_point))
             else:
                 blocks.append(CubaDense(width, w, p.threshold, p.current_decay, p.voltage_decay,
                                         p.tau_grad, p.scale_grad, config.graded_spike,

@@ -8,7 +8,9 @@ through the unicycle, and with a larger one the first policies never reach the 0
 zone and PPO settles on standing aside from the crowd. Then the policy imitates 1,000
 episodes of the cautious ORCA robot (:mod:`sinrl.train.imitation`): among humans that do not
 always yield, PPO from the straight-driving policy alone never learns to avoid them. SI-PPO
-uses the SD hyperparameters with an LSTM of 128 units and tanh MLPs of 128-128.
+uses the SD hyperparameters with an LSTM of 128 units and tanh MLPs of 128-128. The spiking
+approaches train with ``snn_config.fixed_point`` (SD's biases on Lava's fixed-point grid:
+their netx export runs exactly in Lava, ``docs/deploy.md``).
 """
 
 from __future__ import annotations
@@ -116,11 +118,13 @@ IMITATION = {"episodes": 1000}
 ALGORITHMS = {
     "spiking-ppo-sd": Algorithm(
         "spiking-ppo-sd", "PPO with a sigma-delta spiking actor and an ANN critic",
-        SpikingActorCriticPolicy, {"snn_config": {"neuron": "sd"}, "critic_arch": [128, 128]},
+        SpikingActorCriticPolicy, {"snn_config": {"neuron": "sd", "fixed_point": True},
+                                   "critic_arch": [128, 128]},
         PPOConfig(), spiking=True, imitation=IMITATION),
     "spiking-ppo-cuba": Algorithm(
         "spiking-ppo-cuba", "PPO with a CUBA-LIF spiking actor and an ANN critic",
-        SpikingActorCriticPolicy, {"snn_config": {"neuron": "cuba"}, "critic_arch": [128, 128]},
+        SpikingActorCriticPolicy, {"snn_config": {"neuron": "cuba", "fixed_point": True},
+                                   "critic_arch": [128, 128]},
         PPOConfig(learning_rate=9e-5, n_steps=128), spiking=True, imitation=IMITATION),
     "si-ppo": Algorithm(
         "si-ppo", "SI-PPO: PPO with an LSTM over the agents and tanh MLP heads",
