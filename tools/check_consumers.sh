@@ -5,6 +5,7 @@
 # Environments under .consumers/ (built once, kept; delete the folder to rebuild):
 #   lava  Python 3.10 (lava-nc 0.10 / lava-dl 0.6 support only 3.10; lava-dl pins torch 2.3,
 #         whose PyPI build brings CUDA libraries: ~5 GB, kept out of `make test`)
+#   nir   Python 3.11 with snnTorch 1.0 and Norse 1.1 (Norse needs torchvision: torch 2.14.1)
 # COUNT observations per policy (default 200; ~1 s per inference in Lava's CPU simulation).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,13 +25,29 @@ lava_env() {
   touch "$env/.installed"
 }
 
+nir_env() {
+  local env=$ENVS/nir
+  [ -f "$env/.installed" ] && return
+  "${PY311:-python3.11}" -m venv "$env"
+  "$env/bin/pip" install -q "torch==2.14.1" "torchvision==0.29.1" "snntorch==1.0.0" \
+    "norse==1.1.0" "nir==1.0.8" "nirtorch==2.6"
+  touch "$env/.installed"
+}
+
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 lava_env
+nir_env
 for model in "$SD" "$CUBA"; do
   out=$work/$(basename "$model")
   .venv/bin/python tools/consumers/record.py "$model" "$out" --observations "$COUNT" > /dev/null
   "$ENVS/lava/bin/python" tools/consumers/lava_netx.py "$out" > "$out/lava.log" 2>&1 || {
     echo "lava $(basename "$model"): failed, see below"; tail -5 "$out/lava.log"; continue; }
   .venv/bin/python tools/consumers/compare.py "$out" lava
+  [ -f "$out/policy.nir" ] || continue
+  for consumer in snntorch norse; do
+    "$ENVS/nir/bin/python" tools/consumers/nir_torch.py "$out" $consumer > "$out/$consumer.log" 2>&1 || {
+      echo "$consumer: failed, see below"; tail -5 "$out/$consumer.log"; continue; }
+    .venv/bin/python tools/consumers/compare.py "$out" $consumer
+  done
 done

@@ -20,13 +20,19 @@ def test_the_read_graph_gives_the_policys_actions(tmp_path):
     policy = load_policy(RESULTS / "spiking-ppo-cuba")
     graph = nir.read(str(export_nir(policy, tmp_path / "policy.nir")))
     kinds = [type(node).__name__ for node in graph.nodes.values()]
-    assert kinds.count("CubaLIF") == 4 and kinds.count("Delay") == 4  # the delays explicit
-    assert "CubaLI" in kinds and graph.metadata["dt"] == 1.0
+    # only nodes snnTorch's and Norse's importers map; the readout is the host's
+    assert sorted(set(kinds)) == ["Affine", "CubaLIF", "Input", "Output"]
+    assert kinds.count("CubaLIF") == 4 and graph.metadata["dt"] == 1e-4
+    cuba = graph.nodes["cuba_0"]  # snnTorch's importer: r = tau_mem / dt, w_in dt / tau_syn = 1
+    np.testing.assert_allclose(cuba.r, cuba.tau_mem / 1e-4)
+    np.testing.assert_allclose(cuba.w_in * 1e-4 / cuba.tau_syn, 1.0)
     obs = recorded(policy)
     error = np.abs(run_nir(graph, obs) - policy_means(policy, obs))
-    # float64 Euler vs lava-dl's states truncated to 1/4096 every bin (docs/deploy.md):
-    # measured mean 6e-4, max 0.011 (a spike that fires in one and not the other)
-    assert error.mean() < 5e-3 and np.median(error) < 1e-3 and error.max() < 0.1
+    # float64 Euler vs lava-dl's states truncated to 1/4096 every bin (docs/deploy.md): the
+    # host's fixed-point readout makes most inferences exact; a spike that fires in one and
+    # not the other moves an action by ~0.02 (measured: 98 % exact, mean 1e-4, max 0.017)
+    assert np.mean(error.max(1) == 0.0) > 0.8
+    assert error.mean() < 2e-3 and error.max() < 0.1
 
 
 def test_sd_has_no_nir_form():

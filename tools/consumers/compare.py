@@ -4,9 +4,11 @@
 
 ``lava``: ``DIR/lava.npz`` (``lava_netx.py``), each chip layer's output per step; the host
 decodes the last layer as :func:`sinrl.export.netx.decode` does and counts every layer's
-events over the processed bins. Prints one line: the largest action-mean difference from
-the policy's and the largest per-layer event-count difference (relative, over all
-inferences).
+events over the processed bins. ``snntorch`` / ``norse``: ``DIR/<consumer>.npz``
+(``nir_torch.py``), the graph's output spikes; the host's readout
+(:func:`sinrl.export.nir_graph.readout`) decodes them. Prints one line: the largest and the
+mean action-mean difference from the policy's, and (Lava) the largest per-layer event-count
+difference (relative, over all inferences).
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import nir
 import numpy as np
 
 from sinrl.export.netx import decode, host_input, load_netx
+from sinrl.export.nir_graph import nir_input, readout, run_nir
 from sinrl.snn.quantize import STATE_SCALE
 
 
@@ -41,16 +45,36 @@ def lava(folder: Path) -> tuple[np.ndarray, np.ndarray]:
     return means, events
 
 
+def torch_consumer(folder: Path, consumer: str) -> np.ndarray:
+    """Action means ``(B, 2)`` of snnTorch's or Norse's run of the NIR graph."""
+    graph = nir.read(str(folder / "policy.nir"))
+    ref = np.load(folder / "reference.npz")
+    _, n_valid = nir_input(graph, ref["observations"])
+    spikes = np.load(folder / f"{consumer}.npz")["spikes"].astype(np.float64)
+    return readout(graph, spikes, n_valid)
+
+
 def main() -> None:
     folder, consumer = Path(sys.argv[1]), sys.argv[2] if len(sys.argv) > 2 else "lava"
     ref = np.load(folder / "reference.npz")
-    means, events = {"lava": lava}[consumer](folder)
+    file_semantics = ""
+    if consumer == "lava":
+        means, events = lava(folder)
+    else:
+        means, events = torch_consumer(folder, consumer), None
+        graph = nir.read(str(folder / "policy.nir"))  # the graph's own float semantics
+        own = np.abs(means - run_nir(graph, ref["observations"])).max()
+        file_semantics = f"; the graph's float semantics (run_nir) within {own:.1e}"
     b = len(means)
-    diff = np.abs(means - ref["means"][:b]).max()
-    counts = np.abs(events - ref["events"][:b]).sum(0) / np.maximum(ref["events"][:b].sum(0), 1)
-    print(f"{consumer} {ref['neuron']}: {b} inferences, action means within {diff:.2e}, "
-          f"event counts within {100 * counts.max():.3f} % (per layer: "
-          f"{', '.join(f'{100 * c:.3f}' for c in counts)} %)")
+    diff = np.abs(means - ref["means"][:b])
+    line = (f"{consumer} {ref['neuron']}: {b} inferences, action means within "
+            f"{diff.max():.2e} (mean {diff.mean():.1e}) of the policy's{file_semantics}")
+    if events is not None:
+        counts = np.abs(events - ref["events"][:b]).sum(0) / np.maximum(
+            ref["events"][:b].sum(0), 1)
+        line += (f", event counts within {100 * counts.max():.3f} % (per layer: "
+                 f"{', '.join(f'{100 * c:.3f}' for c in counts)} %)")
+    print(line)
 
 
 if __name__ == "__main__":

@@ -370,8 +370,15 @@ def decode(net: NetxNetwork, last: np.ndarray, n_valid: np.ndarray
     if net.neuron == "sd":
         values = np.cumsum(_synapse(last, net.readout), axis=0, dtype=_F32) + net.readout.bias
         return _sd_readout(last, n_valid, net.readout), values
-    values = _cuba_run(_synapse(last, net.readout), net.readout)
-    delay = int(net.meta["delay"])
+    return leaky_readout(net.readout, last, n_valid, int(net.meta["delay"]))
+
+
+def leaky_readout(layer: Layer, last: np.ndarray, n_valid: np.ndarray, delay: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """CUBA's readout (a non-spiking neuron in lava-dl's fixed point) of the last layer's
+    spikes ``(T, B, F)``, averaged over bins ``[delay, delay + n_valid)``: the means
+    ``(B, 2)`` and the values ``(T, B, 2)``."""
+    values = _cuba_run(_synapse(last.astype(_F32), layer), layer)
     t = np.arange(last.shape[0])[:, None]
     window = ((t >= delay) & (t < delay + np.maximum(n_valid, 1))).astype(_F32)  # (T, B)
     total = values[0] * window[0][:, None]
