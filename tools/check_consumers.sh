@@ -16,28 +16,22 @@ ENVS=.consumers
 PY310=${PY310:-$(command -v python3.10 || echo "$HOME/.pyenv/versions/3.10.13/bin/python")}
 mkdir -p "$ENVS"
 
-lava_env() {
-  local env=$ENVS/lava
+# make_env NAME PYTHON PACKAGE...: a venv under $ENVS, built once
+make_env() {
+  local env=$ENVS/$1 python=$2
+  shift 2
   [ -f "$env/.installed" ] && return
-  "$PY310" -m venv "$env"
-  "$env/bin/pip" install -q "lava-nc==0.10.0" "lava-dl==0.6.0" "torch==2.3.1" \
-    "torchvision==0.18.1" "numpy>=1.24.4,<2" "opencv-python-headless>=4.8.1.78,<4.11"
-  touch "$env/.installed"
-}
-
-nir_env() {
-  local env=$ENVS/nir
-  [ -f "$env/.installed" ] && return
-  "${PY311:-python3.11}" -m venv "$env"
-  "$env/bin/pip" install -q "torch==2.14.1" "torchvision==0.29.1" "snntorch==1.0.0" \
-    "norse==1.1.0" "nir==1.0.8" "nirtorch==2.6"
+  "$python" -m venv "$env"
+  "$env/bin/pip" install -q "$@"
   touch "$env/.installed"
 }
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-lava_env
-nir_env
+make_env lava "$PY310" "lava-nc==0.10.0" "lava-dl==0.6.0" "torch==2.3.1" "torchvision==0.18.1" \
+  "numpy>=1.24.4,<2" "opencv-python-headless>=4.8.1.78,<4.11"
+make_env nir "${PY311:-python3.11}" "torch==2.14.1" "torchvision==0.29.1" "snntorch==1.0.0" \
+  "norse==1.1.0" "nir==1.0.8" "nirtorch==2.6"
 for model in "$SD" "$CUBA"; do
   out=$work/$(basename "$model")
   .venv/bin/python tools/consumers/record.py "$model" "$out" --observations "$COUNT" > /dev/null
