@@ -158,3 +158,20 @@ def test_a_kill_during_the_imitation_resumes_it(tmp_path):
     whole = tmp_path / "whole"
     subprocess.run(cmd_for(whole), env=env, check=True, stdout=subprocess.DEVNULL)
     assert (whole / "imitation.csv").read_text() == (out / "imitation.csv").read_text()
+
+
+def test_a_run_saved_before_a_setting_existed_resumes_at_its_old_behaviour(tmp_path):
+    """A run written before ``imitation.dagger_*`` existed (its config lacks them) resumes
+    when today's values do what it did (no DAgger), its checkpoints included; DAgger on is a
+    difference."""
+    model = torch.nn.Linear(2, 1)
+    today = {"algo": "x", "steps": 10, "imitation": {"episodes": 5, "dagger_rounds": 0,
+                                                     "dagger_episodes": 250, "dagger_epochs": 5}}
+    before = {"algo": "x", "steps": 10, "imitation": {"episodes": 5}}
+    (tmp_path / "config.json").write_text(json.dumps(before))
+    path = save_checkpoint(tmp_path / "checkpoints", 4, {"m": model}, {}, {}, before)
+    checkpoints.check_settings(tmp_path, today, 4)
+    load_checkpoint(path, {"m": model}, {}, today)
+    with pytest.raises(ValueError, match=r"imitation.dagger_rounds \(None -> 2\)"):
+        checkpoints.check_settings(tmp_path, {**today, "imitation": {
+            **today["imitation"], "dagger_rounds": 2}}, 4)

@@ -71,10 +71,32 @@ class Schedule:
             or time.monotonic() - self.last_time >= self.seconds)
 
 
+#: settings a later sinrl added, each with the value that does what a run saved before it
+#: did: a saved run without the key resumes when the new value is this one
+ADDED_SETTINGS = {("imitation", "dagger_rounds"): 0, ("imitation", "dagger_episodes"): 250,
+                  ("imitation", "dagger_epochs"): 5}
+
+
+def without_added(config: dict[str, Any]) -> dict[str, Any]:
+    """``config`` without the :data:`ADDED_SETTINGS` that hold their old-behaviour value."""
+    out = dict(config)
+    for (section, key), value in ADDED_SETTINGS.items():
+        if isinstance(out.get(section), dict) and out[section].get(key, value) == value:
+            out[section] = {k: v for k, v in out[section].items() if k != key}
+    return out
+
+
 def config_hash(config: dict[str, Any]) -> str:
     """SHA-256 of a run's settings, without those a resume may change (:data:`RESUMABLE`)."""
     kept = {k: v for k, v in config.items() if k not in RESUMABLE}
     return hashlib.sha256(json.dumps(kept, sort_keys=True).encode()).hexdigest()
+
+
+def belongs(meta: dict[str, Any], config: dict[str, Any]) -> bool:
+    """Whether a checkpoint's ``config_sha256`` is ``config``'s (saved before or after the
+    :data:`ADDED_SETTINGS` existed)."""
+    return meta.get("config_sha256") in (config_hash(config),
+                                         config_hash(without_added(config)))
 
 
 def config_differences(saved: dict[str, Any], new: dict[str, Any], prefix: str = ""
@@ -204,7 +226,7 @@ def load_checkpoint(path: str | Path, modules: dict[str, torch.nn.Module],
                    for p in path.glob("*.safetensors")}
     except (OSError, json.JSONDecodeError, SafetensorError) as err:
         raise ValueError(f"checkpoint {path} is unreadable: {err}") from err
-    if meta.get("config_sha256") != config_hash(config):
+    if not belongs(meta, config):
         raise ValueError(f"checkpoint {path} belongs to other settings than this run's "
                          "config.json (its settings hash differs)")
     try:
@@ -267,7 +289,7 @@ def check_settings(out: Path, config: dict[str, Any], trained: int = 0) -> None:
         saved = json.loads((out / "config.json").read_text())
     except (OSError, json.JSONDecodeError) as err:
         raise ValueError(f"--resume: {out / 'config.json'} is unreadable: {err}") from err
-    changed = config_differences(saved, config)
+    changed = config_differences(without_added(saved), without_added(config))
     if changed:
         raise ValueError(f"--resume: the settings differ from the run in {out}: "
                          f"{'; '.join(changed[:8])}; resume with the run's own settings or "
