@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from sinrl.sim import SimConfig, sample_layout
+from sinrl.sim import SCENARIOS, SimConfig, sample_layout
 from sinrl.sim.scenarios import ANGLE_JITTER, GOAL_JITTER, MIN_START_GOAL, RADIUS_JITTER
 
 
@@ -71,7 +71,7 @@ def test_default_agent_counts():
     assert SimConfig(scenario="random").agents == 10
 
 
-@pytest.mark.parametrize("scenario", ["circle_interaction", "circle_crossing", "random"])
+@pytest.mark.parametrize("scenario", list(SCENARIOS))  # every registered scenario
 @pytest.mark.parametrize("n", [2, 3, 14])
 def test_any_agent_count(scenario, n):
     cfg, lays = layouts(scenario, n=n, count=10)
