@@ -122,10 +122,11 @@ def _far_enough(points, count, x, y, min_sq):
     return True
 
 
-@njit(cache=True)
-def _place(draw, spaced, n, u, circle_r, square, spacing, start, goal):
+@njit  # not cached: numba's cache index cannot hold a function-typed argument across
+def _place(draw, spaced, n, u, circle_r, square, spacing, start, goal):  # processes
     """Fill ``start``/``goal`` ``(n, 2)`` by ``draw`` from the uniforms ``u``; returns how
-    many were used, -1 when ``u`` ran out, -2 when an agent could not be placed."""
+    many were used, -1 when ``u`` ran out, -2 when an agent could not be placed (compiled
+    once per process and scenario, ~0.2 s; the draws themselves are cached)."""
     c = 0
     m = u.shape[0]
     min_sq = spacing * spacing
