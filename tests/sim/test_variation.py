@@ -47,6 +47,18 @@ def test_crowd_share_and_parking():
     assert counts == set(range(8))
 
 
+def test_alone_empties_that_share_of_the_varied_episodes_and_zero_draws_nothing():
+    rng = np.random.default_rng(4)
+    empty = [not sample_layout(config(share=1.0, crowd=(1.0, 1.0), alone=0.3), rng
+                               ).present[1:].any() for _ in range(1000)]
+    assert 0.25 < np.mean(empty) < 0.35  # a full crowd otherwise: only `alone` empties it
+    a, b = np.random.default_rng(5), np.random.default_rng(5)
+    one = sample_layout(config(share=1.0, crowd=(0.0, 1.0)), a)
+    two = sample_layout(config(share=1.0, crowd=(0.0, 1.0), alone=0.0), b)
+    np.testing.assert_array_equal(one.start, two.start)
+    assert a.random() == b.random()
+
+
 def test_standing_and_speeds():
     lay = sample_layout(config(share=1.0, standing=1.0, human_speed=(1.2, 1.3)),
                         np.random.default_rng(2))
@@ -57,7 +69,7 @@ def test_standing_and_speeds():
 
 @pytest.mark.parametrize("bad", [{"share": 1.5}, {"crowd": (0.5, 0.2)}, {"crowd": (0.0, 2.0)},
                                  {"heading": (0.0, 4.0)}, {"human_speed": (0.0, 1.0)},
-                                 {"standing": -0.1}, {"share": float("nan")}])
+                                 {"standing": -0.1}, {"share": float("nan")}, {"alone": 1.5}])
 def test_bad_variation_is_refused(bad):
     with pytest.raises(ValueError, match="variation"):
         SimConfig.from_dict({"variation": bad})

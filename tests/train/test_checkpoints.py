@@ -166,12 +166,20 @@ def test_a_run_saved_before_a_setting_existed_resumes_at_its_old_behaviour(tmp_p
     difference."""
     model = torch.nn.Linear(2, 1)
     today = {"algo": "x", "steps": 10, "imitation": {"episodes": 5, "dagger_rounds": 0,
-                                                     "dagger_episodes": 250, "dagger_epochs": 5}}
-    before = {"algo": "x", "steps": 10, "imitation": {"episodes": 5}}
+                                                     "dagger_episodes": 250, "dagger_epochs": 5},
+             "sim": {"variation": {"share": 0.5, "alone": 0.0}}}
+    before = {"algo": "x", "steps": 10, "imitation": {"episodes": 5},
+              "sim": {"variation": {"share": 0.5}}}
     (tmp_path / "config.json").write_text(json.dumps(before))
     path = save_checkpoint(tmp_path / "checkpoints", 4, {"m": model}, {}, {}, before)
     checkpoints.check_settings(tmp_path, today, 4)
     load_checkpoint(path, {"m": model}, {}, today)
+    between = {**today, "sim": {"variation": {"share": 0.5}}}  # DAgger, but not `alone` yet
+    middle = save_checkpoint(tmp_path / "between", 4, {"m": model}, {}, {}, between)
+    load_checkpoint(middle, {"m": model}, {}, today)
     with pytest.raises(ValueError, match=r"imitation.dagger_rounds \(None -> 2\)"):
         checkpoints.check_settings(tmp_path, {**today, "imitation": {
             **today["imitation"], "dagger_rounds": 2}}, 4)
+    with pytest.raises(ValueError, match=r"sim.variation.alone \(None -> 0.2\)"):
+        checkpoints.check_settings(tmp_path, {**today, "sim": {"variation": {
+            "share": 0.5, "alone": 0.2}}}, 4)

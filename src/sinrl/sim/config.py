@@ -86,7 +86,9 @@ class VariationConfig:
       by an angle of magnitude uniform in ``[lo, hi]`` and random sign;
     * ``human_speed``: ``(lo, hi)`` m/s, the humans' preferred speeds (``None``: the
       scenario's ``v_pref_range``);
-    * ``standing``: each present human stands still at its start with this probability.
+    * ``standing``: each present human stands still at its start with this probability;
+    * ``alone``: with this probability a varied episode has no human at all (the robot alone;
+      otherwise ``crowd`` draws the count). 0 draws no extra random number.
     """
 
     share: float = 0.0
@@ -94,6 +96,7 @@ class VariationConfig:
     heading: tuple[float, float] = (0.0, 0.0)
     human_speed: tuple[float, float] | None = None
     standing: float = 0.0
+    alone: float = 0.0
 
     def __post_init__(self) -> None:
         check_types(self, "sim.variation")
@@ -109,6 +112,7 @@ class VariationConfig:
                 raise ValueError("variation.human_speed must be positive speeds, got "
                                  f"{self.human_speed!r}")
         check_range("variation.standing", self.standing, 0.0, 1.0)
+        check_range("variation.alone", self.alone, 0.0, 1.0)
 
     @property
     def active(self) -> bool:

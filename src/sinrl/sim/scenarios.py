@@ -268,6 +268,8 @@ def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator) -
     lo = math.ceil(variation.crowd[0] * n_humans - 1e-9)
     hi = max(math.floor(variation.crowd[1] * n_humans + 1e-9), lo)
     present = int(rng.integers(lo, hi + 1))
+    if variation.alone > 0.0 and rng.random() < variation.alone:  # no draw when 0
+        present = 0
     absent = 1 + rng.permutation(n_humans)[present:]
     a, b = variation.heading
     turn = (a + (b - a) * rng.random()) * (1.0 if rng.random() < 0.5 else -1.0)

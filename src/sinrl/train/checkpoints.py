@@ -71,19 +71,30 @@ class Schedule:
             or time.monotonic() - self.last_time >= self.seconds)
 
 
-#: settings a later sinrl added, each with the value that does what a run saved before it
-#: did: a saved run without the key resumes when the new value is this one
-ADDED_SETTINGS = {("imitation", "dagger_rounds"): 0, ("imitation", "dagger_episodes"): 250,
-                  ("imitation", "dagger_epochs"): 5}
+#: settings a later sinrl added, in the order they came, each with the value that does what
+#: a run saved before it did: a saved run without the key resumes when the new value is this
+ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
+    (("imitation", "dagger_rounds"), 0), (("imitation", "dagger_episodes"), 250),
+    (("imitation", "dagger_epochs"), 5), (("sim", "variation", "alone"), 0.0))
 
 
-def without_added(config: dict[str, Any]) -> dict[str, Any]:
-    """``config`` without the :data:`ADDED_SETTINGS` that hold their old-behaviour value."""
-    out = dict(config)
-    for (section, key), value in ADDED_SETTINGS.items():
-        if isinstance(out.get(section), dict) and out[section].get(key, value) == value:
-            out[section] = {k: v for k, v in out[section].items() if k != key}
-    return out
+def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:
+    """``config`` without the :data:`ADDED_SETTINGS` (those from index ``since`` on) that
+    hold their old-behaviour value."""
+    for path, value in ADDED_SETTINGS[since:]:
+        config = _strip_leaf(config, path, value)
+    return config
+
+
+def _strip_leaf(config: dict[str, Any], path: tuple[str, ...], value: Any) -> dict[str, Any]:
+    head, *rest = path
+    if not rest:
+        return {k: v for k, v in config.items() if k != head} \
+            if config.get(head, value) == value else config
+    inner = config.get(head)
+    if not isinstance(inner, dict):
+        return config
+    return {**config, head: _strip_leaf(inner, tuple(rest), value)}
 
 
 def config_hash(config: dict[str, Any]) -> str:
@@ -93,10 +104,10 @@ def config_hash(config: dict[str, Any]) -> str:
 
 
 def belongs(meta: dict[str, Any], config: dict[str, Any]) -> bool:
-    """Whether a checkpoint's ``config_sha256`` is ``config``'s (saved before or after the
-    :data:`ADDED_SETTINGS` existed)."""
-    return meta.get("config_sha256") in (config_hash(config),
-                                         config_hash(without_added(config)))
+    """Whether a checkpoint's ``config_sha256`` is ``config``'s, saved by this sinrl or by
+    one from before any of the :data:`ADDED_SETTINGS` existed."""
+    return meta.get("config_sha256") in {config_hash(without_added(config, since))
+                                         for since in range(len(ADDED_SETTINGS) + 1)}
 
 
 def config_differences(saved: dict[str, Any], new: dict[str, Any], prefix: str = ""
