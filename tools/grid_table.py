@@ -1,6 +1,6 @@
 """The per-seed tables of docs/generalization.md, from the kept runs' evaluation files.
 
-    python tools/grid_table.py docs/grid docs/grid_4m
+    python tools/grid_table.py docs/grid docs/grid_earlier/2.5M docs/grid_earlier/4M
 
 Each kept run ``FOLDER/ALGO/SCENARIO/seed_K`` holds ``eval/cc_mixed.json`` and
 ``eval/cc_invisible.json`` (``sinrl eval`` metrics, 200 episodes of circle crossing) and

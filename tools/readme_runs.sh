@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
-STEPS=${STEPS:-2500000}
+STEPS=${STEPS:-4000000}
 SARL_STEPS=${SARL_STEPS:-1000000}
 JOBS=${JOBS:-2}
 jobs=()

@@ -27,9 +27,11 @@ from sinrl.snn.config import SNNConfig
 #: the training distribution of the PPO approaches (PD, ``docs/generalization.md``): half of
 #: the episodes are the scenario's own, the other half vary what the generalization suite
 #: probes: any share of the crowd (none included), the initial heading turned by up to 180
-#: degrees, humans at 0.5-1.3 m/s, each human standing still with probability 0.2
+#: degrees, humans at 0.5-1.3 m/s, each human standing still with probability 0.2, and a
+#: quarter of them the robot alone (without it, 4M steps of PPO lost the empty room with the
+#: goal behind on two of five seeds)
 NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589793],
-              "human_speed": [0.5, 1.3], "standing": 0.2}
+              "human_speed": [0.5, 1.3], "standing": 0.2, "alone": 0.25}
 
 #: the action's size (speed, turn), and what one run may ask of this machine's memory
 ACTION_DIM = 2
