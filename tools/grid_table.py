@@ -7,7 +7,7 @@ Each kept run ``FOLDER/ALGO/SCENARIO/seed_K`` holds ``eval/cc_mixed.json`` and
 ``eval/suite.json`` (``sinrl eval --suite generalization``, 100 episodes per condition).
 Prints one markdown table per folder: goal / collision / timeout under ``mixed``, the
 distance ratio, goal under ``invisible`` and the goal rate of every suite condition, then
-the mean and standard deviation of the ``mixed`` goal rate over the seeds.
+the mean and standard deviation of each approach's ``mixed`` goal rate over its seeds.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ def table(folder: Path) -> list[str]:
     names = [c.name for c in GENERALIZATION]
     head = ["run", "steps", "CC `mixed` G / C / T", "DR", "CC `invisible` G", *names]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    goals = []
+    goals: dict[str, list[float]] = {}
     for run in runs:
         ev = run / "eval"
         if not (ev / "suite.json").exists():
@@ -36,7 +36,7 @@ def table(folder: Path) -> list[str]:
         suite = json.loads((ev / "suite.json").read_text())
         own = next(v for k, v in suite.items() if k not in ("goal-seeker", "orca"))
         steps = json.loads((run / "policy.json").read_text())["timesteps"]
-        goals.append(mixed["goal_rate"])
+        goals.setdefault(run.parent.parent.name, []).append(mixed["goal_rate"])
         lines.append(
             f"| {run.parent.parent.name} {run.name} | {steps / 1e6:.1f}M | "
             f"{mixed['goal_rate']:.1f} / {mixed['collision_rate']:.1f} / "
@@ -49,8 +49,9 @@ def table(folder: Path) -> list[str]:
                      + " | ".join(f"{reference[name][n]['goal_rate']:.0f}" for n in names)
                      + " |")
     lines.append("")
-    lines.append(f"`mixed` goal over {len(goals)} seeds: {np.mean(goals):.1f} ± "
-                 f"{np.std(goals):.1f} %")
+    for algo, values in goals.items():
+        lines.append(f"{algo}: `mixed` goal over {len(values)} seeds {np.mean(values):.1f} ± "
+                     f"{np.std(values):.1f} %")
     return lines
 
 
