@@ -99,6 +99,9 @@ def keep_best(runs: list[dict]) -> dict[str, dict]:
         run, keep = Path(r["path"]), ROOT / "docs/results" / algo
         if run.resolve() == keep.resolve():  # a kept model linked into the grid: as it is
             continue
+        if not (run / "policy.json").exists():  # the report's run is gone: keep what is kept
+            print(f"keep_best: {run} has no policy.json; docs/results/{algo} left as it is")
+            continue
         if keep.exists():
             shutil.rmtree(keep)
         keep.mkdir(parents=True)
