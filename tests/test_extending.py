@@ -94,6 +94,8 @@ def test_a_scenario_entry_that_misses_a_piece_says_so():
         Scenario("x", "x", 4, draw_corridor, True, corridor_arena, respawn="teleport")
     with pytest.raises(ValueError, match="arena must be a function"):
         Scenario("x", "x", 4, draw_corridor, True, None)
+    with pytest.raises(ValueError, match="draw must be compiled with numba.njit"):
+        Scenario("x", "x", 4, draw_corridor.py_func, True, corridor_arena)
     with pytest.raises(ValueError, match="already registered"):
         register_scenario(get_scenario("random"))
     unknown = unused_name("nowhere", SCENARIOS)

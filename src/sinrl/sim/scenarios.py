@@ -87,6 +87,9 @@ class Scenario:
         for name in ("draw", "arena"):
             if not callable(getattr(self, name)):
                 raise ValueError(f"scenario {self.name!r}: {name} must be a function")
+        if not hasattr(self.draw, "py_func"):  # the compiled placer calls it
+            raise ValueError(f"scenario {self.name!r}: draw must be compiled with "
+                             "numba.njit (docs/extending.md)")
 
 
 @dataclass
