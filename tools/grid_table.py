@@ -5,9 +5,12 @@
 Each kept run ``FOLDER/ALGO/SCENARIO/seed_K`` holds ``eval/cc_mixed.json`` and
 ``eval/cc_invisible.json`` (``sinrl eval`` metrics, 200 episodes of circle crossing) and
 ``eval/suite.json`` (``sinrl eval --suite generalization``, 100 episodes per condition).
-Prints one markdown table per folder: goal / collision / timeout under ``mixed``, the
-distance ratio, goal under ``invisible`` and the goal rate of every suite condition, then
-the mean and standard deviation of each approach's ``mixed`` goal rate over its seeds.
+Prints one markdown table per folder, captioned with the humans of its evaluations (read
+from the ``*.config.json`` saved beside them): goal / collision / timeout under ``mixed``,
+the distance ratio, goal under ``invisible`` and the goal rate of every suite condition; the
+blind goal-seeker and the ORCA robot under the same settings (the suite's own reference rows,
+the goal-seeker's circle-crossing evaluations from ``docs/grid_references``); then the mean
+and standard deviation of each approach's ``mixed`` goal rate over its seeds.
 """
 
 from __future__ import annotations
@@ -19,6 +22,21 @@ from pathlib import Path
 import numpy as np
 
 from sinrl.eval.suite import GENERALIZATION
+from sinrl.sim import SimConfig
+from sinrl.viz.tables import human_settings
+
+REFERENCES = Path(__file__).resolve().parents[1] / "docs" / "grid_references"
+
+
+def _settings(config: Path) -> SimConfig:
+    return SimConfig.from_dict(json.loads(config.read_text())["sim"])
+
+
+def _circle_crossing(ev: Path) -> tuple[dict, dict, SimConfig, SimConfig]:
+    """The ``mixed`` and ``invisible`` metrics of an ``eval/`` folder and their humans."""
+    return (json.loads((ev / "cc_mixed.json").read_text()),
+            json.loads((ev / "cc_invisible.json").read_text()),
+            _settings(ev / "cc_mixed.config.json"), _settings(ev / "cc_invisible.config.json"))
 
 
 def table(folder: Path) -> list[str]:
@@ -27,12 +45,13 @@ def table(folder: Path) -> list[str]:
     head = ["run", "steps", "CC `mixed` G / C / T", "DR", "CC `invisible` G", *names]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     goals: dict[str, list[float]] = {}
+    humans: set[tuple[str, str]] = set()
     for run in runs:
         ev = run / "eval"
         if not (ev / "suite.json").exists():
             continue
-        mixed = json.loads((ev / "cc_mixed.json").read_text())
-        invisible = json.loads((ev / "cc_invisible.json").read_text())
+        mixed, invisible, sim_m, sim_i = _circle_crossing(ev)
+        humans.add((human_settings(sim_m), human_settings(sim_i)))
         suite = json.loads((ev / "suite.json").read_text())
         own = next(v for k, v in suite.items() if k not in ("goal-seeker", "orca"))
         steps = json.loads((run / "policy.json").read_text())["timesteps"]
@@ -45,9 +64,23 @@ def table(folder: Path) -> list[str]:
             + " | ".join(f"{own[n]['goal_rate']:.0f}" for n in names) + " |")
         reference = suite
     for name in ("goal-seeker", "orca"):
-        lines.append(f"| {name} | | | | | "
+        cc = "| | |"
+        ev = REFERENCES / name / "eval"
+        if (ev / "cc_mixed.json").exists():
+            mixed, invisible, sim_m, sim_i = _circle_crossing(ev)
+            if (human_settings(sim_m), human_settings(sim_i)) in humans:
+                cc = (f"{mixed['goal_rate']:.1f} / {mixed['collision_rate']:.1f} / "
+                      f"{mixed['timeout_rate']:.1f} | {mixed['dr_mean']:.2f} | "
+                      f"{invisible['goal_rate']:.1f} |")
+        lines.append(f"| {name} | | {cc} "
                      + " | ".join(f"{reference[name][n]['goal_rate']:.0f}" for n in names)
                      + " |")
+    if len(humans) != 1:
+        raise SystemExit(f"{folder}: evaluations under different humans: {sorted(humans)}")
+    (mixed_humans, invisible_humans), = humans
+    lines.insert(0, f"Humans: {mixed_humans} (the `invisible` column: {invisible_humans}); "
+                    "the suite's conditions under the first.")
+    lines.insert(1, "")
     lines.append("")
     for algo, values in goals.items():
         lines.append(f"{algo}: `mixed` goal over {len(values)} seeds {np.mean(values):.1f} ± "

@@ -19,7 +19,7 @@ from pathlib import Path
 import nir
 import numpy as np
 
-from sinrl.export.netx import decode, host_input, load_netx
+from sinrl.export.netx import decode, event_counts, host_input, load_netx
 from sinrl.export.nir_graph import nir_input, readout, run_nir
 from sinrl.snn.quantize import STATE_SCALE
 
@@ -39,10 +39,7 @@ def lava(folder: Path) -> tuple[np.ndarray, np.ndarray]:
         seg = o[:, offset: offset + t].astype(np.float32)
         outputs.append((seg / STATE_SCALE if net.neuron == "sd" else seg).transpose(1, 0, 2))
     means, values = decode(net, outputs[-1], n_valid)
-    every = [*host, *outputs, values]
-    steps = np.arange(t)[:, None] < processed[None, :]
-    events = np.stack([((o != 0) & steps[:, :, None]).sum((0, 2)) for o in every], 1)
-    return means, events
+    return means, event_counts([*host, *outputs, values], processed)
 
 
 def torch_consumer(folder: Path, consumer: str) -> np.ndarray:

@@ -394,7 +394,7 @@ def run_netx(net: NetxNetwork, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     host, n_valid, processed = host_input(net, obs)
     chip = chip_layers(net, host[-1])
     mean, values = decode(net, chip[-1], n_valid)
-    return mean, _events([*host, *chip, values], processed)
+    return mean, event_counts([*host, *chip, values], processed)
 
 
 def _threshold(layer: Layer) -> np.float32:
@@ -417,7 +417,7 @@ def _sd_readout(h: np.ndarray, n_valid: np.ndarray, out: Layer) -> np.ndarray:
     return acc + out.bias
 
 
-def _events(outputs: list[np.ndarray], processed: np.ndarray) -> np.ndarray:
+def event_counts(outputs: list[np.ndarray], processed: np.ndarray) -> np.ndarray:
     """``(B, L)`` nonzero values of each layer's output in each sample's processed bins."""
     t = np.arange(outputs[0].shape[0])[:, None]
     valid = t < processed[None, :]  # (T, B)
