@@ -36,3 +36,20 @@ def test_a_torn_last_row_is_left_out(tmp_path):
     path.write_text("timesteps,ep_reward_mean\n4096,-1.5\n8192,-1.2\n12288,")
     curve = read_curve(path)
     assert list(curve["timesteps"]) == [4096.0, 8192.0]
+
+
+def test_the_training_figure_has_a_reward_and_a_goal_row_per_training_scenario(
+        tmp_path, monkeypatch):
+    from sinrl.viz import curves
+
+    a = write_curve(tmp_path / "a.csv", [0, 100, 200], [0.0, 1.0, 2.0])
+    shapes = []
+    real = curves.save_figure
+    monkeypatch.setattr(curves, "save_figure",
+                        lambda fig, path: shapes.append(
+                            [[ax.get_ylabel() for ax in fig.axes]]) or real(fig, path))
+    curves.plot_training_curves({"circle_crossing": {"sd": [a]}, "random": {"sd": [a]},
+                                 "circle_interaction": {"sd": [a]}}, tmp_path / "c.png")
+    labels = shapes[0][0]
+    assert len(labels) == 6
+    assert labels.count("training goal rate (%)") == 3

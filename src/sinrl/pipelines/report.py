@@ -269,7 +269,10 @@ def _training_section(runs: list[Run], out: Path) -> list[str]:
     if not curves:  # approaches that keep no training curve
         return []
     plot_training_curves(curves, out / "training_rewards.png")
-    return ["## Training rewards", "", "![training rewards](training_rewards.png)", ""]
+    return ["## Training rewards", "",
+            "Mean episode reward and goal rate of the last 100 training episodes, mean and "
+            "±1 std over seeds, one column per training scenario.", "",
+            "![training rewards](training_rewards.png)", ""]
 
 
 def _behaviour_section(runs: list[Run], sim: SimConfig, episodes: int, seed: int,

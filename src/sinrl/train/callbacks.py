@@ -18,13 +18,50 @@ CURVE_FIELDS = ("timesteps", "episodes", "ep_reward_mean", "ep_length_mean", "go
                 "collision_rate", "timeout_rate", "steps_per_s", "wall_time_s")
 
 
-def read_curve(path: str | Path) -> dict[str, np.ndarray]:
-    """Columns of a ``training_curve.csv`` as float arrays (an incomplete last row, from a
-    run killed while writing it, is left out)."""
+def _rows(path: str | Path) -> list[dict[str, float]]:
+    """Complete rows of a ``training_curve.csv`` (an incomplete last row, from a run killed
+    while writing it, is left out)."""
     with Path(path).open() as f:
         rows = [r for r in csv.DictReader(f) if None not in r.values() and "" not in
                 r.values() and None not in r]
-    return {k: np.array([float(r[k]) for r in rows]) for k in (rows[0] if rows else {})}
+    return [{k: float(v) for k, v in r.items()} for r in rows]
+
+
+def lineage(rows: list[dict[str, float]]) -> list[dict[str, float]]:
+    """The rows of the training that the run's final weights come from: a run resumed from
+    a checkpoint before its last rows appends rows from that checkpoint's step on, and the
+    rows it re-did (at or after that step) are left out. The file keeps them all."""
+    kept: list[dict[str, float]] = []
+    for r in rows:
+        while kept and kept[-1]["timesteps"] >= r["timesteps"]:
+            kept.pop()
+        kept.append(r)
+    return kept
+
+
+def read_curve(path: str | Path) -> dict[str, np.ndarray]:
+    """Columns of a ``training_curve.csv`` as float arrays, steps increasing
+    (:func:`lineage`)."""
+    rows = lineage(_rows(path))
+    return {k: np.array([r[k] for r in rows]) for k in (rows[0] if rows else {})}
+
+
+def wall_time(path: str | Path) -> float:
+    """Seconds of training a curve records, over every resume (also the work a resume
+    re-did): the sum of each segment's last ``wall_time_s``; a segment starts where the
+    wall time falls, as it did in curves written before it was carried over a resume."""
+    total, last = 0.0, 0.0
+    for r in _rows(path):
+        if r["wall_time_s"] < last:
+            total += last
+        last = r["wall_time_s"]
+    return total + last
+
+
+def _resumed_from(path: Path, start: int) -> tuple[float, int]:
+    """``(wall time, episodes)`` at the last row of ``path`` at or before step ``start``."""
+    before = [r for r in lineage(_rows(path)) if r["timesteps"] <= start] if start else []
+    return (before[-1]["wall_time_s"], int(before[-1]["episodes"])) if before else (0.0, 0)
 
 
 class CurveWriter:
@@ -32,7 +69,9 @@ class CurveWriter:
 
     :meth:`episode` counts outcomes (rates over the last ``window`` episodes), :meth:`row`
     appends one CSV row, shows steps/s, the mean reward and the goal rate on the bar, and
-    returns the scalars for TensorBoard.
+    returns the scalars for TensorBoard. A resumed run (``start > 0``) carries the wall time
+    and the episode count on from its curve's row at ``start``; ``steps_per_s`` is the speed
+    since the resume.
     """
 
     def __init__(self, path: str | Path, total: int, start: int, progress: bool = True,
@@ -40,8 +79,11 @@ class CurveWriter:
         self.path = Path(path)
         if not self.path.exists():
             write_text(self.path, csv_text([CURVE_FIELDS]))
+            self.wall0, self.episodes = 0.0, 0
+        else:
+            self.wall0, self.episodes = _resumed_from(self.path, start)
         self.outcomes: deque[str] = deque(maxlen=window)
-        self.episodes, self.start, self.t0 = 0, start, time.perf_counter()
+        self.start, self.t0 = start, time.perf_counter()
         self.bar = tqdm(total=total, initial=start, unit="step", disable=not progress,
                         dynamic_ncols=True)
 
@@ -57,7 +99,8 @@ class CurveWriter:
         speed = (steps - self.start) / max(elapsed, 1e-9)
         append_line(self.path, csv_text([[steps, self.episodes, reward, length,
                                           rates["goal_rate"], rates["collision_rate"],
-                                          rates["timeout_rate"], speed, elapsed]]))
+                                          rates["timeout_rate"], speed,
+                                          self.wall0 + elapsed]]))
         self.bar.set_postfix(steps_s=f"{speed:,.0f}", reward=f"{reward:.2f}",
                              goal=f"{rates['goal_rate']:.0%}")
         return {**{f"sinrl/{k}": v for k, v in rates.items()}, "sinrl/steps_per_s": speed}

@@ -1,5 +1,5 @@
-"""Training-reward curves (mean ± std band over seeds, one panel per scenario) and the goal
-rate against crowd size (the density sweep)."""
+"""Training curves (reward and goal rate, mean ± std band over seeds, one column per
+training scenario) and the goal rate against crowd size (the density sweep)."""
 
 from __future__ import annotations
 
@@ -21,31 +21,45 @@ def band(curves: Sequence[dict[str, np.ndarray]], key: str = "ep_reward_mean",
     return grid, values.mean(0), values.std(0)
 
 
+#: the rows of the training figure: (curve column, axis label, scale to the plotted unit)
+TRAINING_PANELS = (("ep_reward_mean", "mean episode reward", 1.0),
+                   ("goal_rate", "training goal rate (%)", 100.0))
+
+
 def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
-                         path: str | Path, key: str = "ep_reward_mean",
-                         ylabel: str = "mean episode reward") -> Path:
-    """``runs[scenario][algo]`` = curve CSVs of the seeds; one panel per scenario."""
+                         path: str | Path,
+                         panels: Sequence[tuple[str, str, float]] = TRAINING_PANELS) -> Path:
+    """The paper's training figure: ``runs[scenario][algo]`` = curve CSVs of the seeds; one
+    column per training scenario, one row per ``panels`` entry (default: the mean episode
+    reward, then the goal rate of the last 100 training episodes), each approach's mean
+    over seeds with a ±1 std band."""
     plt = pyplot()
 
     scenarios = list(runs)
-    fig, axes = plt.subplots(1, len(scenarios), figsize=(4.2 * len(scenarios), 3.2),
-                             squeeze=False, layout="constrained")
-    for ax, scenario in zip(axes[0], scenarios, strict=True):
-        for algo, files in runs[scenario].items():
-            curves = [read_curve(f) for f in files]
-            curves = [c for c in curves if len(c.get("timesteps", [])) > 1]
-            if not curves:
-                continue
-            x, mean, std = band(curves, key)
-            seeds = f"{len(curves)} seed" + ("s" if len(curves) > 1 else "")
-            ax.plot(x, mean, label=f"{algo} ({seeds})")
-            ax.fill_between(x, mean - std, mean + std, alpha=0.25)
-        ax.set_title(scenario.replace("_", " "))
-        ax.set_xlabel("environment steps")
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
+    fig, axes = plt.subplots(len(panels), len(scenarios),
+                             figsize=(4.2 * len(scenarios), 3.0 * len(panels)),
+                             squeeze=False, layout="constrained", sharex="col")
+    for col, scenario in enumerate(scenarios):
+        curves = {algo: [c for c in (read_curve(f) for f in files)
+                         if len(c.get("timesteps", [])) > 1]
+                  for algo, files in runs[scenario].items()}
+        for row, (key, ylabel, scale) in enumerate(panels):
+            ax = axes[row][col]
+            for algo, found in curves.items():
+                if not found:
+                    continue
+                x, mean, std = band(found, key)
+                seeds = f"{len(found)} seed" + ("s" if len(found) > 1 else "")
+                ax.plot(x, scale * mean, label=f"{algo} ({seeds})")
+                ax.fill_between(x, scale * (mean - std), scale * (mean + std), alpha=0.25)
+            if row == 0:
+                ax.set_title(f"trained on {scenario.replace('_', ' ')}")
+            if row == len(panels) - 1:
+                ax.set_xlabel("environment steps")
+            ax.set_ylabel(ylabel)
+            ax.grid(alpha=0.3)
+            if row == 0 and ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
     return save_figure(fig, path)
 
 
