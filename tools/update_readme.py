@@ -214,7 +214,9 @@ def report_results() -> str | None:
     from sinrl.eval.claims import claims_markdown
 
     claims = json.loads((root / "claims.json").read_text())
-    out = [f"Humans: {meta['humans']}. Trained on circle crossing ({'; '.join(budgets.values())})"
+    trained = sorted({r["train_scenario"] for r in runs if "path" in r})
+    out = [f"Humans: {meta['humans']}. Trained on "
+           f"{', '.join(t.replace('_', ' ') for t in trained)} ({'; '.join(budgets.values())})"
            f"; {meta['episodes']} evaluation episodes per seed and scenario (evaluation seed "
            f"{meta['seed']}); mean ± std over seeds. The blind goal-seeker is the reference "
            "of a saturated benchmark.", "", (root / "results.md").read_text().strip(), ""]
@@ -245,18 +247,25 @@ def report_results() -> str | None:
             "crossing): " + ", ".join(f"{a} seed {r['seed']}" for a, r in sorted(
                 chosen.items())) + " (`sinrl.load_policy(\"docs/results/spiking-ppo-sd\")`).",
             ""]
+    return "\n".join([*out, paper_table()])
+
+
+def paper_table() -> str:
+    """The paper's own evaluation table, every training group (``paper_results.json``)."""
     paper = json.loads((ROOT / "src/sinrl/eval/paper_results.json").read_text())
-    head = ["approach", *(f"{ev.replace('_', ' ')}: Goal / Col. / TO / PV / DR"
-                          for ev in ("circle_interaction", "circle_crossing", "random"))]
+    evals = ("circle_interaction", "circle_crossing", "random")
+    head = ["training scenario", "approach", *(
+        f"{ev.replace('_', ' ')}: Goal / Col. / TO / PV / DR" for ev in evals)]
     rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for algo, evals in paper["circle_crossing"].items():
-        cells = [algo]
-        for ev in ("circle_interaction", "circle_crossing", "random"):
-            g, c, t, pv, dr, sd = evals[ev]
-            cells.append(f"{g:.2f} / {c:.2f} / {t:.2f} / {pv} / {dr:.2f} ± {sd:.2f}")
-        rows.append("| " + " | ".join(cells) + " |")
-    return "\n".join([*out, "The paper (Table \"Evaluation results\", trained on circle "
-                      "crossing, 10 seeds, its own humans):", "", *rows])
+    for train in evals:
+        for algo, cells in paper.get(train, {}).items():
+            row = [train.replace("_", " "), algo]
+            for ev in evals:
+                g, c, t, pv, dr, sd = cells[ev]
+                row.append(f"{g:.2f} / {c:.2f} / {t:.2f} / {pv} / {dr:.2f} ± {sd:.2f}")
+            rows.append("| " + " | ".join(row) + " |")
+    return "\n".join(["The paper (Table \"Evaluation results\", 10 seeds, SARL 5, its own "
+                      "humans):", "", *rows])
 
 
 def bench_learn() -> str | None:
