@@ -38,3 +38,11 @@ def test_the_read_graph_gives_the_policys_actions(tmp_path):
 def test_sd_has_no_nir_form():
     with pytest.raises(ValueError, match="NIR has no sigma-delta primitive"):
         to_nir(load_policy(RESULTS / "spiking-ppo-sd"))
+
+
+def test_graded_spikes_have_no_nir_form():
+    policy = load_policy(RESULTS / "spiking-ppo-cuba")
+    for block in policy.features_extractor.sfe.blocks:
+        block.neuron.graded_spike = True
+    with pytest.raises(ValueError, match="binary spikes.*--format netx"):
+        to_nir(policy)

@@ -76,6 +76,10 @@ def to_nir(policy) -> nir.NIRGraph:
     if algo != "spiking-ppo-cuba":
         raise ValueError(f"NIR export needs a spiking-ppo-cuba policy, got {algo}")
     *hidden, out = [*policy.features_extractor.sfe.blocks, *policy.mlp_extractor.san.blocks]
+    if any(block.neuron.graded_spike for block in hidden):
+        raise ValueError("NIR's CubaLIF emits binary spikes; this policy's CUBA neurons emit "
+                         "graded spikes (snn_config.graded_spike): export it with --format "
+                         "netx, whose neurons carry graded spikes (docs/deploy.md)")
     obs = policy.features_extractor.obs_config
     nodes: dict[str, nir.NIRNode] = {"input": nir.Input(input_type={"input": np.array(
         [input_width(obs)])})}
