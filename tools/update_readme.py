@@ -194,7 +194,7 @@ def report_results() -> str | None:
         return None
     figures = {}
     for name in ("training_rewards.png", "density.png", "behaviour.png",
-                 "energy_spiking-ppo-sd.png", "efficiency.png"):
+                 "energy_spiking-ppo-sd_circle_crossing.png", "efficiency.png"):
         if (root / name).exists():
             shutil.copy(root / name, ROOT / f"docs/report_{name}")
             figures[name] = f"docs/report_{name}"
@@ -240,7 +240,7 @@ def report_results() -> str | None:
         out += [f"Behaviour: {meta['behaviour']}", "",
                 f"![behaviour]({figures['behaviour.png']})", ""]
     for name, label in (("training_rewards.png", "training rewards"),
-                        ("energy_spiking-ppo-sd.png", "energy")):
+                        ("energy_spiking-ppo-sd_circle_crossing.png", "energy")):
         if name in figures:
             out += [f"![{label}]({figures[name]})", ""]
     out += ["`docs/results/<approach>/` keeps each approach's best seed (by goal rate on circle "

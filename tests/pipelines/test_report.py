@@ -49,8 +49,9 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     out = tmp_path / "report"
     path = report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     for name in ("report.md", "results.csv", "results.md", "results.tex",
-                 "training_rewards.png", "energy.json", "energy_spiking-ppo-sd.png",
-                 "energy_si-ppo.png", "robustness.csv", "robustness.md", "density.csv",
+                 "training_rewards.png", "energy.json",
+                 "energy_spiking-ppo-sd_circle_crossing.png", "energy_si-ppo_circle_crossing.png",
+                 "robustness.csv", "robustness.md", "density.csv",
                  "density.png", "claims.json", "generalization.csv", "generalization.md",
                  "efficiency.png"):
         assert (out / name).exists(), name
@@ -68,7 +69,9 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     assert "awareness `mixed`" in text and "Density sweep" in text and "claims" in text
     assert f"`{broken}`" in text  # listed as skipped, the report still written
     energy = json.loads((out / "energy.json").read_text())
-    assert set(energy["spiking-ppo-sd"]) == set(SCENARIOS)
+    assert set(energy["spiking-ppo-sd"]) == {"circle_crossing"}  # one training group
+    sd = energy["spiking-ppo-sd"]["circle_crossing"]
+    assert set(sd["scenarios"]) == set(SCENARIOS) and sd["seed"] in (0, 1)
     assert "Cross-validation" in text
     suite = (out / "generalization.csv").read_text().splitlines()
     assert len(suite) == 1 + 5 * len(GENERALIZATION)  # approaches x the suite's conditions
@@ -99,3 +102,21 @@ def test_find_runs_survives_a_link_loop_and_counts_a_linked_run_once(tmp_path):
     (root / "b" / "same_run").symlink_to(root / "a" / "run", target_is_directory=True)
     runs = find_runs(root)
     assert len(runs) == 1
+
+
+def test_the_best_seed_of_each_training_group_is_scored_on_its_own_scenario():
+    from pathlib import Path
+
+    from sinrl.pipelines.report import Run, best_of_groups
+
+    runs = [Run(Path(f"{train}/{seed}"), "sd", train, seed, str(seed))
+            for train in ("circle_crossing", "random") for seed in (0, 1, 2)]
+    goal = {("circle_crossing", 0): 90, ("circle_crossing", 1): 99, ("circle_crossing", 2): 95,
+            ("random", 0): 80, ("random", 1): 70, ("random", 2): 80}
+    per_run = [{"path": str(r.path), "eval_scenario": ev, "metrics": {
+        "goal_rate": goal[(r.train_scenario, r.seed)] if ev == r.train_scenario else 100 - r.seed,
+        "collision_rate": 5.0 if r.seed == 0 else 1.0}}
+        for r in runs for ev in ("circle_crossing", "random")]
+    best = best_of_groups(runs, per_run)
+    assert best[("sd", "circle_crossing")].seed == 1
+    assert best[("sd", "random")].seed == 2  # a tie on goal: fewer collisions

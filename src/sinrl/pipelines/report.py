@@ -234,7 +234,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     lines += ["## The paper's claims, checked", "", claims_markdown(claims), ""]
     behaviour = _behaviour_section(runs, sim("circle_crossing"), episodes, seed, out)
     lines += behaviour
-    lines += _energy_section(runs, sim, energy_episodes, seed, out)
+    lines += _energy_section(runs, per_run, sim, energy_episodes, seed, out)
     write_json(out / "rows.json", {"main": main, "robustness": robust, "density": density,
                                    "generalization": suite})
     write_json(out / "report.json", {
@@ -283,20 +283,41 @@ def _behaviour_section(runs: list[Run], sim: SimConfig, episodes: int, seed: int
     return ["## Behaviour", "", picked, "", "![behaviour](behaviour.png)", ""]
 
 
-def _energy_section(runs: list[Run], sim, energy_episodes: int, seed: int,
-                    out: Path) -> list[str]:
-    energy: dict[str, dict[str, Any]] = {}
-    lines = ["## Energy per inference", ""]
-    for algo in sorted({r.algo for r in runs if get_approach(r.algo).energy}):
-        first = min((r for r in runs if r.algo == algo), key=lambda r: r.seed)
-        policy = load_policy(first.path)
-        per_scenario = {}
-        for scenario in SCENARIOS:
-            per_scenario[scenario] = evaluate_with_energy(policy, sim(scenario),
-                                                          energy_episodes, seed)[2]
-        energy[algo] = per_scenario
-        plot_energy(per_scenario, out / f"energy_{algo}.png",
-                    title=f"{algo} (trained on {first.train_scenario}, seed {first.seed})")
-        lines += [f"![energy {algo}](energy_{algo}.png)", ""]
-    write_json(out / "energy.json", energy)
+def best_of_groups(runs: list[Run], per_run: list[dict[str, Any]]) -> dict[tuple[str, str], Run]:
+    """Per ``(approach, training scenario)``: the seed with the highest goal rate on its own
+    training scenario in the cross-validation (fewer collisions, then the lower seed, on
+    ties)."""
+    score = {(r["path"], r["eval_scenario"]): r["metrics"] for r in per_run if "path" in r}
+    best: dict[tuple[str, str], tuple[Run, tuple[float, float, int]]] = {}
+    for run in runs:
+        m = score.get((str(run.path), run.train_scenario), {})
+        key = (m.get("goal_rate", -1.0), -m.get("collision_rate", 0.0), -run.seed)
+        group = (run.algo, run.train_scenario)
+        if group not in best or key > best[group][1]:
+            best[group] = (run, key)
+    return {group: picked for group, (picked, _) in best.items()}
+
+
+def _energy_section(runs: list[Run], per_run: list[dict[str, Any]], sim,
+                    energy_episodes: int, seed: int, out: Path) -> list[str]:
+    """Energy per inference on every evaluation scenario for the best seed of each training
+    group of each spiking/dense approach: ``energy.json[algo][train_scenario]`` and
+    ``energy_<algo>_<train_scenario>.png``."""
+    energy: dict[str, dict[str, Any]] = defaultdict(dict)
+    lines = ["## Energy per inference", "",
+             "For the best seed of each training group (goal rate on its training scenario).",
+             ""]
+    for (algo, train), run in sorted(best_of_groups(runs, per_run).items()):
+        if not get_approach(algo).energy:
+            continue
+        policy = load_policy(run.path)
+        per_scenario = {scenario: evaluate_with_energy(policy, sim(scenario), energy_episodes,
+                                                       seed)[2] for scenario in SCENARIOS}
+        energy[algo][train] = {"seed": run.seed, "path": str(run.path),
+                               "scenarios": per_scenario}
+        name = f"energy_{algo}_{train}.png"
+        plot_energy(per_scenario, out / name,
+                    title=f"{algo} (trained on {train.replace('_', ' ')}, seed {run.seed})")
+        lines += [f"![energy {algo}, trained on {train}]({name})", ""]
+    write_json(out / "energy.json", dict(energy))
     return lines
