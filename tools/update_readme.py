@@ -301,6 +301,17 @@ def calibration() -> str | None:
             f"{data['episodes']} episodes (seed {data['seed']}), ORCA humans, default crowds.")
 
 
+def grid() -> str | None:
+    """The current grid's per-seed table (``tools/grid_table.py docs/grid``): circle crossing
+    under ``mixed`` and ``invisible`` and the generalization suite, each kept seed."""
+    folder = ROOT / "docs/grid"
+    if not any(folder.glob("*/*/seed_*/eval/suite.json")):
+        return None
+    from grid_table import table
+
+    return "\n".join(table(folder)).strip()
+
+
 def replace(text: str, name: str, body: str) -> str:
     pattern = re.compile(rf"(<!-- {name}:start -->).*?(<!-- {name}:end -->)", re.S)
     return pattern.sub(lambda m: f"{m.group(1)}\n{body}\n{m.group(2)}", text)
@@ -322,7 +333,7 @@ def main() -> None:
     makers = {"calibration": calibration, "bench_sim": bench_sim, "bench_snn": bench_snn,
               "bench_train": bench_train, "bench_baselines": bench_baselines,
               "bench_learn": bench_learn,
-              "report_results": report_results,
+              "report_results": report_results, "grid": grid,
               "demo": demo}
     for name, make in makers.items():
         body = make()
