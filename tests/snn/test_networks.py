@@ -152,3 +152,29 @@ def test_a_robot_alone_still_sees_its_goal(batch, neuron):
     with torch.no_grad():
         a, b = net(left, humans * 0, alone), net(right, humans * 0, alone)
     assert (a - b).abs().max() > 1e-3
+
+
+@pytest.mark.parametrize("stateless", [True, False])
+def test_a_cuba_san_with_decays_of_one_reads_each_bin_alone(stateless):
+    """With ``current_decay = voltage_decay = 1`` nothing is carried from bin to bin: the
+    output for a bin is that bin's alone, whatever the other humans' bins hold (with the
+    paper's decays it is not; docs/training.md)."""
+    from dataclasses import replace
+
+    from sinrl.snn.networks import SpikingActorNetwork
+
+    san = PAPER_PARAMS["cuba"]["san"]
+    if stateless:
+        san = replace(san, current_decay=1.0, voltage_decay=1.0)
+    torch.manual_seed(0)
+    net = SpikingActorNetwork(16, SNNConfig(neuron="cuba", graded_spike=True, san=san))
+    x = torch.rand(8, 16, 6) * 3
+    delay = 2  # two CUBA dense blocks before the readout
+    with torch.no_grad():
+        full = net(x)
+        for t in range(4):
+            alone = torch.zeros_like(x)
+            alone[..., t] = x[..., t]
+            same = torch.allclose(net(alone)[..., t + delay], full[..., t + delay], atol=1e-6)
+            assert same == stateless or t == 0
+

@@ -13,8 +13,10 @@ import pytest
 import torch
 
 from sinrl.cli import main
-from sinrl.envs.observation import ROBOT_FEATURES
+from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig
 from sinrl.files import write_json
+from sinrl.snn.config import PAPER_PARAMS, SNNConfig
+from sinrl.snn.networks import SpikingActor
 from sinrl.train import (
     APPROACHES,
     Approach,
@@ -26,6 +28,7 @@ from sinrl.train import (
     unregister,
     untrained,
 )
+from sinrl.train.algorithms import get_algorithm
 
 
 def test_the_built_in_approaches_are_registered_with_what_they_can_do():
@@ -114,3 +117,14 @@ def test_a_registered_approach_trains_evaluates_and_reports(toy, tmp_path):
         main(["energy", "--model", str(run), "--scenario", "random", "--episodes", "1",
               "--out", str(tmp_path / "energy")])
     assert exit_.value.code == 2  # no energy estimate declared: a one-line error
+
+
+def test_the_cuba_approach_trains_the_network_that_can_turn():
+    """Spiking-PPO-CUBA's network (docs/training.md): graded spikes, a stateless SAN and
+    readout, and its actor's output for a bin is that bin's alone."""
+    config = SNNConfig.from_dict(get_algorithm("spiking-ppo-cuba").policy_kwargs["snn_config"])
+    assert config.neuron == "cuba" and config.graded_spike
+    assert (config.san.current_decay, config.san.voltage_decay) == (1.0, 1.0)
+    assert config.sfe.current_decay == PAPER_PARAMS["cuba"]["sfe"].current_decay
+    net = SpikingActor(6, ObservationConfig().human_features, config)
+    assert net.san.blocks[-1].current_decay == net.san.blocks[-1].voltage_decay == 4096

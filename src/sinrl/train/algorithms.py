@@ -22,7 +22,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 
 from sinrl.configs import check_choice, check_keys, check_range, check_types, describe, fits
 from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
-from sinrl.snn.config import SNNConfig
+from sinrl.snn.config import PAPER_PARAMS, SNNConfig
 
 #: the training distribution of the PPO approaches (PD, ``docs/generalization.md``): half of
 #: the episodes are the scenario's own, the other half vary what the generalization suite
@@ -32,6 +32,17 @@ from sinrl.snn.config import SNNConfig
 #: goal behind on two of five seeds)
 NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589793],
               "human_speed": [0.5, 1.3], "standing": 0.2, "alone": 0.25}
+
+#: Spiking-PPO-CUBA's network (PD, ``docs/training.md``, "Why the imitated CUBA cannot
+#: turn"): graded spikes (the actor's gradient reaches the SFE), thresholds of 1/16 (a
+#: graded spike's jump at the threshold moves the action less: PPO's KL per update 0.023
+#: against 0.054 at the paper's), and a SAN and readout with decays of 1 (nothing carried from
+#: one human's bin to the next, so the goal's signal does not grow with the crowd); the SFE
+#: keeps the paper's decays
+CUBA_SNN = {"neuron": "cuba", "fixed_point": True, "graded_spike": True,
+            "sfe": asdict(replace(PAPER_PARAMS["cuba"]["sfe"], threshold=1 / 16)),
+            "san": asdict(replace(PAPER_PARAMS["cuba"]["san"], threshold=1 / 16,
+                                  current_decay=1.0, voltage_decay=1.0))}
 
 #: the action's size (speed, turn), and what one run may ask of this machine's memory
 ACTION_DIM = 2
@@ -125,8 +136,7 @@ ALGORITHMS = {
         PPOConfig(), spiking=True, imitation=IMITATION),
     "spiking-ppo-cuba": Algorithm(
         "spiking-ppo-cuba", "PPO with a CUBA-LIF spiking actor and an ANN critic",
-        SpikingActorCriticPolicy, {"snn_config": {"neuron": "cuba", "fixed_point": True},
-                                   "critic_arch": [128, 128]},
+        SpikingActorCriticPolicy, {"snn_config": CUBA_SNN, "critic_arch": [128, 128]},
         PPOConfig(learning_rate=9e-5, n_steps=128), spiking=True, imitation=IMITATION),
     "si-ppo": Algorithm(
         "si-ppo", "SI-PPO: PPO with an LSTM over the agents and tanh MLP heads",
