@@ -48,18 +48,19 @@ def rows(root: Path) -> list[dict]:
     return found
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("root")
     p.add_argument("--out")
-    args = p.parse_args()
+    args = p.parse_args(argv)
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=FIELDS)
     writer.writeheader()
     writer.writerows(rows(Path(args.root)))
     if args.out:
         Path(args.out).write_text(buffer.getvalue())
-    print(buffer.getvalue(), end="")
+    else:
+        print(buffer.getvalue(), end="")
 
 
 if __name__ == "__main__":

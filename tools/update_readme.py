@@ -340,6 +340,10 @@ def main() -> None:
         if body is not None:
             text = replace(text, name, body)
     readme.write_text(text)
+    if (ROOT / "docs/grid").is_dir():  # every kept run, from its own files
+        from list_runs import main as list_runs
+
+        list_runs([str(ROOT / "docs/grid"), "--out", str(ROOT / "docs/grid_runs.csv")])
 
 
 if __name__ == "__main__":
