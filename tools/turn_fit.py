@@ -20,14 +20,16 @@ import time
 
 import torch
 
+from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig
 from sinrl.snn.config import SNNConfig
 from sinrl.snn.networks import SpikingActor
 
-HUMAN_FEATURES = 17  # 2 + 5 (k + 1) with the default history k = 2
+HUMAN_FEATURES = ObservationConfig().human_features  # the default observation's
 
 
 def batch(size: int, humans: int, gen: torch.Generator):
-    """``(robot (B, 6), humans (B, H, 17), mask (B, H), target (B, 2))``."""
+    """``(robot (B, 6), humans (B, H, F), mask (B, H), target (B, 2))`` in the
+    observation's layout (``sinrl.envs.observation``)."""
     def uniform(*shape):
         return torch.rand(*shape, generator=gen)
     bearing = (uniform(size) * 2 - 1) * math.pi
@@ -58,7 +60,7 @@ def main() -> None:
     gen = torch.Generator().manual_seed(args.seed)
     config = SNNConfig.from_dict({"neuron": args.neuron, **(
         {"graded_spike": True} if args.neuron == "cuba" else {}), **json.loads(args.snn)})
-    net = SpikingActor(6, HUMAN_FEATURES, config)
+    net = SpikingActor(ROBOT_FEATURES, HUMAN_FEATURES, config)
     opt = torch.optim.Adam(net.parameters(), lr=args.lr)
     start = time.perf_counter()
     for step in range(args.steps + 1):

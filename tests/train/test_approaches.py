@@ -120,8 +120,8 @@ def test_a_registered_approach_trains_evaluates_and_reports(toy, tmp_path):
 
 
 def test_the_cuba_approach_trains_the_network_that_can_turn():
-    """Spiking-PPO-CUBA's network (docs/training.md): graded spikes, a stateless SAN and
-    readout, and its actor's output for a bin is that bin's alone."""
+    """Spiking-PPO-CUBA's network (docs/training.md): graded spikes, the SFE with the paper's
+    decays, a SAN and readout with decays of 1 (tests/snn: such a SAN reads each bin alone)."""
     config = SNNConfig.from_dict(get_algorithm("spiking-ppo-cuba").policy_kwargs["snn_config"])
     assert config.neuron == "cuba" and config.graded_spike
     assert (config.san.current_decay, config.san.voltage_decay) == (1.0, 1.0)

@@ -52,8 +52,8 @@ def main() -> None:
     policy = load_policy(args.model)
     args.out.mkdir(parents=True, exist_ok=True)
     net = load_netx(export_netx(policy, args.out / "policy.net", force=True))
-    if policy.spec["algo"] == "spiking-ppo-cuba":
-        export_nir(policy, args.out / "policy.nir", force=True)
+    if policy.spec["algo"] == "spiking-ppo-cuba" and not net.layers[0].graded:
+        export_nir(policy, args.out / "policy.nir", force=True)  # NIR spikes are binary
     obs = observations(policy, args.observations)
     with torch.no_grad(), frozen_weights(policy):
         means = policy.get_distribution(torch.as_tensor(obs)).distribution.mean.numpy()
@@ -62,10 +62,8 @@ def main() -> None:
     assert np.array_equal(sim_means, means) and np.array_equal(sim_events, events)
     x, n_valid, processed = input_bins(net.meta, obs)
     stream = host_input(net, obs)[0][-1]
-    if net.neuron == "sd":
+    if net.neuron == "sd" or net.layers[0].graded:
         stream = stream * STATE_SCALE
-    elif net.layers[0].graded:
-        raise SystemExit("graded CUBA spikes: streaming them to Lava is not supported yet")
     np.savez(args.out / "reference.npz", observations=obs, inputs=x.transpose(1, 0, 2),
              stream=np.rint(stream).astype(np.int64).transpose(1, 0, 2),
              n_valid=n_valid, processed=processed, means=means, events=events,

@@ -35,10 +35,10 @@ NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589
 
 #: Spiking-PPO-CUBA's network (PD, ``docs/training.md``, "Why the imitated CUBA cannot
 #: turn"): graded spikes (the actor's gradient reaches the SFE), thresholds of 1/16 (a
-#: graded spike's jump at the threshold moves the action less: PPO's KL per update 0.023
-#: against 0.054 at the paper's), and a SAN and readout with decays of 1 (nothing carried from
-#: one human's bin to the next, so the goal's signal does not grow with the crowd); the SFE
-#: keeps the paper's decays
+#: graded spike's jump at the threshold moves the action less: PPO's median KL per update
+#: 0.011, SD's, against 0.037-0.047 at 0.93), and a SAN and readout with decays of 1 (nothing
+#: carried from one human's bin to the next, so the goal's signal does not grow with the
+#: crowd); the SFE keeps the paper's decays
 CUBA_SNN = {"neuron": "cuba", "fixed_point": True, "graded_spike": True,
             "sfe": asdict(replace(PAPER_PARAMS["cuba"]["sfe"], threshold=1 / 16)),
             "san": asdict(replace(PAPER_PARAMS["cuba"]["san"], threshold=1 / 16,
