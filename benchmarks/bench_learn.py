@@ -7,15 +7,16 @@ distribution, its PPO hyperparameters) in ``--runs DIR/<approach>/circle_crossin
 single-threaded runs at a time; a run already there is resumed or, when finished, only read
 again, so the benchmark continues where it stopped. The rate is the training curve's
 ``goal_rate``: the last 100 (stochastic) training episodes, of the training distribution.
-Wall-clock is the curve's ``wall_time_s``: the PPO phase, after the imitation.
+Wall-clock is the PPO phase's time up to that row, after the imitation, summed over resumes
+(``spent_s`` of :func:`sinrl.train.callbacks.read_curve`); rows a resume re-did are left out
+of the steps. Runs trained two at a time share the two cores, as the grid's do.
 
-    python benchmarks/bench_learn.py [--steps N] [--seeds 0-2] [--algos A B] [--runs DIR]
+    python benchmarks/bench_learn.py [--steps N] [--seeds K-L] [--algos A B] [--runs DIR]
                                      [--jobs 2] [--json] [--out FILE]
 """
 
 from __future__ import annotations
 
-import csv
 import os
 import subprocess
 import sys
@@ -23,6 +24,9 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from common import emit, parser
+
+from sinrl.train import parse_seeds
+from sinrl.train.callbacks import read_curve
 
 ALGOS = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo")
 LEVELS = (90.0, 95.0)
@@ -41,13 +45,20 @@ def train(algo: str, seed: int, steps: int, folder: Path) -> None:
 
 def first_reach(curve: Path) -> dict[str, dict[str, float] | None]:
     """``{level: {"env_steps", "wall_s"}}`` of the first curve row at or above each level."""
-    rows = list(csv.DictReader(curve.open()))
+    columns = read_curve(curve)
     found: dict[str, dict[str, float] | None] = {}
     for level in LEVELS:
-        hit = next((r for r in rows if 100 * float(r["goal_rate"]) >= level), None)
-        found[f"{level:.0f}"] = None if hit is None else {
-            "env_steps": int(hit["timesteps"]), "wall_s": float(hit["wall_time_s"])}
+        hits = (100 * columns["goal_rate"] >= level).nonzero()[0]
+        found[f"{level:.0f}"] = None if not len(hits) else {
+            "env_steps": int(columns["timesteps"][hits[0]]),
+            "wall_s": float(columns["spent_s"][hits[0]])}
     return found
+
+
+def seeds_of(algo: str, seeds: str | None) -> list[int]:
+    """``--seeds`` for every approach, else the grid's: five for Spiking-PPO-SD, three for the
+    others (``tools/readme_runs.sh``)."""
+    return parse_seeds(seeds or ("0-4" if algo == "spiking-ppo-sd" else "0-2"))
 
 
 def markdown(result: dict) -> str:
@@ -67,23 +78,22 @@ def markdown(result: dict) -> str:
 def main() -> None:
     p = parser(__doc__)
     p.add_argument("--steps", type=int, default=4_000_000)
-    p.add_argument("--seeds", default="0-2")
+    p.add_argument("--seeds", default=None, help="default: SD 0-4, the others 0-2")
     p.add_argument("--algos", nargs="+", default=list(ALGOS))
     p.add_argument("--runs", default="runs/grid")
     p.add_argument("--jobs", type=int, default=2)
     args = p.parse_args()
-    from sinrl.train import parse_seeds
-
     jobs = [(a, s, Path(args.runs) / a / "circle_crossing" / f"seed_{s}") for a in args.algos
-            for s in parse_seeds(args.seeds)]
+            for s in seeds_of(a, args.seeds)]
     with ThreadPoolExecutor(args.jobs) as pool:
         list(pool.map(lambda job: train(job[0], job[1], args.steps, job[2]), jobs))
     runs = []
     for algo, seed, folder in jobs:
         curve = folder / "training_curve.csv"
-        last = list(csv.DictReader(curve.open()))[-1]
-        runs.append({"algo": algo, "seed": seed, "steps": int(last["timesteps"]),
-                     "final_goal": 100 * float(last["goal_rate"]), "reach": first_reach(curve)})
+        columns = read_curve(curve)
+        runs.append({"algo": algo, "seed": seed, "steps": int(columns["timesteps"][-1]),
+                     "final_goal": 100 * float(columns["goal_rate"][-1]),
+                     "reach": first_reach(curve)})
     result = {"scenario": "circle_crossing", "awareness": "mixed", "levels": list(LEVELS),
               "runs": runs}
     print(markdown(result))

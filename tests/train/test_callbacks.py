@@ -43,3 +43,14 @@ def test_wall_time_sums_the_segments_of_curves_that_restarted_their_clock(tmp_pa
     assert wall_time(path) == pytest.approx(18.0)
     _write(path, [(1000, 10, 5.0), (2000, 20, 10.0)])
     assert wall_time(path) == pytest.approx(10.0)
+
+
+def test_spent_time_at_each_row_counts_the_work_a_resume_redid(tmp_path):
+    path = tmp_path / "training_curve.csv"
+    # killed at 3000 steps (15 s), resumed from 2000 with a clock that restarted at 0
+    _write(path, [(1000, 10, 5.0), (2000, 20, 10.0), (3000, 30, 15.0), (2500, 25, 3.0),
+                  (3000, 30, 6.0)])
+    curve = read_curve(path)
+    assert list(curve["timesteps"]) == [1000, 2000, 2500, 3000]
+    assert list(curve["spent_s"]) == pytest.approx([5.0, 10.0, 18.0, 21.0])
+    assert wall_time(path) == pytest.approx(21.0)

@@ -39,23 +39,30 @@ def lineage(rows: list[dict[str, float]]) -> list[dict[str, float]]:
     return kept
 
 
+def with_spent(rows: list[dict[str, float]]) -> list[dict[str, float]]:
+    """``rows`` with ``spent_s``: the seconds of training up to each row over every resume
+    (also the work a resume re-did). A segment starts where ``wall_time_s`` falls, as it did
+    at each resume in curves written before the wall time was carried over."""
+    total, last, out = 0.0, 0.0, []
+    for r in rows:
+        if r["wall_time_s"] < last:
+            total += last
+        last = r["wall_time_s"]
+        out.append({**r, "spent_s": total + last})
+    return out
+
+
 def read_curve(path: str | Path) -> dict[str, np.ndarray]:
     """Columns of a ``training_curve.csv`` as float arrays, steps increasing
-    (:func:`lineage`)."""
-    rows = lineage(_rows(path))
+    (:func:`lineage`), with ``spent_s`` (:func:`with_spent`)."""
+    rows = lineage(with_spent(_rows(path)))
     return {k: np.array([r[k] for r in rows]) for k in (rows[0] if rows else {})}
 
 
 def wall_time(path: str | Path) -> float:
-    """Seconds of training a curve records, over every resume (also the work a resume
-    re-did): the sum of each segment's last ``wall_time_s``; a segment starts where the
-    wall time falls, as it did in curves written before it was carried over a resume."""
-    total, last = 0.0, 0.0
-    for r in _rows(path):
-        if r["wall_time_s"] < last:
-            total += last
-        last = r["wall_time_s"]
-    return total + last
+    """Seconds of training a curve records, over every resume (:func:`with_spent`)."""
+    rows = with_spent(_rows(path))
+    return rows[-1]["spent_s"] if rows else 0.0
 
 
 def _resumed_from(path: Path, start: int) -> tuple[float, int]:
