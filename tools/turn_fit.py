@@ -4,8 +4,9 @@ A supervised probe of the network alone, no simulator: random robot observations
 any bearing, 4 m at most), up to ``--humans`` random human slots (features uniform in [-2, 2],
 a random count per sample, 0 to all), and a target that depends on the robot only: turn
 ``clip(bearing / 45°, -1, 1)``, speed ``max(cos(bearing), 0)``. Adam, MSE, batches of 256;
-every 500 steps the error on robots alone. A network whose state carries over the human
-bins must keep the goal's signal as the crowd grows; docs/training.md has the measurements.
+every 500 steps the error on robots alone and on robots among ``--humans`` humans. A
+network whose state carries over the human bins must keep the goal's signal as the crowd
+grows; docs/training.md has the measurements.
 
     python tools/turn_fit.py cuba --humans 8 --steps 1000
     python tools/turn_fit.py cuba --humans 8 --snn '{"san": {"threshold": 0.93, ...}}'
@@ -27,9 +28,9 @@ from sinrl.snn.networks import SpikingActor
 HUMAN_FEATURES = ObservationConfig().human_features  # the default observation's
 
 
-def batch(size: int, humans: int, gen: torch.Generator):
+def batch(size: int, humans: int, gen: torch.Generator, full: bool = False):
     """``(robot (B, 6), humans (B, H, F), mask (B, H), target (B, 2))`` in the
-    observation's layout (``sinrl.envs.observation``)."""
+    observation's layout (``sinrl.envs.observation``); ``full``: every slot holds a human."""
     def uniform(*shape):
         return torch.rand(*shape, generator=gen)
     bearing = (uniform(size) * 2 - 1) * math.pi
@@ -38,7 +39,8 @@ def batch(size: int, humans: int, gen: torch.Generator):
                          (uniform(size) * 2 - 1) * math.pi, torch.ones(size),
                          0.3 * torch.ones(size)], 1)
     slots = max(humans, 1)
-    count = torch.randint(0, humans + 1, (size,), generator=gen)
+    count = torch.full((size,), humans) if full else torch.randint(0, humans + 1, (size,),
+                                                                   generator=gen)
     mask = (torch.arange(slots)[None] < count[:, None]).float()
     crowd = (uniform(size, slots, HUMAN_FEATURES) * 2 - 1) * 2 * mask[:, :, None]
     target = torch.stack([torch.cos(bearing).clamp(min=0),
@@ -69,9 +71,11 @@ def main() -> None:
                 robot, crowd, mask, target = batch(2048, 0, gen)
                 out = net(robot, crowd, mask)
                 err = ((out - target) ** 2).mean(0)
+                robot, crowd, mask, target = batch(2048, args.humans, gen, full=True)
+                among = ((net(robot, crowd, mask) - target) ** 2).mean(0)
             print(f"step {step}: alone MSE speed {err[0]:.3f} turn {err[1]:.3f}, "
-                  f"turn std {out[:, 1].std():.2f} ({time.perf_counter() - start:.0f} s)",
-                  flush=True)
+                  f"turn std {out[:, 1].std():.2f}; among {args.humans} humans turn "
+                  f"{among[1]:.3f} ({time.perf_counter() - start:.0f} s)", flush=True)
         robot, crowd, mask, target = batch(256, args.humans, gen)
         loss = ((net(robot, crowd, mask) - target) ** 2).mean()
         opt.zero_grad()
