@@ -120,11 +120,31 @@ def test_a_registered_approach_trains_evaluates_and_reports(toy, tmp_path):
 
 
 def test_the_cuba_approach_trains_the_network_that_can_turn():
-    """Spiking-PPO-CUBA's network (docs/training.md): graded spikes, the SFE with the paper's
-    decays, a SAN and readout with decays of 1 (tests/snn: such a SAN reads each bin alone)."""
+    """Spiking-PPO-CUBA's network (docs/training.md): graded spikes and decays of 1 in every
+    layer (tests/snn: such a layer reads each bin alone)."""
     config = SNNConfig.from_dict(get_algorithm("spiking-ppo-cuba").policy_kwargs["snn_config"])
     assert config.neuron == "cuba" and config.graded_spike
-    assert (config.san.current_decay, config.san.voltage_decay) == (1.0, 1.0)
-    assert config.sfe.current_decay == PAPER_PARAMS["cuba"]["sfe"].current_decay
+    for layer in (config.sfe, config.san):
+        assert (layer.current_decay, layer.voltage_decay) == (1.0, 1.0)
     net = SpikingActor(6, ObservationConfig().human_features, config)
     assert net.san.blocks[-1].current_decay == net.san.blocks[-1].voltage_decay == 4096
+
+
+@pytest.mark.parametrize("approach", [True, False])
+def test_the_cuba_approach_passes_the_gradient_of_its_graded_forward(approach):
+    """A graded spike is ``v H(v - theta)``: slope 1 where the unit fires, 0 where it is
+    silent. The approach's surrogate passes that slope above the threshold and almost nothing
+    a few thresholds below it; lava-dl's surrogate with the paper's parameters passes about a
+    quarter to a firing unit and nearly as much to a silent one, and PPO made such a policy
+    worse (docs/training.md)."""
+    from sinrl.snn.neurons import CubaNeuron
+
+    params = SNNConfig.from_dict(get_algorithm("spiking-ppo-cuba").policy_kwargs[
+        "snn_config"]).san if approach else PAPER_PARAMS["cuba"]["san"]
+    neuron = CubaNeuron(threshold=1 / 16, current_decay=1.0, voltage_decay=1.0,
+                        tau_grad=params.tau_grad, scale_grad=params.scale_grad,
+                        graded_spike=True, quantized=False)
+    voltage = torch.tensor([0.5, -0.25], requires_grad=True)  # firing; four thresholds below
+    neuron.spike(voltage).sum().backward()
+    firing, silent = voltage.grad.tolist()
+    assert (abs(firing - 1.0) < 1e-6 and silent < 0.01) == approach

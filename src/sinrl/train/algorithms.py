@@ -33,16 +33,20 @@ from sinrl.snn.config import PAPER_PARAMS, SNNConfig
 NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589793],
               "human_speed": [0.5, 1.3], "standing": 0.2, "alone": 0.25}
 
-#: Spiking-PPO-CUBA's network (PD, ``docs/training.md``, "Why the imitated CUBA cannot
-#: turn"): graded spikes (the actor's gradient reaches the SFE), thresholds of 1/16 (a
-#: graded spike's jump at the threshold moves the action less: PPO's median KL per update
-#: 0.011, SD's, against 0.037-0.047 at 0.93), and a SAN and readout with decays of 1 (nothing
-#: carried from one human's bin to the next, so the goal's signal does not grow with the
-#: crowd); the SFE keeps the paper's decays
+#: Spiking-PPO-CUBA's network (PD, ``docs/training.md``, "The CUBA network that PPO
+#: improves"): graded spikes (the actor's gradient reaches the SFE), thresholds of 1/16,
+#: decays of 1 in every layer (no current or voltage carried from one human's bin to the
+#: next: with the paper's decays the goal's signal, repeated in every bin, grows with the
+#: crowd, and the policy cannot turn toward its goal among humans), and a surrogate with the
+#: slope of the graded forward ``v H(v - theta)``: 1 above the threshold (``scale_grad`` 10,
+#: as lava-dl scales it by 0.1) and falling within one threshold below it (``tau_grad``
+#: 0.01, as lava-dl widens it by 100 theta); with lava-dl's surrogate a silent unit passes
+#: nearly as much gradient as a firing one and PPO made the policy worse
+CUBA_LAYER = {"threshold": 1 / 16, "current_decay": 1.0, "voltage_decay": 1.0,
+                  "scale_grad": 10.0, "tau_grad": 0.01}
 CUBA_SNN = {"neuron": "cuba", "fixed_point": True, "graded_spike": True,
-            "sfe": asdict(replace(PAPER_PARAMS["cuba"]["sfe"], threshold=1 / 16)),
-            "san": asdict(replace(PAPER_PARAMS["cuba"]["san"], threshold=1 / 16,
-                                  current_decay=1.0, voltage_decay=1.0))}
+            "sfe": asdict(replace(PAPER_PARAMS["cuba"]["sfe"], **CUBA_LAYER)),
+            "san": asdict(replace(PAPER_PARAMS["cuba"]["san"], **CUBA_LAYER))}
 
 #: the action's size (speed, turn), and what one run may ask of this machine's memory
 ACTION_DIM = 2
@@ -137,7 +141,9 @@ ALGORITHMS = {
     "spiking-ppo-cuba": Algorithm(
         "spiking-ppo-cuba", "PPO with a CUBA-LIF spiking actor and an ANN critic",
         SpikingActorCriticPolicy, {"snn_config": CUBA_SNN, "critic_arch": [128, 128]},
-        PPOConfig(learning_rate=9e-5, n_steps=128), spiking=True, imitation=IMITATION),
+        # SD's PPO settings: with the paper's CUBA ones (9e-5, 128 steps per env) no CUBA
+        # network climbed (docs/training.md)
+        PPOConfig(), spiking=True, imitation=IMITATION),
     "si-ppo": Algorithm(
         "si-ppo", "SI-PPO: PPO with an LSTM over the agents and tanh MLP heads",
         SIPPOPolicy, {"lstm_hidden": 128, "net_arch": {"pi": [128, 128], "vf": [128, 128]}},
