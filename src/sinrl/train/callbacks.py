@@ -43,6 +43,8 @@ def with_spent(rows: list[dict[str, float]]) -> list[dict[str, float]]:
     """``rows`` with ``spent_s``: the seconds of training up to each row over every resume
     (also the work a resume re-did). A segment starts where ``wall_time_s`` falls, as it did
     at each resume in curves written before the wall time was carried over."""
+    if not rows or "wall_time_s" not in rows[0]:  # a curve without times has none to add
+        return rows
     total, last, out = 0.0, 0.0, []
     for r in rows:
         if r["wall_time_s"] < last:
@@ -62,7 +64,7 @@ def read_curve(path: str | Path) -> dict[str, np.ndarray]:
 def wall_time(path: str | Path) -> float:
     """Seconds of training a curve records, over every resume (:func:`with_spent`)."""
     rows = with_spent(_rows(path))
-    return rows[-1]["spent_s"] if rows else 0.0
+    return rows[-1].get("spent_s", 0.0) if rows else 0.0
 
 
 def _resumed_from(path: Path, start: int) -> tuple[float, int]:
