@@ -43,9 +43,9 @@ def train(algo: str, seed: int, steps: int, folder: Path) -> None:
                    check=True, env=env, stdout=subprocess.DEVNULL)
 
 
-def first_reach(curve: Path) -> dict[str, dict[str, float] | None]:
-    """``{level: {"env_steps", "wall_s"}}`` of the first curve row at or above each level."""
-    columns = read_curve(curve)
+def first_reach(columns: dict) -> dict[str, dict[str, float] | None]:
+    """``{level: {"env_steps", "wall_s"}}`` of the first row of a curve's columns
+    (:func:`~sinrl.train.callbacks.read_curve`) at or above each level."""
     found: dict[str, dict[str, float] | None] = {}
     for level in LEVELS:
         hits = (100 * columns["goal_rate"] >= level).nonzero()[0]
@@ -89,11 +89,10 @@ def main() -> None:
         list(pool.map(lambda job: train(job[0], job[1], args.steps, job[2]), jobs))
     runs = []
     for algo, seed, folder in jobs:
-        curve = folder / "training_curve.csv"
-        columns = read_curve(curve)
+        columns = read_curve(folder / "training_curve.csv")
         runs.append({"algo": algo, "seed": seed, "steps": int(columns["timesteps"][-1]),
                      "final_goal": 100 * float(columns["goal_rate"][-1]),
-                     "reach": first_reach(curve)})
+                     "reach": first_reach(columns)})
     result = {"scenario": "circle_crossing", "awareness": "mixed", "levels": list(LEVELS),
               "runs": runs}
     print(markdown(result))

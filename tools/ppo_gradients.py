@@ -1,6 +1,6 @@
 """Where PPO's gradients go in a trained run: per parameter, the norm of the policy loss's
 and of the value loss's gradient on minibatches of one fresh rollout of the run's last
-checkpoint (docs/training.md, "The surrogate gradient of a graded CUBA spike").
+checkpoint (docs/training.md, "PPO on the CUBA networks").
 
     python tools/ppo_gradients.py RUN [--batches 8] [--scale-grad S --tau-grad T]
 
@@ -40,12 +40,16 @@ def _norm(params) -> float:
 
 
 def measure(run: Path, batches: int, surrogate: tuple[float, float] | None) -> dict:
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp:  # the model writes its TensorBoard log there
         copy = Path(tmp) / "run"
         shutil.copytree(run, copy, ignore=shutil.ignore_patterns("tb", "eval*"))
         config = json.loads((copy / "config.json").read_text())
         config["steps"] = 10 ** 9  # resume accepts any checkpoint below it
         model, _ = build_model(config, copy, resume=True)
+        return _gradients(model, batches, surrogate)
+
+
+def _gradients(model, batches: int, surrogate: tuple[float, float] | None) -> dict:
     policy = model.policy
     if surrogate is not None:
         for module in policy.modules():

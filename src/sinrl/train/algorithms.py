@@ -22,7 +22,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 
 from sinrl.configs import check_choice, check_keys, check_range, check_types, describe, fits
 from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
-from sinrl.snn.config import PAPER_PARAMS, SNNConfig
+from sinrl.snn.config import SNNConfig
 
 #: the training distribution of the PPO approaches (PD, ``docs/generalization.md``): half of
 #: the episodes are the scenario's own, the other half vary what the generalization suite
@@ -42,11 +42,10 @@ NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589
 #: as lava-dl scales it by 0.1) and falling within one threshold below it (``tau_grad``
 #: 0.01, as lava-dl widens it by 100 theta); with lava-dl's surrogate a silent unit passes
 #: nearly as much gradient as a firing one and PPO made the policy worse
-CUBA_LAYER = {"threshold": 1 / 16, "current_decay": 1.0, "voltage_decay": 1.0,
-                  "scale_grad": 10.0, "tau_grad": 0.01}
+CUBA_LAYER = {"threshold": 1 / 16, "tau_grad": 0.01, "scale_grad": 10.0, "current_decay": 1.0,
+              "voltage_decay": 1.0}
 CUBA_SNN = {"neuron": "cuba", "fixed_point": True, "graded_spike": True,
-            "sfe": asdict(replace(PAPER_PARAMS["cuba"]["sfe"], **CUBA_LAYER)),
-            "san": asdict(replace(PAPER_PARAMS["cuba"]["san"], **CUBA_LAYER))}
+            "sfe": dict(CUBA_LAYER), "san": dict(CUBA_LAYER)}
 
 #: the action's size (speed, turn), and what one run may ask of this machine's memory
 ACTION_DIM = 2
