@@ -12,7 +12,7 @@
 # (docs/generalization.md); SARL: 3,000 imitation episodes + SARL_STEPS RL steps. JOBS
 # trainings run at once, each on one thread (two single-threaded runs on two cores beat one
 # two-threaded run). Runs resume from their checkpoints and finished ones are skipped: rerun
-# to continue. The run folders: runs/grid/APPROACH/SCENARIO/seed_K.
+# to continue (a run stopped before its first checkpoint starts again). The run folders: runs/grid/APPROACH/SCENARIO/seed_K.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
@@ -22,6 +22,7 @@ SCENARIOS=${SCENARIOS:-circle_crossing}
 SD_SEEDS=${SD_SEEDS:-0 1 2 3 4}
 SEEDS=${SEEDS:-0 1 2}
 JOBS=${JOBS:-2}
+REPORT=${REPORT:-1}  # REPORT=0: train only (the report waits for the whole grid)
 jobs=()
 for sc in $SCENARIOS; do
   for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do
@@ -31,7 +32,7 @@ for sc in $SCENARIOS; do
     for s in $seeds; do
       run="runs/grid/$a/$sc/seed_$s"
       [ -f "$run/policy.json" ] && continue
-      resume=""; [ -d "$run/checkpoints" ] && resume="--resume"
+      resume=""; [ -f "$run/config.json" ] && resume="--resume"
       jobs+=("$SINRL train --algo $a --scenario $sc --seed $s --steps $steps --out $run $resume --no-progress")
     done
   done
@@ -39,4 +40,4 @@ done
 if [ ${#jobs[@]} -gt 0 ]; then
   printf '%s\n' "${jobs[@]}" | NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 xargs -P "$JOBS" -I{} sh -c '{} > /dev/null'
 fi
-$SINRL report runs/grid --out runs/grid_report --no-progress
+if [ "$REPORT" = 1 ]; then $SINRL report runs/grid --out runs/grid_report --no-progress; fi

@@ -89,6 +89,21 @@ def test_resume_without_checkpoint_fails(tmp_path):
         train_run(config, tmp_path / "empty", resume=True, progress=False)
 
 
+def test_resume_before_the_first_checkpoint_starts_over(tmp_path):
+    """A run killed before its first checkpoint left only its config.json: --resume trains
+    it from step 0 and gives the run an uninterrupted training gives."""
+    whole = small_run(tmp_path / "whole", "spiking-ppo-sd", steps=256)
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", SMALL)
+    killed = tmp_path / "killed"
+    killed.mkdir()
+    (killed / "config.json").write_text((whole / "config.json").read_text())
+    small_run(tmp_path, "spiking-ppo-sd", steps=256, resume=True, out=killed)
+    assert (killed / "model.safetensors").read_bytes() == (whole / "model.safetensors").read_bytes()
+    config["sim"]["n_agents"] = 3
+    with pytest.raises(ValueError, match="settings differ"):
+        train_run(config, killed, resume=True, progress=False)
+
+
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"algo": "dqn"}, r"unknown algo 'dqn'.*spiking-ppo-sd"),
     ({"scenario": "corridor"}, r"unknown scenario 'corridor'"),

@@ -282,11 +282,17 @@ def load_newest(folder: str | Path, modules: dict[str, torch.nn.Module],
                      + "; ".join(reasons or ["there is none"]))
 
 
-def check_resume(out: Path, config: dict[str, Any]) -> Path:
-    """The newest checkpoint of the run in ``out``, after :func:`check_settings`."""
+def check_resume(out: Path, config: dict[str, Any]) -> Path | None:
+    """The newest checkpoint of the run in ``out``, after :func:`check_settings`; ``None``
+    for a run stopped before its first checkpoint (its ``config.json`` is there and agrees:
+    it starts again from step 0, as the same seed gives the same run)."""
     found = latest(out / "checkpoints")
     if found is None:
-        raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'}")
+        if (out / "config.json").is_file():
+            check_settings(out, config)
+            return None
+        raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'} and no "
+                                f"run's config.json in {out}")
     check_settings(out, config, int(PATTERN.fullmatch(found.name).group(1)))
     return found
 
