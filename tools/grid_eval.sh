@@ -6,7 +6,8 @@
 # under `invisible` humans, then `--suite generalization` with 100 episodes per condition;
 # each evaluation's metrics and config are copied to docs/grid/ALGO/SCENARIO/seed_K/eval/
 # (cc_mixed, cc_invisible, suite), after tools/keep_run.sh has copied the run's small files.
-# An unfinished run (no policy.json) is skipped; WAIT=1 waits for it instead.
+# An unfinished run (no policy.json) is skipped; WAIT=1 waits for it instead. SUITE_ONLY=1
+# reruns only the suite (after a change of its conditions) and keeps its two files.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
@@ -18,6 +19,16 @@ for run in "$@"; do
     sleep 30
   done
   out="runs/grid_eval/${run#runs/grid/}"
+  dest="docs/grid/${run#runs/grid/}/eval"
+  if [ "${SUITE_ONLY:-0}" = 1 ]; then
+    $SINRL eval --threads 1 --model "$run" --suite generalization --episodes 100 \
+      --out "$out/suite" --no-progress
+    mkdir -p "$dest"
+    cp "$out/suite/suite.json" "$dest/suite.json"
+    cp "$out/suite/config.json" "$dest/suite.config.json"
+    echo "suite of $run -> $dest"
+    continue
+  fi
   $SINRL eval --threads 1 --model "$run" --scenario circle_crossing --episodes 200 \
     --out "$out/cc_mixed" --no-progress
   $SINRL eval --threads 1 --model "$run" --scenario circle_crossing --awareness invisible \
@@ -25,7 +36,6 @@ for run in "$@"; do
   $SINRL eval --threads 1 --model "$run" --suite generalization --episodes 100 \
     --out "$out/suite" --no-progress
   bash tools/keep_run.sh "$run"
-  dest="docs/grid/${run#runs/grid/}/eval"
   mkdir -p "$dest"
   for name in cc_mixed cc_invisible; do
     cp "$out/$name/metrics.json" "$dest/$name.json"

@@ -13,6 +13,8 @@ made here from a result file, never typed in:
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
 * ``bench_versions``, ``bench_contention`` (in ``docs/threads.md``):
   ``benchmarks/results/bench_versions.json`` and ``bench_contention.json`` (``make bench``).
+* ``grid``: ``docs/grid`` (``tools/grid_table.py``), in the README and in
+  ``docs/generalization.md``.
 * ``calibration``: ``docs/awareness_calibration.json`` (``tools/calibrate_awareness.py``),
   in the README and in ``docs/awareness.md``.
 
@@ -324,6 +326,10 @@ def main() -> None:
     if table is not None:
         doc = ROOT / "docs/awareness.md"
         doc.write_text(replace(doc.read_text(), "calibration", table))
+    body = grid()
+    if body is not None:  # the same table opens docs/generalization.md's measurements
+        doc = ROOT / "docs/generalization.md"
+        doc.write_text(replace(doc.read_text(), "grid", body))
     threads = ROOT / "docs/threads.md"
     for name, make in (("bench_versions", bench_versions),
                        ("bench_contention", bench_contention)):

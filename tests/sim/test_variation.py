@@ -67,9 +67,35 @@ def test_standing_and_speeds():
     assert 0.5 <= lay.v_pref[0] <= 1.0  # the robot keeps its own range
 
 
+def test_humans_standing_on_their_paths_keep_clear_of_the_robots_start_and_goal():
+    rng = np.random.default_rng(6)
+    sim = config(share=1.0, standing=1.0, standing_at="path")
+    moved = 0
+    for _ in range(200):
+        lay = sample_layout(sim, rng)
+        np.testing.assert_array_equal(lay.goal[1:], lay.start[1:])
+        stands = lay.start[1:]
+        for point in (lay.start[0], lay.goal[0]):
+            assert np.linalg.norm(stands - point, axis=1).min() >= sim.min_spacing
+        gaps = np.linalg.norm(stands[:, None] - stands[None], axis=-1)
+        assert gaps[~np.eye(len(stands), dtype=bool)].min() >= sim.min_spacing - 1e-9
+        # each stands on its own crossing path: inside the circle, not only on it
+        moved += int((np.linalg.norm(stands, axis=1) < sim.circle_radius - 0.5).sum())
+    assert moved > 0.5 * 200 * (sim.agents - 1)
+
+
+def test_standing_at_start_is_unchanged_by_the_path_mode():
+    a, b = np.random.default_rng(7), np.random.default_rng(7)
+    one = sample_layout(config(share=1.0, standing=1.0), a)
+    two = sample_layout(config(share=1.0, standing=1.0, standing_at="start"), b)
+    np.testing.assert_array_equal(one.start, two.start)
+    assert a.random() == b.random()
+
+
 @pytest.mark.parametrize("bad", [{"share": 1.5}, {"crowd": (0.5, 0.2)}, {"crowd": (0.0, 2.0)},
                                  {"heading": (0.0, 4.0)}, {"human_speed": (0.0, 1.0)},
-                                 {"standing": -0.1}, {"share": float("nan")}, {"alone": 1.5}])
+                                 {"standing": -0.1}, {"share": float("nan")}, {"alone": 1.5},
+                                 {"standing_at": "goal"}])
 def test_bad_variation_is_refused(bad):
     with pytest.raises(ValueError, match="variation"):
         SimConfig.from_dict({"variation": bad})

@@ -9,7 +9,8 @@ that learned *navigation*, not three layouts, must handle:
 * ``empty_0`` / ``empty_90`` / ``empty_180``: the robot alone (``n_agents = 1``), its initial
   heading turned 0 / 90 / 180 degrees from its goal (the 90 is to either side at random);
 * ``heading_90`` / ``heading_180``: the same turns among the crowd of circle crossing;
-* ``standing``: every human stands still where circle crossing would start it;
+* ``standing``: every human of circle crossing stands still at a random point of its
+  crossing path, in the robot's way but never on its start or goal;
 * ``fast_humans``: humans preferring 1.0-1.5 m/s, faster than the robot (0.5-1.0 m/s);
 * ``dense``: 16 agents on circle crossing, the circle grown to fit them;
 * ``circle_interaction`` / ``random``: the paper's other two scenarios.
@@ -58,7 +59,8 @@ GENERALIZATION = (
     Condition("heading_90", "crowd, 90°", settings=_turn(90)),
     Condition("heading_180", "crowd, 180°", settings=_turn(180)),
     Condition("standing", "standing humans",
-              settings={"variation.share": 1.0, "variation.standing": 1.0}),
+              settings={"variation.share": 1.0, "variation.standing": 1.0,
+                        "variation.standing_at": "path"}),
     Condition("fast_humans", "humans 1.0-1.5 m/s",
               settings={"variation.share": 1.0, "variation.human_speed": [1.0, 1.5]}),
     Condition("dense", "16 agents", settings={"n_agents": 16}, fit_arena=True),

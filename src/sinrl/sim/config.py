@@ -71,6 +71,10 @@ class SfmConfig:
         check_range("sfm.neighbor_dist", self.neighbor_dist, 0.0, low_open=True)
 
 
+#: where a standing human of a varied episode stands (:class:`VariationConfig`)
+STANDING_AT = ("start", "path")
+
+
 @dataclass(frozen=True)
 class VariationConfig:
     """Per-episode changes to a scenario's layout (``docs/generalization.md``).
@@ -86,7 +90,10 @@ class VariationConfig:
       by an angle of magnitude uniform in ``[lo, hi]`` and random sign;
     * ``human_speed``: ``(lo, hi)`` m/s, the humans' preferred speeds (``None``: the
       scenario's ``v_pref_range``);
-    * ``standing``: each present human stands still at its start with this probability;
+    * ``standing``: each present human stands still with this probability, where
+      ``standing_at`` puts it: ``"start"`` (where the scenario starts it) or ``"path"`` (a
+      uniform point of its own start-goal path, ``min_spacing`` from the robot's start and
+      goal and from every other human: in the robot's way, never on its goal);
     * ``alone``: with this probability a varied episode has no human at all (the robot alone;
       otherwise ``crowd`` draws the count). 0 draws no extra random number.
     """
@@ -97,6 +104,7 @@ class VariationConfig:
     human_speed: tuple[float, float] | None = None
     standing: float = 0.0
     alone: float = 0.0
+    standing_at: str = "start"
 
     def __post_init__(self) -> None:
         check_types(self, "sim.variation")
@@ -113,6 +121,7 @@ class VariationConfig:
                                  f"{self.human_speed!r}")
         check_range("variation.standing", self.standing, 0.0, 1.0)
         check_range("variation.alone", self.alone, 0.0, 1.0)
+        check_choice("variation.standing_at", self.standing_at, STANDING_AT)
 
     @property
     def active(self) -> bool:

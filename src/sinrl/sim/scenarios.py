@@ -261,12 +261,14 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
                     float(np.arctan2(to_goal[1], to_goal[0])), np.ones(n, np.bool_))
     variation = config.variation
     if variation.active and rng.random() < variation.share:  # no draw when inactive
-        vary(layout, variation, rng)
+        vary(layout, variation, rng, config.min_spacing)
     return layout
 
 
-def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator) -> None:
-    """Apply one draw of ``variation`` to ``layout`` in place (humans at indices 1..)."""
+def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator,
+         spacing: float = 1.0) -> None:
+    """Apply one draw of ``variation`` to ``layout`` in place (humans at indices 1..;
+    ``spacing``: the scenario's ``min_spacing``, for humans standing on their paths)."""
     n_humans = len(layout.start) - 1
     lo = math.ceil(variation.crowd[0] * n_humans - 1e-9)
     hi = max(math.floor(variation.crowd[1] * n_humans + 1e-9), lo)
@@ -282,10 +284,32 @@ def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator) -
         s_lo, s_hi = variation.human_speed
         layout.v_pref[1:] = s_lo + (s_hi - s_lo) * rng.random(n_humans)
     standing = rng.random(n_humans) < variation.standing
+    if variation.standing_at == "path":  # extra draws in this mode only
+        _stand_on_paths(layout, 1 + np.flatnonzero(standing), spacing, rng)
     layout.goal[1:][standing] = layout.start[1:][standing]
     for k, i in enumerate(np.sort(absent)):
         layout.present[i] = False
         layout.start[i] = layout.goal[i] = (PARK + PARK_SPACING * k, PARK)
+
+
+def _stand_on_paths(layout: Layout, humans: np.ndarray, spacing: float,
+                    rng: np.random.Generator) -> None:
+    """Move each of ``humans`` to a uniform point of its start-goal path, ``spacing`` from
+    the robot's start and goal and from every other human's start (a human with no such
+    point in :data:`MAX_TRIES` draws keeps its start). A human standing on the robot's goal
+    would make the episode unwinnable for any policy: the ORCA robot timed out on 10 % of
+    circle crossing's episodes with every human standing at its start
+    (``docs/generalization.md``)."""
+    for i in humans:
+        keep = np.ones(len(layout.start), np.bool_)
+        keep[[0, i]] = False
+        avoid = np.concatenate([layout.start[0:1], layout.goal[0:1], layout.start[keep]])
+        a, b = layout.start[i].copy(), layout.goal[i]
+        for t in rng.random(MAX_TRIES):
+            point = a + t * (b - a)
+            if np.min(np.sum((avoid - point) ** 2, axis=1)) >= spacing * spacing:
+                layout.start[i] = point
+                break
 
 
 def fitted_arena(config: SimConfig) -> SimConfig:

@@ -75,7 +75,8 @@ class Schedule:
 #: a run saved before it did: a saved run without the key resumes when the new value is this
 ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("imitation", "dagger_rounds"), 0), (("imitation", "dagger_episodes"), 250),
-    (("imitation", "dagger_epochs"), 5), (("sim", "variation", "alone"), 0.0))
+    (("imitation", "dagger_epochs"), 5), (("sim", "variation", "alone"), 0.0),
+    (("sim", "variation", "standing_at"), "start"))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:
