@@ -35,7 +35,7 @@ LEVELS = (90.0, 95.0)
 def train(algo: str, seed: int, steps: int, folder: Path) -> None:
     if (folder / "policy.json").exists():
         return
-    resume = ["--resume"] if (folder / "checkpoints").is_dir() else []
+    resume = ["--resume"] if (folder / "config.json").is_file() else []  # any started run
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     subprocess.run([sys.executable, "-m", "sinrl.cli", "train", "--algo", algo, "--scenario",
                     "circle_crossing", "--seed", str(seed), "--steps", str(steps), "--out",

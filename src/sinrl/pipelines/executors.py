@@ -3,7 +3,7 @@ Ray task per run on a Ray cluster (``ray``).
 
 A :class:`Job` is one run (approach, scenario, seed, steps, settings, folder). Either
 executor skips a job whose folder already holds a finished run (``policy.json``) and resumes
-one that holds checkpoints, so a restarted grid continues where it stopped. On Ray, each job
+one that holds a started run, so a restarted grid continues where it stopped. On Ray, each job
 is a task reserving ``cpus_per_run`` CPUs, which are also the run's thread budget; a task
 whose worker process dies is retried (``max_retries``) and resumes from its last checkpoint.
 The run folders must be on a path every worker sees (one machine, or a shared file system).
@@ -45,13 +45,14 @@ class Job:
 
 
 def run_job(job: Job, threads: int | None = None, progress: bool = False) -> Path:
-    """Train ``job`` into its folder: resumed when it holds checkpoints, else from the start
-    (a partial start without one is deleted first)."""
+    """Train ``job`` into its folder: resumed when it holds a started run (its
+    ``config.json``: from its last checkpoint, inside its imitation, or from step 0 when it
+    stopped before either), else from the start."""
     if job.finished:
         return job.out
     config = resolve_config(job.algo, job.scenario, job.seed, job.steps, job.n_envs,
                             job.human_model, job.overrides, threads)
-    resume = (job.out / "checkpoints").exists()
+    resume = (job.out / "config.json").is_file()
     return train_run(config, job.out, resume=resume, force=not resume, progress=progress,
                      checkpoint_every=job.checkpoint_every)
 
