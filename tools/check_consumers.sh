@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The exported policies in the consumers' own toolchains, each in its own environment
 # (docs/deploy.md). One line per consumer: the agreement with the policy.
-#   bash tools/check_consumers.sh [MODEL_SD] [MODEL_CUBA]     (default: docs/results/...)
+#   bash tools/check_consumers.sh [MODEL_SD] [MODEL_CUBA]
+# (default: docs/results/spiking-ppo-sd and the binary-spike CUBA of tests/export/data)
 # Environments under .consumers/ (built once, kept; delete the folder to rebuild):
 #   lava  Python 3.10 (lava-nc 0.10 / lava-dl 0.6 support only 3.10; lava-dl pins torch 2.3,
 #         whose PyPI build brings CUDA libraries: ~5 GB, kept out of `make test`)
@@ -10,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SD=${1:-docs/results/spiking-ppo-sd}
-CUBA=${2:-docs/results/spiking-ppo-cuba}
+CUBA=${2:-tests/export/data/cuba_binary}  # binary spikes: NIR has no graded CUBA
 COUNT=${COUNT:-200}
 ENVS=.consumers
 PY310=${PY310:-$(command -v python3.10 || echo "$HOME/.pyenv/versions/3.10.13/bin/python")}

@@ -14,10 +14,13 @@ from sinrl.export import export_nir, run_nir, to_nir
 from tests.export.test_netx import policy_means, recorded
 
 RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
+#: a Spiking-PPO-CUBA with binary spikes (the paper's network, December 16): NIR's CubaLIF
+#: has no graded spike, so the graded default has no NIR form (docs/deploy.md)
+BINARY_CUBA = Path(__file__).resolve().parent / "data" / "cuba_binary"
 
 
 def test_the_read_graph_gives_the_policys_actions(tmp_path):
-    policy = load_policy(RESULTS / "spiking-ppo-cuba")
+    policy = load_policy(BINARY_CUBA)
     graph = nir.read(str(export_nir(policy, tmp_path / "policy.nir")))
     kinds = [type(node).__name__ for node in graph.nodes.values()]
     # only nodes snnTorch's and Norse's importers map; the readout is the host's
@@ -41,7 +44,7 @@ def test_sd_has_no_nir_form():
 
 
 def test_graded_spikes_have_no_nir_form():
-    policy = load_policy(RESULTS / "spiking-ppo-cuba")
+    policy = load_policy(BINARY_CUBA)
     for block in policy.features_extractor.sfe.blocks:
         block.neuron.graded_spike = True
     with pytest.raises(ValueError, match="binary spikes.*--format netx"):
