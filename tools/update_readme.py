@@ -81,7 +81,7 @@ def _budget(run: Path) -> str:
     text = f"imitation of {il:,} ORCA episodes + {text}" if il else text
     varied = config.get("sim", {}).get("variation", {}).get("share", 0) > 0
     return text + (" on the training distribution of docs/generalization.md" if varied else
-                   " on the plain scenario (the training of December 16)")
+                   " on the plain scenario")
 
 
 def keep_best(runs: list[dict]) -> dict[str, dict]:
