@@ -20,27 +20,21 @@ for run in "$@"; do
   done
   out="runs/grid_eval/${run#runs/grid/}"
   dest="docs/grid/${run#runs/grid/}/eval"
-  if [ "${SUITE_ONLY:-0}" = 1 ]; then
-    $SINRL eval --threads 1 --model "$run" --suite generalization --episodes 100 \
-      --out "$out/suite" --no-progress
+  if [ "${SUITE_ONLY:-0}" != 1 ]; then
+    $SINRL eval --threads 1 --model "$run" --scenario circle_crossing --episodes 200 \
+      --out "$out/cc_mixed" --no-progress
+    $SINRL eval --threads 1 --model "$run" --scenario circle_crossing --awareness invisible \
+      --episodes 200 --out "$out/cc_invisible" --no-progress
+    bash tools/keep_run.sh "$run"
     mkdir -p "$dest"
-    cp "$out/suite/suite.json" "$dest/suite.json"
-    cp "$out/suite/config.json" "$dest/suite.config.json"
-    echo "suite of $run -> $dest"
-    continue
+    for name in cc_mixed cc_invisible; do
+      cp "$out/$name/metrics.json" "$dest/$name.json"
+      cp "$out/$name/config.json" "$dest/$name.config.json"
+    done
   fi
-  $SINRL eval --threads 1 --model "$run" --scenario circle_crossing --episodes 200 \
-    --out "$out/cc_mixed" --no-progress
-  $SINRL eval --threads 1 --model "$run" --scenario circle_crossing --awareness invisible \
-    --episodes 200 --out "$out/cc_invisible" --no-progress
   $SINRL eval --threads 1 --model "$run" --suite generalization --episodes 100 \
     --out "$out/suite" --no-progress
-  bash tools/keep_run.sh "$run"
   mkdir -p "$dest"
-  for name in cc_mixed cc_invisible; do
-    cp "$out/$name/metrics.json" "$dest/$name.json"
-    cp "$out/$name/config.json" "$dest/$name.config.json"
-  done
   cp "$out/suite/suite.json" "$dest/suite.json"
   cp "$out/suite/config.json" "$dest/suite.config.json"
   echo "evaluated and kept $run -> $dest"

@@ -11,8 +11,9 @@
 # of the cautious ORCA robot + STEPS PPO steps on its training distribution
 # (docs/generalization.md); SARL: 3,000 imitation episodes + SARL_STEPS RL steps. JOBS
 # trainings run at once, each on one thread (two single-threaded runs on two cores beat one
-# two-threaded run). Runs resume from their checkpoints and finished ones are skipped: rerun
-# to continue (a run stopped before its first checkpoint starts again). The run folders: runs/grid/APPROACH/SCENARIO/seed_K.
+# two-threaded run). Started runs resume (a run stopped before its first checkpoint starts
+# again) and finished ones are skipped: rerun to continue. REPORT=0 trains without the
+# report. The run folders: runs/grid/APPROACH/SCENARIO/seed_K.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
@@ -22,7 +23,7 @@ SCENARIOS=${SCENARIOS:-circle_crossing}
 SD_SEEDS=${SD_SEEDS:-0 1 2 3 4}
 SEEDS=${SEEDS:-0 1 2}
 JOBS=${JOBS:-2}
-REPORT=${REPORT:-1}  # REPORT=0: train only (the report waits for the whole grid)
+REPORT=${REPORT:-1}
 jobs=()
 for sc in $SCENARIOS; do
   for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do

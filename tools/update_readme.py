@@ -326,10 +326,10 @@ def main() -> None:
     if table is not None:
         doc = ROOT / "docs/awareness.md"
         doc.write_text(replace(doc.read_text(), "calibration", table))
-    body = grid()
-    if body is not None:  # the same table opens docs/generalization.md's measurements
+    grid_table = grid()
+    if grid_table is not None:  # the same table opens docs/generalization.md's measurements
         doc = ROOT / "docs/generalization.md"
-        doc.write_text(replace(doc.read_text(), "grid", body))
+        doc.write_text(replace(doc.read_text(), "grid", grid_table))
     threads = ROOT / "docs/threads.md"
     for name, make in (("bench_versions", bench_versions),
                        ("bench_contention", bench_contention)):
@@ -339,7 +339,7 @@ def main() -> None:
     makers = {"calibration": calibration, "bench_sim": bench_sim, "bench_snn": bench_snn,
               "bench_train": bench_train, "bench_baselines": bench_baselines,
               "bench_learn": bench_learn,
-              "report_results": report_results, "grid": grid,
+              "report_results": report_results, "grid": lambda: grid_table,
               "demo": demo}
     for name, make in makers.items():
         body = make()

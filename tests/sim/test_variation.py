@@ -84,12 +84,22 @@ def test_humans_standing_on_their_paths_keep_clear_of_the_robots_start_and_goal(
     assert moved > 0.5 * 200 * (sim.agents - 1)
 
 
-def test_standing_at_start_is_unchanged_by_the_path_mode():
-    a, b = np.random.default_rng(7), np.random.default_rng(7)
-    one = sample_layout(config(share=1.0, standing=1.0), a)
-    two = sample_layout(config(share=1.0, standing=1.0, standing_at="start"), b)
-    np.testing.assert_array_equal(one.start, two.start)
-    assert a.random() == b.random()
+def test_standing_on_paths_moves_only_the_standing_humans_that_take_part():
+    """The same draws as standing at the start, then the standing humans present move onto
+    their paths; the robot, the walking and the absent humans are where they were."""
+    common = {"share": 1.0, "crowd": (0.0, 1.0), "standing": 0.5}
+    for seed in range(30):
+        at_start = sample_layout(config(**common), np.random.default_rng(seed))
+        on_path = sample_layout(config(**common, standing_at="path"),
+                                np.random.default_rng(seed))
+        stands = np.all(at_start.goal == at_start.start, axis=1) & at_start.present
+        stands[0] = False
+        for name in ("v_pref", "awareness", "present"):
+            np.testing.assert_array_equal(getattr(on_path, name), getattr(at_start, name))
+        assert on_path.heading == at_start.heading
+        np.testing.assert_array_equal(on_path.start[~stands], at_start.start[~stands])
+        np.testing.assert_array_equal(on_path.goal[~stands], at_start.goal[~stands])
+        np.testing.assert_array_equal(on_path.goal[stands], on_path.start[stands])
 
 
 @pytest.mark.parametrize("bad", [{"share": 1.5}, {"crowd": (0.5, 0.2)}, {"crowd": (0.0, 2.0)},

@@ -266,7 +266,7 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
 
 
 def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator,
-         spacing: float = 1.0) -> None:
+         spacing: float) -> None:
     """Apply one draw of ``variation`` to ``layout`` in place (humans at indices 1..;
     ``spacing``: the scenario's ``min_spacing``, for humans standing on their paths)."""
     n_humans = len(layout.start) - 1
@@ -284,12 +284,13 @@ def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator,
         s_lo, s_hi = variation.human_speed
         layout.v_pref[1:] = s_lo + (s_hi - s_lo) * rng.random(n_humans)
     standing = rng.random(n_humans) < variation.standing
-    if variation.standing_at == "path":  # extra draws in this mode only
-        _stand_on_paths(layout, 1 + np.flatnonzero(standing), spacing, rng)
-    layout.goal[1:][standing] = layout.start[1:][standing]
     for k, i in enumerate(np.sort(absent)):
         layout.present[i] = False
         layout.start[i] = layout.goal[i] = (PARK + PARK_SPACING * k, PARK)
+    if variation.standing_at == "path":  # extra draws in this mode only
+        _stand_on_paths(layout, 1 + np.flatnonzero(standing & layout.present[1:]), spacing,
+                        rng)
+    layout.goal[1:][standing] = layout.start[1:][standing]
 
 
 def _stand_on_paths(layout: Layout, humans: np.ndarray, spacing: float,
@@ -301,14 +302,13 @@ def _stand_on_paths(layout: Layout, humans: np.ndarray, spacing: float,
     circle crossing's episodes with every human standing at its start
     (``docs/generalization.md``)."""
     for i in humans:
-        keep = np.ones(len(layout.start), np.bool_)
-        keep[[0, i]] = False
-        avoid = np.concatenate([layout.start[0:1], layout.goal[0:1], layout.start[keep]])
+        others = np.arange(len(layout.start)) != i
+        avoid = np.concatenate([layout.goal[:1], layout.start[others]])
         a, b = layout.start[i].copy(), layout.goal[i]
         for t in rng.random(MAX_TRIES):
-            point = a + t * (b - a)
-            if np.min(np.sum((avoid - point) ** 2, axis=1)) >= spacing * spacing:
-                layout.start[i] = point
+            x, y = a + t * (b - a)
+            if _far_enough(avoid, len(avoid), x, y, spacing * spacing):
+                layout.start[i] = (x, y)
                 break
 
 
