@@ -13,7 +13,10 @@
 # trainings run at once, each on one thread (two single-threaded runs on two cores beat one
 # two-threaded run). Started runs resume (a run stopped before its first checkpoint starts
 # again) and finished ones are skipped: rerun to continue. REPORT=0 trains without the
-# report. The run folders: runs/grid/APPROACH/SCENARIO/seed_K.
+# report, DRY_RUN=1 lists the trainings still to run. The run folders:
+# runs/grid/APPROACH/SCENARIO/seed_K. The kept runs of docs/grid (tools/keep_run.sh) are put
+# back first, without overwriting anything under runs/grid; each training is kept there as soon
+# as it finishes, and the report's cached evaluations after the report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
@@ -24,21 +27,33 @@ SD_SEEDS=${SD_SEEDS:-0 1 2 3 4}
 SEEDS=${SEEDS:-0 1 2}
 JOBS=${JOBS:-2}
 REPORT=${REPORT:-1}
+mkdir -p runs/grid runs/grid_report/eval_cache
+cp -rn docs/grid/. runs/grid/
+[ -d docs/grid_references/eval_cache ] && cp -rn docs/grid_references/eval_cache/. runs/grid_report/eval_cache/
+# Breadth first: seed 0 of every cell (scenario x approach) before any seed 1, so a grid stopped
+# part-way has every cell, and more seeds where it went further.
 jobs=()
-for sc in $SCENARIOS; do
-  for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do
-    seeds=$SEEDS; steps=$STEPS
-    if [ "$a" = spiking-ppo-sd ]; then seeds=$SD_SEEDS; fi
-    if [ "$a" = sarl ]; then steps=$SARL_STEPS; fi
-    for s in $seeds; do
+for s in $(printf '%s\n' $SD_SEEDS $SEEDS | sort -nu); do
+  for sc in $SCENARIOS; do
+    for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do
+      seeds=$SEEDS; steps=$STEPS
+      if [ "$a" = spiking-ppo-sd ]; then seeds=$SD_SEEDS; fi
+      if [ "$a" = sarl ]; then steps=$SARL_STEPS; fi
+      case " $seeds " in *" $s "*) ;; *) continue ;; esac
       run="runs/grid/$a/$sc/seed_$s"
       [ -f "$run/policy.json" ] && continue
       resume=""; [ -f "$run/config.json" ] && resume="--resume"
-      jobs+=("$SINRL train --algo $a --scenario $sc --seed $s --steps $steps --out $run $resume --no-progress")
+      jobs+=("$SINRL train --algo $a --scenario $sc --seed $s --steps $steps --out $run $resume --no-progress && bash tools/keep_run.sh $run")
     done
   done
 done
+if [ "${DRY_RUN:-0}" = 1 ]; then printf '%s\n' "${jobs[@]}"; exit 0; fi
 if [ ${#jobs[@]} -gt 0 ]; then
-  printf '%s\n' "${jobs[@]}" | NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 xargs -P "$JOBS" -I{} sh -c '{} > /dev/null'
+  printf '%s\n' "${jobs[@]}" | NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 xargs -P "$JOBS" -I{} sh -c '( {} ) > /dev/null'
 fi
-if [ "$REPORT" = 1 ]; then $SINRL report runs/grid --out runs/grid_report --no-progress; fi
+if [ "$REPORT" = 1 ]; then
+  $SINRL report runs/grid --out runs/grid_report --robustness-on circle_crossing --no-progress
+  bash tools/keep_run.sh runs/grid/*/*/seed_*
+  mkdir -p docs/grid_references/eval_cache
+  cp -r runs/grid_report/eval_cache/. docs/grid_references/eval_cache/
+fi

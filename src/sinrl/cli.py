@@ -168,7 +168,7 @@ def _export(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress,
                   baselines=args.baselines, awareness=args.awareness,
-                  robustness=not args.no_robustness)
+                  robustness=not args.no_robustness, robustness_on=args.robustness_on)
     print(f"wrote {path}")
     return 0
 
@@ -356,6 +356,10 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--no-robustness", action="store_true",
                     help="skip the awareness presets x scenarios table, the density sweep "
                          "and the generalization suite")
+    rp.add_argument("--robustness-on", nargs="+", choices=list(SCENARIOS), metavar="SCENARIO",
+                    help="only the runs trained on these scenarios (and the references) in "
+                         "the robustness table, the density sweep and the suite (default: "
+                         f"every run; choices: {' '.join(SCENARIOS)})")
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)
 

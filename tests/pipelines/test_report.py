@@ -83,11 +83,26 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     assert len(cached) == 3 * 19
     report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     assert sorted((tmp_path / "runs").rglob("eval_cache/*.json")) == sorted(cached)
+    # robustness_on: no run was trained on random, so only the references stay in the
+    # robustness table, the density sweep and the suite; the cross-validation keeps all
+    report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False,
+           robustness_on=["random"])
+    assert len((out / "results.csv").read_text().splitlines()) == 1 + 5 * n
+    for name in ("robustness.csv", "density.csv", "generalization.csv"):
+        algos = {r.split(",")[1] for r in (out / name).read_text().splitlines()[1:]}
+        assert algos == {"orca", "sfm", "goal-seeker"}, name
+    assert "the runs trained on random and the references" in (out / "report.md").read_text()
 
 
 def test_report_without_runs(tmp_path):
     with pytest.raises(FileNotFoundError, match="no readable trained runs"):
         report(tmp_path, tmp_path / "out")
+
+
+def test_report_names_an_unknown_robustness_group_and_the_valid_ones(tmp_path):
+    with pytest.raises(ValueError, match=r"unknown training scenario.*'hallway'.*circle_crossing"):
+        report(tmp_path, tmp_path / "out", robustness_on=["hallway"])
+    assert not (tmp_path / "out").exists()
 
 
 def test_find_runs_survives_a_link_loop_and_counts_a_linked_run_once(tmp_path):

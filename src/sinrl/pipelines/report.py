@@ -154,14 +154,21 @@ def _evaluate_grid(runs: list[Run], cells: list[tuple[dict[str, Any], SimConfig]
 def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0,
            energy_episodes: int = 50, progress: bool = True,
            baselines: Sequence[str] | None = None, awareness: str = "mixed",
-           robustness: bool = True) -> Path:
+           robustness: bool = True, robustness_on: Sequence[str] | None = None) -> Path:
     """Evaluate, aggregate and write every artefact under ``out``; returns ``report.md``.
 
     ``baselines``: untrained reference policies evaluated beside the runs;
     ``awareness``: the humans of the cross-validation table; ``robustness``: also the
-    presets table, the density sweep and the generalization suite.
+    presets table, the density sweep and the generalization suite; ``robustness_on``: the
+    training scenarios whose runs take part in those three (``None``: every run; the
+    reference policies always do). Each run costs about 20 evaluation cells there against 3
+    in the cross-validation, so a large grid may limit them to one group.
     """
     resolve_awareness(awareness)
+    unknown = sorted(set(robustness_on or ()) - set(SCENARIOS))
+    if unknown:
+        raise ValueError(f"robustness_on: unknown training scenario(s) {unknown}; valid: "
+                         f"{list(SCENARIOS)}")
     skipped: list[tuple[Path, str]] = []
     runs = find_runs(root, skipped)
     for folder, reason in skipped:
@@ -172,6 +179,8 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     out = make_folder(out)
     baselines = untrained() if baselines is None else tuple(baselines)
     everyone = runs + [named_run(name) for name in baselines]
+    detailed = [r for r in everyone if robustness_on is None or r.path is None
+                or r.train_scenario in robustness_on]
     cache = out / "eval_cache"
 
     def sim(scenario: str, preset: str = awareness, **kw: Any) -> SimConfig:
@@ -198,18 +207,20 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
                                                        for folder, reason in skipped] + [""]
     robust: list[dict[str, Any]] = []
     density: list[dict[str, Any]] = []
+    groups = "every run" if robustness_on is None else "the runs trained on " + ", ".join(
+        sc.replace("_", " ") for sc in robustness_on)
     if robustness:
         robust = aggregate(_evaluate_grid(
-            everyone, [({"eval_scenario": sc, "awareness": p}, sim(sc, p))
+            detailed, [({"eval_scenario": sc, "awareness": p}, sim(sc, p))
                        for p in ROBUSTNESS_PRESETS for sc in SCENARIOS],
             episodes, seed, cache, "robustness", progress))
         density = aggregate(_evaluate_grid(
-            everyone, [({"eval_scenario": "circle_crossing", "n_agents": n},
+            detailed, [({"eval_scenario": "circle_crossing", "n_agents": n},
                         fitted_arena(sim("circle_crossing", n_agents=n))) for n in DENSITIES],
             episodes, seed, cache, "density", progress))
         write_csv(robust, out / "robustness.csv", extra=("awareness",))
         write_csv(density, out / "density.csv", extra=("n_agents",))
-        lines += _robustness_section(robust, density, sim, out)
+        lines += _robustness_section(robust, density, sim, out, groups)
     plot_efficiency(main, out / "efficiency.png")
     lines += ["## Success against path efficiency", "",
               f"Every policy on each scenario (humans: {caption}): goal rate against the "
@@ -218,7 +229,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     suite: list[dict[str, Any]] = []
     if robustness:
         suite = aggregate(_evaluate_grid(
-            everyone, [({"eval_scenario": c.scenario, "condition": c.name},
+            detailed, [({"eval_scenario": c.scenario, "condition": c.name},
                         c.sim(sim("circle_crossing"))) for c in GENERALIZATION],
             episodes, seed, cache, "generalization", progress))
         table = suite_markdown(suite, {c.name: c.label for c in GENERALIZATION})
@@ -226,7 +237,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
         write_text(out / "generalization.md", table + "\n")
         lines += ["## Generalization", "",
                   "Conditions no training scenario shows (`sinrl eval --suite generalization`, "
-                  "docs/generalization.md); humans: "
+                  f"docs/generalization.md) for {groups} and the references; humans: "
                   f"{human_settings(sim('circle_crossing'), False)}.", "", table, ""]
     lines += _training_section(runs, out)
     claims = check_claims(main, runs)
@@ -240,20 +251,22 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     write_json(out / "report.json", {
         "humans": caption, "awareness": awareness, "episodes": episodes, "seed": seed,
         "runs": len(runs), "baselines": list(baselines),
+        "robustness_on": None if robustness_on is None else list(robustness_on),
         "behaviour": behaviour[2] if behaviour else None})
     path = out / "report.md"
     write_text(path, "\n".join(lines))
     return path
 
 
-def _robustness_section(robust, density, sim, out: Path) -> list[str]:
+def _robustness_section(robust, density, sim, out: Path, groups: str) -> list[str]:
     write_text(out / "robustness.md", robustness_markdown(robust) + "\n")
     plot_density(density, out / "density.png")
     radius = {n: fitted_arena(sim("circle_crossing", n_agents=n)).circle_radius
               for n in DENSITIES}
     sizes = ", ".join(f"{n} agents: circle radius {r:.1f} m" for n, r in radius.items())
     return ["## Robustness: how much the humans yield", "",
-            "Goal / Col. / TO (%) / PV under each awareness preset (ORCA humans; "
+            f"Goal / Col. / TO (%) / PV of {groups} and the references under each awareness "
+            "preset (ORCA humans; "
             + "; ".join(f"`{p}`: {resolve_awareness(p).describe()}" for p in ROBUSTNESS_PRESETS)
             + ").", "", robustness_markdown(robust), "",
             "## Density sweep", "",
