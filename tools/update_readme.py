@@ -194,9 +194,12 @@ def report_results() -> str | None:
     root = ROOT / "runs/grid_report"
     if not (root / "results.md").exists():
         return None
+    from sinrl.sim import SCENARIOS
+
     figures = {}
-    for name in ("training_rewards.png", "density.png", "behaviour.png",
-                 "energy_spiking-ppo-sd_circle_crossing.png", "efficiency.png"):
+    energy = {f"energy_spiking-ppo-sd_{sc}.png": sc.replace("_", " ") for sc in SCENARIOS}
+    for name in ("training_rewards.png", "density.png", "behaviour.png", "efficiency.png",
+                 *energy):
         if (root / name).exists():
             shutil.copy(root / name, ROOT / f"docs/report_{name}")
             figures[name] = f"docs/report_{name}"
@@ -210,29 +213,36 @@ def report_results() -> str | None:
     budgets = {}
     for r in runs:
         if "path" in r and r["algo"] not in budgets:
-            seeds = len({x["seed"] for x in runs if x["algo"] == r["algo"] and "path" in x})
-            budgets[r["algo"]] = f"{r['algo']}: {seeds} seed{'s' * (seeds > 1)}, " + \
-                _budget(Path(r["path"]))
+            seeds = "/".join(str(len({x["seed"] for x in runs if "path" in x and (
+                x["algo"], x["train_scenario"]) == (r["algo"], sc)})) for sc in SCENARIOS)
+            budgets[r["algo"]] = f"{r['algo']}: {seeds} seeds, " + _budget(Path(r["path"]))
     from sinrl.eval.claims import claims_markdown
 
     claims = json.loads((root / "claims.json").read_text())
     trained = sorted({r["train_scenario"] for r in runs if "path" in r})
     out = [f"Humans: {meta['humans']}. Trained on "
-           f"{', '.join(t.replace('_', ' ') for t in trained)} ({'; '.join(budgets.values())})"
-           f"; {meta['episodes']} evaluation episodes per seed and scenario (evaluation seed "
-           f"{meta['seed']}); mean ± std over seeds. The blind goal-seeker is the reference "
-           "of a saturated benchmark.", "", (root / "results.md").read_text().strip(), ""]
+           f"{', '.join(t.replace('_', ' ') for t in trained)}; the seeds per training "
+           f"scenario ({' / '.join(sc.replace('_', ' ') for sc in SCENARIOS)}) and the budget: "
+           f"{'; '.join(budgets.values())}; {meta['episodes']} evaluation episodes per seed and scenario (evaluation seed "
+           f"{meta['seed']}); mean ± std over seeds. The paper trained 6e6 / 6e6 / 1e7 steps "
+           "(10 seeds, SARL 5); our budget and why: docs/training.md. The blind goal-seeker is "
+           "the reference of a saturated benchmark. LaTeX of this table in the paper's layout: "
+           "`results.tex` of `sinrl report`.", "", (root / "results.md").read_text().strip(),
+           ""]
+    on = meta.get("robustness_on")
+    detailed = "the runs trained on " + ", ".join(sc.replace("_", " ") for sc in on) + \
+        " and the references" if on else "every run and the references"
     if (root / "robustness.md").exists():
-        out += ["Robustness: the same policies under each awareness preset (Goal / Col. / TO "
+        out += [f"Robustness: {detailed} under each awareness preset (Goal / Col. / TO "
                 "(%) / PV, means over seeds):", "", (root / "robustness.md").read_text().strip(),
                 ""]
     if "density.png" in figures:
-        out += ["Density sweep (circle crossing, the arena grows from 8 to 20 agents, "
-                f"`mixed`): ![goal rate vs crowd size]({figures['density.png']})", ""]
+        out += [f"Density sweep ({detailed}; circle crossing, the arena grows from 8 to 20 "
+                f"agents, `mixed`): ![goal rate vs crowd size]({figures['density.png']})", ""]
     if (root / "generalization.md").exists():
         out += ["Generalization (`sinrl eval --suite generalization`, docs/generalization.md): "
-                "conditions no training scenario shows, Goal / Col. / TO (%), the goal's std "
-                "over seeds:", "", (root / "generalization.md").read_text().strip(), ""]
+                f"conditions no training scenario shows, {detailed}, Goal / Col. / TO (%), the "
+                "goal's std over seeds:", "", (root / "generalization.md").read_text().strip(), ""]
     if "efficiency.png" in figures:
         out += ["Success against path efficiency (goal rate against the distance ratio and "
                 f"the time to goal): ![success vs efficiency]({figures['efficiency.png']})", ""]
@@ -241,10 +251,16 @@ def report_results() -> str | None:
     if "behaviour.png" in figures:
         out += [f"Behaviour: {meta['behaviour']}", "",
                 f"![behaviour]({figures['behaviour.png']})", ""]
-    for name, label in (("training_rewards.png", "training rewards"),
-                        ("energy_spiking-ppo-sd_circle_crossing.png", "energy")):
-        if name in figures:
-            out += [f"![{label}]({figures[name]})", ""]
+    if "training_rewards.png" in figures:
+        out += ["Training reward and goal rate over steps, mean and band (±1 std) over seeds, "
+                "one panel per training scenario:", "",
+                f"![training rewards]({figures['training_rewards.png']})", ""]
+    kept = [name for name in energy if name in figures]
+    if kept:
+        out += ["Energy per inference of the best Spiking-PPO-SD seed of each training group "
+                "(by goal rate on its training scenario), on every evaluation scenario:", "",
+                *[f"![energy, trained on {energy[name]}]({figures[name]})" for name in kept],
+                ""]
     out += ["`docs/results/<approach>/` keeps each approach's best seed (by goal rate on circle "
             "crossing): " + ", ".join(f"{a} seed {r['seed']}" for a, r in sorted(
                 chosen.items())) + " (`sinrl.load_policy(\"docs/results/spiking-ppo-sd\")`).",

@@ -281,7 +281,8 @@ def _training_section(runs: list[Run], out: Path) -> list[str]:
             curves[run.train_scenario][run.algo].append(run.path / "training_curve.csv")
     if not curves:  # approaches that keep no training curve
         return []
-    plot_training_curves(curves, out / "training_rewards.png")
+    order = [sc for sc in SCENARIOS if sc in curves]  # the paper's column order
+    plot_training_curves({sc: curves[sc] for sc in order}, out / "training_rewards.png")
     return ["## Training rewards", "",
             "Mean episode reward and goal rate of the last 100 training episodes, mean and "
             "±1 std over seeds, one column per training scenario.", "",

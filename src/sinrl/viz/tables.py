@@ -1,7 +1,8 @@
 """The cross-validation table in the paper's layout, as CSV, Markdown and LaTeX.
 
-Rows: (training scenario, approach); column groups: evaluation scenarios, each with
-Goal %, Col. %, TO %, PV and DR (mean ± std).
+Rows: (training scenario, approach), the training groups in the paper's order (circle
+interaction, circle crossing, random) and the untrained references last; column groups:
+evaluation scenarios, each with Goal %, Col. %, TO %, PV and DR (mean ± std).
 """
 
 from __future__ import annotations
@@ -46,7 +47,10 @@ def _scenarios(rows: Sequence[dict[str, Any]]) -> list[str]:
 
 
 def _grid(rows: Sequence[dict[str, Any]]) -> tuple[list[tuple[str, str]], list[str]]:
-    keys = sorted({(r["train_scenario"], r["algo"]) for r in rows})
+    """The row keys ``(train_scenario, algo)`` and the evaluation scenarios of ``rows``."""
+    order = {sc: i for i, sc in enumerate(SCENARIOS)}
+    keys = sorted({(r["train_scenario"], r["algo"]) for r in rows},
+                  key=lambda k: (order.get(k[0], len(order)), k[0], k[1]))
     return keys, _scenarios(rows)
 
 
@@ -72,11 +76,12 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path,
 
 def markdown(rows: Sequence[dict[str, Any]]) -> str:
     keys, evals = _grid(rows)
-    head = ["training scenario", "approach"] + [f"{ev.replace('_', ' ')}: {HEADERS[c]}"
-                                                for ev in evals for c in COLUMNS]
+    head = ["training scenario", "approach", "seeds"] + [
+        f"{ev.replace('_', ' ')}: {HEADERS[c]}" for ev in evals for c in COLUMNS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for train, algo in keys:
-        cells = [train.replace("_", " "), algo]
+        seeds = {r["seeds"] for r in rows if (r["train_scenario"], r["algo"]) == (train, algo)}
+        cells = [train.replace("_", " "), algo, "/".join(str(n) for n in sorted(seeds))]
         for ev in evals:
             r = _lookup(rows, train, algo, ev)
             cells += [_cell(r, c) if r else "–" for c in COLUMNS]
@@ -85,22 +90,38 @@ def markdown(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def latex(rows: Sequence[dict[str, Any]]) -> str:
+    """The table in the paper's layout: one ``multirow`` group per training scenario, split by
+    double rules, the highest goal rate of each group and evaluation scenario in bold (needs
+    ``\\usepackage{multirow}``)."""
     keys, evals = _grid(rows)
     spec = "|c|c||" + "||".join(["c|c|c|c|c"] * len(evals)) + "|"
     out = [r"\begin{tabular}{" + spec + "}", r"\hline",
-           "Training Scenario & Approach & " + " & ".join(
-               rf"\multicolumn{{5}}{{c||}}{{Eval.: {ev.replace('_', ' ')}}}" for ev in evals)
-           + r" \\", r"\hline",
+           r"\multirow{2}{*}{\textbf{Training Scenario}} & \multirow{2}{*}{\textbf{Approach}} & "
+           + " & ".join(rf"\multicolumn{{5}}{{c{'||' if i < len(evals) - 1 else '|'}}}"
+                        rf"{{\textbf{{Eval. Scenario: {ev.replace('_', ' ').title()}}}}}"
+                        for i, ev in enumerate(evals)) + r" \\",
+           rf"\cline{{3-{2 + 5 * len(evals)}}}",
            " & & " + " & ".join(
                " & ".join(HEADERS[c].replace("%", r"\%") for c in COLUMNS) for _ in evals)
            + r" \\", r"\hline"]
-    for train, algo in keys:
-        cells = [train.replace("_", " "), algo]
-        for ev in evals:
-            r = _lookup(rows, train, algo, ev)
-            cells += [_cell(r, c, latex=True) if r else "--" for c in COLUMNS]
-        out.append(" & ".join(cells) + r" \\")
-    out += [r"\hline", r"\end{tabular}"]
+    for train in dict.fromkeys(t for t, _ in keys):
+        algos = [a for t, a in keys if t == train]
+        best = {ev: max((r["goal_mean"] for a in algos if (r := _lookup(rows, train, a, ev))),
+                        default=None) for ev in evals}
+        out.append(r"\hline")
+        for i, algo in enumerate(algos):
+            title = train.replace("_", " ").title()
+            group = rf"\multirow{{{len(algos)}}}{{*}}{{\textbf{{{title}}}}}" if i == 0 else ""
+            cells = [group, algo]
+            for ev in evals:
+                r = _lookup(rows, train, algo, ev)
+                row = [_cell(r, c, latex=True) for c in COLUMNS] if r else ["--"] * len(COLUMNS)
+                if r and len(algos) > 1 and r["goal_mean"] == best[ev]:
+                    row[0] = rf"\textbf{{{row[0]}}}"
+                cells += row
+            out.append(" & ".join(cells) + r" \\")
+        out.append(r"\hline")
+    out.append(r"\end{tabular}")
     return "\n".join(out)
 
 

@@ -1,0 +1,46 @@
+from sinrl.viz.tables import latex, markdown
+
+
+def row(train, algo, ev, seeds=3):
+    cell = {f"{k}_{s}": 1.0 for k in ("goal", "collision", "timeout", "pv", "dr")
+            for s in ("mean", "std")}
+    return cell | {"train_scenario": train, "algo": algo, "eval_scenario": ev, "seeds": seeds,
+                   "episodes": 10 * seeds}
+
+
+def test_rows_follow_the_papers_groups_with_the_references_last():
+    rows = [row(t, a, ev) for t, a in (("random", "sarl"), ("none (model-based)", "orca"),
+                                       ("circle_crossing", "si-ppo"),
+                                       ("circle_interaction", "spiking-ppo-sd"),
+                                       ("circle_crossing", "sarl"))
+            for ev in ("random", "circle_crossing")]
+    body = markdown(rows).splitlines()[2:]
+    assert [line.split(" | ")[:2] for line in body] == [
+        ["| circle interaction", "spiking-ppo-sd"], ["| circle crossing", "sarl"],
+        ["| circle crossing", "si-ppo"], ["| random", "sarl"],
+        ["| none (model-based)", "orca"]]
+    # evaluation columns in the paper's order too: circle crossing before random
+    head = markdown(rows).splitlines()[0]
+    assert head.index("circle crossing: Goal") < head.index("random: Goal")
+    tex = latex(rows).splitlines()
+    assert any(line.startswith(r"\multirow{1}{*}{\textbf{Circle Interaction}} & spiking-ppo-sd")
+               for line in tex)
+    assert any(line.startswith(r"\multirow{2}{*}{\textbf{Circle Crossing}} & sarl")
+               for line in tex)
+
+
+def test_the_latex_table_bolds_the_best_goal_of_each_group_and_scenario():
+    rows = [row("random", "sarl", "random"), row("random", "si-ppo", "random")]
+    rows[1]["goal_mean"] = 90.0
+    tex = latex(rows)
+    assert r"\textbf{90.00 $\pm$ 1.00}" in tex and r"\textbf{1.00" not in tex
+    assert tex.count("\\hline\n\\hline") == 1  # the double rule above the group
+
+
+def test_the_markdown_table_counts_each_rows_seeds():
+    rows = [row("circle_crossing", "sarl", "circle_crossing", seeds=2),
+            row("circle_crossing", "sarl", "random", seeds=2),
+            row("circle_crossing", "si-ppo", "random", seeds=5)]
+    lines = markdown(rows).splitlines()
+    assert lines[0].startswith("| training scenario | approach | seeds |")
+    assert lines[2].split(" | ")[2] == "2" and lines[3].split(" | ")[2] == "5"
