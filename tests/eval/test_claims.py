@@ -38,3 +38,27 @@ def test_missing_policies_are_not_measured():
     claims = check_claims([], [])
     assert all(c["holds"] is None for c in claims) and len(claims) == 4
     assert "not measured" in claims_markdown(claims)
+
+
+def test_each_training_group_is_checked_and_all_must_hold():
+    rows = []
+    for train, sd_unseen in (("circle_crossing", 85), ("random", 60)):
+        rows += [row("spiking-ppo-sd", sc, 99 if sc == train else sd_unseen, 10, train)
+                 for sc in SCENARIOS]
+        rows += [row(a, sc, 70, 10, train) for a in ("si-ppo", "sarl") for sc in SCENARIOS]
+    (claim,) = [c for c in check_claims(rows, []) if c["claim"].startswith(
+        "Spiking-PPO-SD generalizes")]
+    assert claim["groups"] == {"circle_crossing": True, "random": False}
+    assert claim["holds"] is False
+    assert "trained on random: goal on circle interaction and circle crossing" in claim["ours"]
+    assert "(not when trained on random)" in claims_markdown([claim])
+    assert sd_generalizes(rows, "circle_crossing")["holds"] is True
+
+
+def test_a_group_without_the_policies_is_named_not_measured():
+    rows = [row("spiking-ppo-sd", sc, 85, 10) for sc in SCENARIOS]
+    rows += [row(a, sc, 70, 10) for a in ("si-ppo", "sarl") for sc in SCENARIOS]
+    rows += [row("spiking-ppo-sd", sc, 85, 10, "random") for sc in SCENARIOS]  # no baselines
+    claim = check_claims(rows, [])[1]
+    assert claim["holds"] is True and claim["groups"]["random"] is None
+    assert "(not measured for trained on random)" in claim["ours"]
