@@ -52,7 +52,7 @@ if [ ${#jobs[@]} -gt 0 ]; then
   printf '%s\n' "${jobs[@]}" | NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 xargs -P "$JOBS" -I{} sh -c '( {} ) > /dev/null'
 fi
 if [ "$REPORT" = 1 ]; then
-  $SINRL report runs/grid --out runs/grid_report --robustness-on circle_crossing --no-progress
+  $SINRL report runs/grid --out runs/grid_report --robustness-on circle_crossing --jobs "$JOBS" --no-progress
   bash tools/keep_run.sh runs/grid/*/*/seed_*
   mkdir -p docs/grid_references/eval_cache
   cp -r runs/grid_report/eval_cache/. docs/grid_references/eval_cache/

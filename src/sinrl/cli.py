@@ -168,7 +168,8 @@ def _export(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress,
                   baselines=args.baselines, awareness=args.awareness,
-                  robustness=not args.no_robustness, robustness_on=args.robustness_on)
+                  robustness=not args.no_robustness, robustness_on=args.robustness_on,
+                  jobs=args.jobs)
     print(f"wrote {path}")
     return 0
 
@@ -360,6 +361,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="only the runs trained on these scenarios (and the references) in "
                          "the robustness table, the density sweep and the suite (default: "
                          f"every run; choices: {' '.join(SCENARIOS)})")
+    rp.add_argument("--jobs", type=_positive_int, default=1,
+                    help="worker processes evaluating the cells, one thread each (the "
+                         "numbers do not depend on it; default 1)")
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)
 

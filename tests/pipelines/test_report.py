@@ -1,4 +1,5 @@
 import json
+import shutil
 
 import pytest
 
@@ -135,3 +136,22 @@ def test_the_best_seed_of_each_training_group_is_scored_on_its_own_scenario():
     best = best_of_groups(runs, per_run)
     assert best[("sd", "circle_crossing")].seed == 1
     assert best[("sd", "random")].seed == 2  # a tie on goal: fewer collisions
+
+
+def test_the_numbers_do_not_depend_on_the_evaluation_processes(tmp_path):
+    small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
+             "imitation": {"episodes": 2, "epochs": 1}}
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 128, None, "orca", small)
+    train_run(config, tmp_path / "runs" / "sd", progress=False)
+    tables = []
+    for jobs in (2, 1):
+        for cache in tmp_path.rglob("eval_cache"):  # evaluate again, not from the cache
+            shutil.rmtree(cache)
+        out = tmp_path / f"report_{jobs}"
+        report(tmp_path / "runs", out, episodes=2, energy_episodes=1, progress=False,
+               baselines=["goal-seeker"], robustness=False, jobs=jobs)
+        tables.append((out / "runs.json").read_text())
+    assert tables[0] == tables[1]
+    with pytest.raises(ValueError, match="jobs must be a positive integer"):
+        report(tmp_path / "runs", tmp_path / "never", jobs=0)
+    assert not (tmp_path / "never").exists()

@@ -20,13 +20,17 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
 import os
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import torch
 from tqdm.auto import tqdm
 
 from sinrl.eval.aggregate import aggregate
@@ -39,6 +43,7 @@ from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
 from sinrl.sim.scenarios import fitted_arena
 from sinrl.train import get_approach, load_policy, untrained
+from sinrl.train.threads import set_threads
 from sinrl.viz import plot_training_curves
 from sinrl.viz.curves import plot_density, plot_efficiency
 from sinrl.viz.energy import plot_energy
@@ -138,23 +143,52 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
 
 def _evaluate_grid(runs: list[Run], cells: list[tuple[dict[str, Any], SimConfig]],
                    episodes: int, seed: int, cache: Path, desc: str,
-                   progress: bool) -> list[dict[str, Any]]:
-    """Every run under every cell's simulator; ``cells``: (labels of the result, sim)."""
-    results = []
+                   progress: bool, mapper: Callable = map) -> list[dict[str, Any]]:
+    """Every run under every cell's simulator; ``cells``: (labels of the result, sim);
+    ``mapper``: ``map`` or a process pool's (:func:`evaluation_pool`), the results in the
+    same order either way."""
     jobs = [(run, labels, sim) for run in runs for labels, sim in cells]
-    for run, labels, sim in tqdm(jobs, desc=desc, disable=not progress):
+    metrics = mapper(_evaluate_cell, [(run, sim, episodes, seed, cache) for run, _, sim in jobs])
+    results = []
+    for (run, labels, _), m in zip(jobs, tqdm(metrics, desc=desc, total=len(jobs),
+                                              disable=not progress), strict=True):
         results.append({"algo": run.algo, "train_scenario": run.train_scenario,
-                        "seed": run.seed, **labels,
-                        "metrics": cached_evaluation(run, sim, episodes, seed, cache)})
+                        "seed": run.seed, **labels, "metrics": m})
         if run.path is not None:
             results[-1]["path"] = str(run.path)
     return results
 
 
+def _evaluate_cell(job: tuple[Run, SimConfig, int, int, Path]) -> dict[str, Any]:
+    return cached_evaluation(*job)
+
+
+def _one_thread() -> None:
+    set_threads(1)
+    torch.set_num_threads(1)
+
+
+@contextmanager
+def evaluation_pool(jobs: int) -> Iterator[Callable]:
+    """A ``map`` over ``jobs`` worker processes of one thread each (``jobs=1``: the builtin
+    ``map`` in this process). Each cell is evaluated alone from its own seed, so the numbers
+    do not depend on ``jobs``; workers are spawned, not forked (a fork of a process whose
+    torch/OpenMP threads have started may hang)."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    if jobs == 1:
+        yield map
+        return
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_one_thread) as pool:
+        yield lambda fn, items: pool.map(fn, items, chunksize=1)
+
+
 def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0,
            energy_episodes: int = 50, progress: bool = True,
            baselines: Sequence[str] | None = None, awareness: str = "mixed",
-           robustness: bool = True, robustness_on: Sequence[str] | None = None) -> Path:
+           robustness: bool = True, robustness_on: Sequence[str] | None = None,
+           jobs: int = 1) -> Path:
     """Evaluate, aggregate and write every artefact under ``out``; returns ``report.md``.
 
     ``baselines``: untrained reference policies evaluated beside the runs;
@@ -162,13 +196,22 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     presets table, the density sweep and the generalization suite; ``robustness_on``: the
     training scenarios whose runs take part in those three (``None``: every run; the
     reference policies always do). Each run costs about 20 evaluation cells there against 3
-    in the cross-validation, so a large grid may limit them to one group.
+    in the cross-validation, so a large grid may limit them to one group; ``jobs``: worker
+    processes evaluating the cells (the numbers do not depend on it).
     """
     resolve_awareness(awareness)
     unknown = sorted(set(robustness_on or ()) - set(SCENARIOS))
     if unknown:
         raise ValueError(f"robustness_on: unknown training scenario(s) {unknown}; valid: "
                          f"{list(SCENARIOS)}")
+    with evaluation_pool(jobs) as mapper:
+        return _report(root, out, episodes, seed, energy_episodes, progress, baselines,
+                       awareness, robustness, robustness_on, mapper)
+
+
+def _report(root, out, episodes, seed, energy_episodes, progress, baselines, awareness,
+            robustness, robustness_on, mapper) -> Path:
+    """:func:`report`'s work, its cells evaluated through ``mapper``."""
     skipped: list[tuple[Path, str]] = []
     runs = find_runs(root, skipped)
     for folder, reason in skipped:
@@ -187,7 +230,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
         return SimConfig(scenario=scenario, awareness=preset, **kw)
 
     per_run = _evaluate_grid(everyone, [({"eval_scenario": sc}, sim(sc)) for sc in SCENARIOS],
-                             episodes, seed, cache, "cross-validation", progress)
+                             episodes, seed, cache, "cross-validation", progress, mapper)
     write_json(out / "runs.json", [{k: v for k, v in r.items() if k != "metrics"}
                                    | _headline(r["metrics"]) for r in per_run])
     main = aggregate(per_run)
@@ -213,11 +256,11 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
         robust = aggregate(_evaluate_grid(
             detailed, [({"eval_scenario": sc, "awareness": p}, sim(sc, p))
                        for p in ROBUSTNESS_PRESETS for sc in SCENARIOS],
-            episodes, seed, cache, "robustness", progress))
+            episodes, seed, cache, "robustness", progress, mapper))
         density = aggregate(_evaluate_grid(
             detailed, [({"eval_scenario": "circle_crossing", "n_agents": n},
                         fitted_arena(sim("circle_crossing", n_agents=n))) for n in DENSITIES],
-            episodes, seed, cache, "density", progress))
+            episodes, seed, cache, "density", progress, mapper))
         write_csv(robust, out / "robustness.csv", extra=("awareness",))
         write_csv(density, out / "density.csv", extra=("n_agents",))
         lines += _robustness_section(robust, density, sim, out, groups)
@@ -231,7 +274,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
         suite = aggregate(_evaluate_grid(
             detailed, [({"eval_scenario": c.scenario, "condition": c.name},
                         c.sim(sim("circle_crossing"))) for c in GENERALIZATION],
-            episodes, seed, cache, "generalization", progress))
+            episodes, seed, cache, "generalization", progress, mapper))
         table = suite_markdown(suite, {c.name: c.label for c in GENERALIZATION})
         write_csv(suite, out / "generalization.csv", extra=("condition",))
         write_text(out / "generalization.md", table + "\n")
