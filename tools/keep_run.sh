@@ -4,15 +4,38 @@
 # below it, so that a grid survives a machine that loses runs/:
 #   bash tools/keep_run.sh runs/grid/ALGO/SCENARIO/seed_K
 # `cp -r docs/grid/. runs/grid/` puts them back for `sinrl report`.
+#   bash tools/keep_run.sh --partial runs/grid/ALGO/SCENARIO/seed_K
+# keeps a run still training (stop or pause it first) in docs/grid_partial/: its config,
+# curves, manifest and latest checkpoint (about 1 MB), enough for `sinrl train --resume` to
+# continue it on another machine (tools/readme_runs.sh puts it back). Keeping the finished run
+# removes its partial copy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+partial=0
+if [ "${1:-}" = --partial ]; then partial=1; shift; fi
 for run in "$@"; do
+  rel="${run#runs/grid/}"
+  if [ "$partial" = 1 ]; then
+    [ -f "$run/policy.json" ] && { echo "skip $run: finished, keep it without --partial" >&2; continue; }
+    latest=$(ls -d "$run"/checkpoints/ckpt_*_steps 2>/dev/null | sort -V | tail -1)
+    [ -n "$latest" ] || { echo "skip $run: no checkpoint yet" >&2; continue; }
+    dest="docs/grid_partial/$rel"
+    rm -rf "$dest"
+    mkdir -p "$dest/checkpoints"
+    for f in config.json training_curve.csv imitation.csv validation.csv sinrl-run.json; do
+      [ -f "$run/$f" ] && cp "$run/$f" "$dest/$f"
+    done
+    cp -r "$latest" "$dest/checkpoints/"
+    echo "kept $run (in training, ${latest##*/}) -> $dest"
+    continue
+  fi
   [ -f "$run/policy.json" ] || { echo "skip $run: not finished" >&2; continue; }
-  dest="docs/grid/${run#runs/grid/}"
+  dest="docs/grid/$rel"
   mkdir -p "$dest"
   for f in config.json training_curve.csv imitation.csv validation.csv policy.json model.safetensors; do
     [ -f "$run/$f" ] && cp "$run/$f" "$dest/$f"
   done
   if [ -d "$run/eval_cache" ]; then mkdir -p "$dest/eval_cache" && cp "$run"/eval_cache/*.json "$dest/eval_cache/" 2>/dev/null || true; fi
+  rm -rf "docs/grid_partial/$rel"
   echo "kept $run -> $dest"
 done

@@ -14,9 +14,10 @@
 # two-threaded run). Started runs resume (a run stopped before its first checkpoint starts
 # again) and finished ones are skipped: rerun to continue. REPORT=0 trains without the
 # report, DRY_RUN=1 lists the trainings still to run. The run folders:
-# runs/grid/APPROACH/SCENARIO/seed_K. The kept runs of docs/grid (tools/keep_run.sh) are put
-# back first, without overwriting anything under runs/grid; each training is kept there as soon
-# as it finishes, and the report's cached evaluations after the report.
+# runs/grid/APPROACH/SCENARIO/seed_K. The kept runs of docs/grid (tools/keep_run.sh) and the
+# runs kept in training (docs/grid_partial, `keep_run.sh --partial`) are put back first,
+# without overwriting anything under runs/grid; each training is kept in docs/grid as soon as
+# it finishes, and the report's cached evaluations after the report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SINRL=".venv/bin/python -m sinrl.cli"
@@ -29,6 +30,7 @@ JOBS=${JOBS:-2}
 REPORT=${REPORT:-1}
 mkdir -p runs/grid runs/grid_report/eval_cache
 cp -rn docs/grid/. runs/grid/
+[ -d docs/grid_partial ] && cp -rn docs/grid_partial/. runs/grid/
 [ -d docs/grid_references/eval_cache ] && cp -rn docs/grid_references/eval_cache/. runs/grid_report/eval_cache/
 # Breadth first: seed 0 of every cell (scenario x approach) before any seed 1, so a grid stopped
 # part-way has every cell, and more seeds where it went further.
