@@ -2,7 +2,8 @@
 
     python tools/grid_table.py docs/grid docs/grid_earlier/2.5M docs/grid_earlier/4M
 
-Each kept run ``FOLDER/ALGO/SCENARIO/seed_K`` holds ``eval/cc_mixed.json`` and
+Each kept run ``FOLDER/ALGO/circle_crossing/seed_K`` (the runs of other training scenarios are
+left out: these are circle-crossing tables) holds ``eval/cc_mixed.json`` and
 ``eval/cc_invisible.json`` (``sinrl eval`` metrics, 200 episodes of circle crossing) and
 ``eval/suite.json`` (``sinrl eval --suite generalization``, 100 episodes per condition).
 Prints one markdown table per folder, captioned with the humans of its evaluations (read
@@ -40,7 +41,8 @@ def _circle_crossing(ev: Path) -> tuple[dict, dict, SimConfig, SimConfig]:
 
 
 def table(folder: Path) -> list[str]:
-    runs = sorted(folder.glob("*/*/seed_*"), key=lambda p: (p.parent.parent.name, p.name))
+    runs = sorted(folder.glob("*/circle_crossing/seed_*"),  # the table is circle crossing's
+                  key=lambda p: (p.parent.parent.name, p.name))
     names = [c.name for c in GENERALIZATION]
     head = ["run", "steps", "CC `mixed` G / C / T", "DR", "CC `invisible` G", *names]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
