@@ -62,3 +62,15 @@ def test_a_group_without_the_policies_is_named_not_measured():
     claim = check_claims(rows, [])[1]
     assert claim["holds"] is True and claim["groups"]["random"] is None
     assert "(not measured for trained on random)" in claim["ours"]
+
+
+def test_every_group_is_judged_passing_behind_on_circle_crossing():
+    crossing = {"speed_near_humans": 0.7, "speed_away": 1.0, "pass_behind_rate": 60.0}
+    head_on = {"speed_near_humans": 1.0, "speed_away": 0.9, "pass_behind_rate": 0.0}
+    rows = [row("spiking-ppo-sd", sc, 90, 10, "circle_interaction",
+                **(crossing if sc == TRAINED_ON else head_on)) for sc in SCENARIOS]
+    claim = check_claims(rows, [])[3]
+    assert claim["holds"] is True and "30 % slower" in claim["ours"]
+    rows[[r["eval_scenario"] for r in rows].index(TRAINED_ON)].update(head_on)
+    claim = check_claims(rows, [])[3]
+    assert claim["holds"] is False and "11 % faster" in claim["ours"]

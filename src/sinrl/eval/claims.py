@@ -18,7 +18,8 @@ not measured.
    out: its collisions end episodes early, which cuts its PV).
 4. The robot slows down and passes behind humans: Spiking-PPO-SD's speed near humans is at
    least 10 % below its speed away from them, and it passes behind the human in more than
-   half of its encounters (:mod:`sinrl.eval.metrics`), on its training scenario.
+   half of its encounters (:mod:`sinrl.eval.metrics`), on circle_crossing (the scenario whose
+   humans cross the robot's path; the paper's behaviour figure) for the SD of every group.
 """
 
 from __future__ import annotations
@@ -115,12 +116,14 @@ def lowest_pv(main: Sequence[dict], train: str = TRAINED_ON) -> dict[str, Any]:
 
 def slows_and_passes_behind(main: Sequence[dict], train: str = TRAINED_ON) -> dict[str, Any]:
     text = "The robot slows down near humans and passes behind them"
-    sd, blind = _cell(main, SD, train, train), _cell(main, "goal-seeker", train, train)
+    scenario = TRAINED_ON  # where the humans cross the robot's path, in every group
+    sd, blind = _cell(main, SD, scenario, train), _cell(main, "goal-seeker", scenario, train)
     if sd is None or not np.isfinite(sd.get("speed_near_humans", np.nan)):
         return _claim(text, None, None)
     slow = 100.0 * (1.0 - sd["speed_near_humans"] / sd["speed_away"])
-    ours = (f"Spiking-PPO-SD on {_name(train)}: speed near humans {sd['speed_near_humans']:.2f}"
-            f" vs away {sd['speed_away']:.2f} of v_pref ({slow:.0f} % slower); passes behind "
+    ours = (f"Spiking-PPO-SD on {_name(scenario)}: speed near humans "
+            f"{sd['speed_near_humans']:.2f} vs away {sd['speed_away']:.2f} of v_pref "
+            f"({abs(slow):.0f} % {'slower' if slow >= 0 else 'faster'}); passes behind "
             f"in {sd['pass_behind_rate']:.0f} % of encounters")
     if blind is not None:
         ours += f" (blind goal-seeker: {blind['pass_behind_rate']:.0f} %)"
