@@ -219,7 +219,8 @@ def report_results() -> str | None:
     from sinrl.eval.claims import claims_markdown
 
     claims = json.loads((root / "claims.json").read_text())
-    trained = sorted({r["train_scenario"] for r in runs if "path" in r})
+    trained = [sc for sc in SCENARIOS if any(r.get("path") and r["train_scenario"] == sc
+                                             for r in runs)]
     out = [f"Humans: {meta['humans']}. Trained on "
            f"{', '.join(t.replace('_', ' ') for t in trained)}; the seeds per training "
            f"scenario ({' / '.join(sc.replace('_', ' ') for sc in SCENARIOS)}) and the budget: "

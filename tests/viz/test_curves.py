@@ -53,3 +53,22 @@ def test_the_training_figure_has_a_reward_and_a_goal_row_per_training_scenario(
     labels = shapes[0][0]
     assert len(labels) == 6
     assert labels.count("training goal rate (%)") == 3
+
+
+def test_an_approach_keeps_its_colour_in_every_panel(tmp_path, monkeypatch):
+    from sinrl.viz import curves
+
+    a = write_curve(tmp_path / "a.csv", [0, 100, 200], [0.0, 1.0, 2.0])
+    lines = []
+    real = curves.save_figure
+    monkeypatch.setattr(curves, "save_figure", lambda fig, path: lines.extend(
+        (line.get_label(), line.get_color()) for ax in fig.axes for line in ax.get_lines())
+        or real(fig, path))
+    # "sd" alone in the first panel would take the first colour without a fixed mapping
+    curves.plot_training_curves({"circle_interaction": {"sd": [a]},
+                                 "circle_crossing": {"cuba": [a], "sd": [a]}},
+                                tmp_path / "c.png")
+    sd = {colour for label, colour in lines if label.startswith("sd")}
+    cuba = {colour for label, colour in lines if label.startswith("cuba")}
+    assert len(sd) == 1 and len(cuba) == 1 and sd != cuba
+    assert len(lines) == 6  # 3 curves x (reward, goal)

@@ -36,6 +36,8 @@ def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
     plt = pyplot()
 
     scenarios = list(runs)
+    algos = sorted({algo for scenario in scenarios for algo in runs[scenario]})
+    colour = {algo: f"C{i % 10}" for i, algo in enumerate(algos)}  # one per approach, all panels
     fig, axes = plt.subplots(len(panels), len(scenarios),
                              figsize=(4.2 * len(scenarios), 3.0 * len(panels)),
                              squeeze=False, layout="constrained", sharex="col")
@@ -50,8 +52,9 @@ def plot_training_curves(runs: Mapping[str, Mapping[str, Sequence[str | Path]]],
                     continue
                 x, mean, std = band(found, key)
                 seeds = f"{len(found)} seed" + ("s" if len(found) > 1 else "")
-                ax.plot(x, scale * mean, label=f"{algo} ({seeds})")
-                ax.fill_between(x, scale * (mean - std), scale * (mean + std), alpha=0.25)
+                ax.plot(x, scale * mean, label=f"{algo} ({seeds})", color=colour[algo])
+                ax.fill_between(x, scale * (mean - std), scale * (mean + std), alpha=0.25,
+                                color=colour[algo])
             if row == 0:
                 ax.set_title(f"trained on {scenario.replace('_', ' ')}")
             if row == len(panels) - 1:
