@@ -209,8 +209,9 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
                        awareness, robustness, robustness_on, mapper)
 
 
-def _report(root, out, episodes, seed, energy_episodes, progress, baselines, awareness,
-            robustness, robustness_on, mapper) -> Path:
+def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_episodes: int,
+            progress: bool, baselines: Sequence[str] | None, awareness: str,
+            robustness: bool, robustness_on: Sequence[str] | None, mapper: Callable) -> Path:
     """:func:`report`'s work, its cells evaluated through ``mapper``."""
     skipped: list[tuple[Path, str]] = []
     runs = find_runs(root, skipped)
