@@ -231,9 +231,7 @@ def report_results() -> str | None:
            "the reference of a saturated benchmark. LaTeX of this table in the paper's layout: "
            "`results.tex` of `sinrl report`.", "", (root / "results.md").read_text().strip(),
            ""]
-    on = meta.get("robustness_on")
-    detailed = "the runs trained on " + ", ".join(sc.replace("_", " ") for sc in on) + \
-        " and the references" if on else "every run and the references"
+    detailed = meta.get("detailed", "every run and the references")  # written by sinrl report
     if (root / "robustness.md").exists():
         out += [f"Robustness: {detailed} under each awareness preset (Goal / Col. / TO "
                 "(%) / PV, means over seeds):", "", (root / "robustness.md").read_text().strip(),

@@ -93,6 +93,8 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
         algos = {r.split(",")[1] for r in (out / name).read_text().splitlines()[1:]}
         assert algos == {"orca", "sfm", "goal-seeker"}, name
     assert "the runs trained on random and the references" in (out / "report.md").read_text()
+    meta = json.loads((out / "report.json").read_text())  # the README takes the phrase from here
+    assert meta["detailed"] == "the runs trained on random and the references"
 
 
 def test_report_without_runs(tmp_path):

@@ -296,6 +296,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
         "humans": caption, "awareness": awareness, "episodes": episodes, "seed": seed,
         "runs": len(runs), "baselines": list(baselines),
         "robustness_on": None if robustness_on is None else list(robustness_on),
+        "detailed": f"{groups} and the references",
         "behaviour": behaviour[2] if behaviour else None})
     path = out / "report.md"
     write_text(path, "\n".join(lines))
