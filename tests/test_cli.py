@@ -39,6 +39,7 @@ def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
     text = (tmp_path / "results.md").read_text()
     assert "Goal (%)" in text and "loihi" in text
     assert "awareness `mixed`" in text and "| goal-seeker |" in text
+    assert "PPO phase:" in text and "env-steps/s on this machine" in text  # the time it took
 
 
 def test_eval_with_awareness_and_sim_overrides_records_them(tmp_path):

@@ -12,6 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sinrl.envs import make_vec_env
 from sinrl.eval import collect_episodes
 from sinrl.eval.aggregate import aggregate
@@ -21,14 +23,15 @@ from sinrl.pipelines.report import UNTRAINED
 from sinrl.policies import GoalSeekingPolicy
 from sinrl.sim import SimConfig
 from sinrl.train import get_approach, load_policy, resolve_config, train_run
+from sinrl.train.callbacks import read_curve
 from sinrl.viz import plot_episode
 from sinrl.viz.energy import plot_energy
 from sinrl.viz.tables import human_settings, markdown
 
-#: PPO steps of the demo (PD): the grid's first seed reached a 90 % training goal rate at
-#: 1.56M steps and 100 % deterministic goal at 2.5M (docs/generalization.md); 2M steps take
-#: about 7 minutes of PPO alone on two cores
-DEMO_STEPS = 2_000_000
+#: PPO steps of the demo: Spiking-PPO-SD takes off between 2M and 2.5M steps on most seeds
+#: of the training distribution, and every circle-crossing seed of the grid trains at
+#: >= 96 % goal by 3M (docs/training.md, "Faster to a trained policy")
+DEMO_STEPS = 3_000_000
 
 
 def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS,
@@ -46,7 +49,8 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
                             {**overrides, "sim": {**sim.to_dict(), "variation": variation}},
                             threads)
     print(f"[1/4] training spiking-ppo-sd on {sim.scenario} for {steps:,} steps")
-    policy = load_policy(train_run(config, out / "model", progress=progress, force=True))
+    run = train_run(config, out / "model", progress=progress, force=True)
+    policy = load_policy(run)
     print(f"[2/4] evaluating on {episodes} {sim.scenario} episodes")
     metrics, trajectories, energy = evaluate_with_energy(  # energy: of the same inferences
         policy, sim, episodes, seed, progress=progress)
@@ -60,13 +64,16 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
     write_json(out / "energy.json", energy)
     plot_energy({sim.scenario: energy}, out / "energy.png", title="Spiking-PPO-SD")
     write_text(out / "results.md", results_markdown(metrics, reference, energy, sim, seed,
-                                                    steps))
+                                                    steps, read_curve(run / "training_curve.csv")))
     return {"metrics": metrics, "energy": energy}
 
 
 def results_markdown(metrics: dict[str, Any], reference: dict[str, Any],
-                     energy: dict[str, Any], sim: SimConfig, seed: int, steps: int) -> str:
-    """``results.md``: the SD row beside the goal-seeker's, then the energy per device."""
+                     energy: dict[str, Any], sim: SimConfig, seed: int, steps: int,
+                     curve: dict[str, np.ndarray] | None = None) -> str:
+    """``results.md``: how long the PPO phase took (from its training ``curve``, columns of
+    :func:`~sinrl.train.callbacks.read_curve`), the SD row beside the goal-seeker's, then the
+    energy per device."""
     cell = {"eval_scenario": sim.scenario, "seed": seed}
     rows = aggregate([{"algo": "spiking-ppo-sd", "train_scenario": sim.scenario,
                        "metrics": metrics, **cell},
@@ -77,9 +84,18 @@ def results_markdown(metrics: dict[str, Any], reference: dict[str, Any],
         for k, v in energy["devices"].items()]
     return "\n".join([
         f"# SINRL demo ({steps:,} training steps, seed {seed})", "",
+        *([_training_line(curve), ""] if curve is not None and len(curve["timesteps"]) else []),
         f"Humans: {human_settings(sim)}; the blind goal-seeker is the reference row.", "",
         markdown(rows), "", "![trajectory](trajectory.png)", "", *energy_rows, "",
         "![energy](energy.png)", ""])
+
+
+def _training_line(curve: dict[str, np.ndarray]) -> str:
+    minutes = curve["spent_s"][-1] / 60
+    return (f"PPO phase: {int(curve['timesteps'][-1]):,} steps in {minutes:.1f} min "
+            f"({curve['timesteps'][-1] / max(curve['spent_s'][-1], 1e-9):,.0f} env-steps/s on "
+            f"this machine); training goal rate over its last 100 episodes: "
+            f"{100 * curve['goal_rate'][-1]:.0f} %.")
 
 
 def scripted_demo(out: str | Path, sim: SimConfig, seed: int = 0) -> Path:
