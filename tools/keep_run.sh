@@ -8,15 +8,16 @@
 # keeps a run still training (stop or pause it first) in docs/grid_partial/: its config,
 # curves, manifest and latest checkpoint (about 1 MB), enough for `sinrl train --resume` to
 # continue it on another machine (tools/readme_runs.sh puts it back). Keeping the finished run
-# removes its partial copy.
+# removes its partial copy. A finished run can be kept with --partial too (its final
+# checkpoint), so a longer --steps can resume it on another machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source tools/grid_lib.sh
 partial=0
 if [ "${1:-}" = --partial ]; then partial=1; shift; fi
 for run in "$@"; do
   rel="${run#runs/grid/}"
   if [ "$partial" = 1 ]; then
-    [ -f "$run/policy.json" ] && { echo "skip $run: finished, keep it without --partial" >&2; continue; }
     latest=$(ls -d "$run"/checkpoints/ckpt_*_steps 2>/dev/null | sort -V | tail -1)
     [ -n "$latest" ] || { echo "skip $run: no checkpoint yet" >&2; continue; }
     dest="docs/grid_partial/$rel"
@@ -29,7 +30,7 @@ for run in "$@"; do
     echo "kept $run (in training, ${latest##*/}) -> $dest"
     continue
   fi
-  [ -f "$run/policy.json" ] || { echo "skip $run: not finished" >&2; continue; }
+  run_done "$run" || { echo "skip $run: not finished" >&2; continue; }
   dest="docs/grid/$rel"
   mkdir -p "$dest"
   for f in config.json training_curve.csv imitation.csv validation.csv policy.json model.safetensors; do

@@ -9,19 +9,24 @@
 #                                                   (the paper's three row groups)
 # Spiking-PPO-SD: seeds 0-4, the other approaches seeds 0-2, each PPO approach the imitation
 # of the cautious ORCA robot + STEPS PPO steps on its training distribution
-# (docs/generalization.md); SARL: 3,000 imitation episodes + SARL_STEPS RL steps. JOBS
+# (docs/generalization.md), RANDOM_STEPS on random (the paper's 1e7: its curves still climb at
+# 4e6, docs/training.md); SARL: 3,000 imitation episodes + SARL_STEPS RL steps. JOBS
 # trainings run at once, each on one thread (two single-threaded runs on two cores beat one
 # two-threaded run). Started runs resume (a run stopped before its first checkpoint starts
-# again) and finished ones are skipped: rerun to continue. REPORT=0 trains without the
+# again), finished ones are skipped and those trained for fewer steps than their budget are
+# resumed to it: rerun to continue. REPORT=0 trains without the
 # report, DRY_RUN=1 lists the trainings still to run. The run folders:
 # runs/grid/APPROACH/SCENARIO/seed_K. The kept runs of docs/grid (tools/keep_run.sh) and the
-# runs kept in training (docs/grid_partial, `keep_run.sh --partial`) are put back first,
-# without overwriting anything under runs/grid; each training is kept in docs/grid as soon as
+# runs kept in training (docs/grid_partial, `keep_run.sh --partial`: newer than their
+# docs/grid copy, so they go first) are put back first, without overwriting anything under
+# runs/grid; each training is kept in docs/grid as soon as
 # it finishes, and the report's cached evaluations after the report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source tools/grid_lib.sh
 SINRL=".venv/bin/python -m sinrl.cli"
 STEPS=${STEPS:-4000000}
+RANDOM_STEPS=${RANDOM_STEPS:-10000000}
 SARL_STEPS=${SARL_STEPS:-1000000}
 SCENARIOS=${SCENARIOS:-circle_crossing}
 SD_SEEDS=${SD_SEEDS:-0 1 2 3 4}
@@ -29,8 +34,8 @@ SEEDS=${SEEDS:-0 1 2}
 JOBS=${JOBS:-2}
 REPORT=${REPORT:-1}
 mkdir -p runs/grid runs/grid_report/eval_cache
-cp -rn docs/grid/. runs/grid/
 [ -d docs/grid_partial ] && cp -rn docs/grid_partial/. runs/grid/
+cp -rn docs/grid/. runs/grid/
 [ -d docs/grid_references/eval_cache ] && cp -rn docs/grid_references/eval_cache/. runs/grid_report/eval_cache/
 # Breadth first: seed 0 of every cell (scenario x approach) before any seed 1, so a grid stopped
 # part-way has every cell, and more seeds where it went further.
@@ -39,11 +44,12 @@ for s in $(printf '%s\n' $SD_SEEDS $SEEDS | sort -nu); do
   for sc in $SCENARIOS; do
     for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do
       seeds=$SEEDS; steps=$STEPS
+      if [ "$sc" = random ]; then steps=$RANDOM_STEPS; fi
       if [ "$a" = spiking-ppo-sd ]; then seeds=$SD_SEEDS; fi
       if [ "$a" = sarl ]; then steps=$SARL_STEPS; fi
       case " $seeds " in *" $s "*) ;; *) continue ;; esac
       run="runs/grid/$a/$sc/seed_$s"
-      [ -f "$run/policy.json" ] && continue
+      run_done "$run" "$steps" && continue
       resume=""; [ -f "$run/config.json" ] && resume="--resume"
       jobs+=("$SINRL train --algo $a --scenario $sc --seed $s --steps $steps --out $run $resume --no-progress && bash tools/keep_run.sh $run")
     done

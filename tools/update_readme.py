@@ -84,6 +84,19 @@ def _budget(run: Path) -> str:
                    " on the plain scenario")
 
 
+def _budgets(runs: list[dict], scenarios: list[str]) -> str:
+    """The budgets of one approach's runs, naming the training scenarios where they differ
+    (``runs``: rows of the report's ``runs.json`` with a ``path``)."""
+    where: dict[str, list[str]] = {}
+    for sc in scenarios:
+        for text in dict.fromkeys(_budget(Path(r["path"])) for r in runs
+                                  if r["train_scenario"] == sc):
+            where.setdefault(text, []).append(sc.replace("_", " "))
+    if len(where) == 1:
+        return next(iter(where))
+    return "; ".join(f"{text} ({', '.join(scs)})" for text, scs in where.items())
+
+
 def keep_best(runs: list[dict]) -> dict[str, dict]:
     """Copy, per approach, the seed trained on circle_crossing with the highest goal rate on
     circle_crossing (fewest collisions on ties) to ``docs/results/<algo>/`` (loadable with
@@ -211,11 +224,11 @@ def report_results() -> str | None:
     runs = json.loads((root / "runs.json").read_text())
     chosen = keep_best(runs)
     budgets = {}
-    for r in runs:
-        if "path" in r and r["algo"] not in budgets:
-            seeds = "/".join(str(len({x["seed"] for x in runs if "path" in x and (
-                x["algo"], x["train_scenario"]) == (r["algo"], sc)})) for sc in SCENARIOS)
-            budgets[r["algo"]] = f"{r['algo']}: {seeds} seeds, " + _budget(Path(r["path"]))
+    for algo in dict.fromkeys(r["algo"] for r in runs if "path" in r):
+        trained = [r for r in runs if "path" in r and r["algo"] == algo]
+        seeds = "/".join(str(len({r["seed"] for r in trained if r["train_scenario"] == sc}))
+                         for sc in SCENARIOS)
+        budgets[algo] = f"{algo}: {seeds} seeds, " + _budgets(trained, SCENARIOS)
     from sinrl.eval.claims import claims_markdown
 
     claims = json.loads((root / "claims.json").read_text())

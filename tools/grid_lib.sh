@@ -1,0 +1,16 @@
+# Shared by tools/readme_runs.sh and tools/keep_run.sh (source it).
+# run_done RUN [STEPS]: the run has a final policy for the steps its config.json asks (a run
+# resumed with a longer --steps is in training again although it holds the earlier policy)
+# and, when STEPS is given, for at least STEPS.
+run_done() {
+  [ -f "$1/policy.json" ] || return 1
+  python3 - "$1" "${2:-0}" <<'PY'
+import json, sys
+from pathlib import Path
+run, budget = Path(sys.argv[1]), int(float(sys.argv[2]))
+trained = json.loads((run / "policy.json").read_text())["timesteps"]
+config = run / "config.json"
+asked = json.loads(config.read_text()).get("steps", 0) if config.exists() else 0
+sys.exit(0 if trained >= max(asked, budget) else 1)
+PY
+}
