@@ -94,6 +94,11 @@ def _budgets(runs: list[dict], scenarios: list[str]) -> str:
             where.setdefault(text, []).append(sc.replace("_", " "))
     if len(where) == 1:
         return next(iter(where))
+    steps = {text: re.search(r"\S+ steps", text) for text in where}
+    shapes = {text.replace(m.group(0), "{}") if m else text for text, m in steps.items()}
+    if len(shapes) == 1 and all(steps.values()):  # only the steps differ: name them once
+        return next(iter(shapes)).format(" / ".join(
+            f"{steps[text].group(0)} ({', '.join(scs)})" for text, scs in where.items()))
     return "; ".join(f"{text} ({', '.join(scs)})" for text, scs in where.items())
 
 
