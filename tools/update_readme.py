@@ -70,36 +70,33 @@ def bench_snn() -> str | None:
                               f"{r['threads']}.")
 
 
-def _budget(run: Path) -> str:
-    """The training a run had: imitation episodes and RL env-steps."""
+def _recipe(run: Path) -> tuple[str, str]:
+    """A run's training as ``(steps, the rest with {} for the steps)``: imitation episodes and
+    RL env-steps."""
     spec = json.loads((run / "policy.json").read_text())
-    text = f"{spec['timesteps']:.0e}".replace("e+0", "e") + " steps"
+    steps = f"{spec['timesteps']:.0e}".replace("e+0", "e") + " steps"
     config = json.loads((run / "config.json").read_text()) if (run / "config.json").exists() \
         else {}
     il = spec.get("sarl_train", {}).get("il_episodes") or config.get("imitation", {}).get(
         "episodes")
-    text = f"imitation of {il:,} ORCA episodes + {text}" if il else text
+    text = f"imitation of {il:,} ORCA episodes + {{}}" if il else "{}"
     varied = config.get("sim", {}).get("variation", {}).get("share", 0) > 0
-    return text + (" on the training distribution of docs/generalization.md" if varied else
-                   " on the plain scenario")
+    return steps, text + (" on the training distribution of docs/generalization.md" if varied
+                          else " on the plain scenario")
 
 
 def _budgets(runs: list[dict], scenarios: list[str]) -> str:
-    """The budgets of one approach's runs, naming the training scenarios where they differ
-    (``runs``: rows of the report's ``runs.json`` with a ``path``)."""
-    where: dict[str, list[str]] = {}
+    """The budgets of one approach's runs, naming the training scenarios only where the steps
+    or the recipe differ (``runs``: rows of the report's ``runs.json`` with a ``path``)."""
+    where: dict[str, dict[str, list[str]]] = {}  # recipe -> steps -> training scenarios
     for sc in scenarios:
-        for text in dict.fromkeys(_budget(Path(r["path"])) for r in runs
-                                  if r["train_scenario"] == sc):
-            where.setdefault(text, []).append(sc.replace("_", " "))
-    if len(where) == 1:
-        return next(iter(where))
-    steps = {text: re.search(r"\S+ steps", text) for text in where}
-    shapes = {text.replace(m.group(0), "{}") if m else text for text, m in steps.items()}
-    if len(shapes) == 1 and all(steps.values()):  # only the steps differ: name them once
-        return next(iter(shapes)).format(" / ".join(
-            f"{steps[text].group(0)} ({', '.join(scs)})" for text, scs in where.items()))
-    return "; ".join(f"{text} ({', '.join(scs)})" for text, scs in where.items())
+        for steps, text in dict.fromkeys(_recipe(Path(r["path"])) for r in runs
+                                         if r["train_scenario"] == sc):
+            where.setdefault(text, {}).setdefault(steps, []).append(sc.replace("_", " "))
+    named = len(where) > 1 or any(len(by_steps) > 1 for by_steps in where.values())
+    return "; ".join(text.format(" / ".join(
+        f"{steps} ({', '.join(scs)})" if named else steps for steps, scs in by_steps.items()))
+        for text, by_steps in where.items())
 
 
 def keep_best(runs: list[dict]) -> dict[str, dict]:
