@@ -147,6 +147,35 @@ def test_value_network_is_permutation_invariant_and_batches_envs():
     torch.testing.assert_close(net(joint)[2:3], net(joint[2:3]))
 
 
+def test_absent_humans_are_standing_stand_ins_behind_the_robot():
+    state = open_field()
+    state.heading[0] = 0.5
+    state.vel[0] = [[0.5, 0.0], [1.0, 0.0], [0.0, 1.0]]
+    state.present[0, 2] = False
+    state.pos[0, 2] = [1e4, 1e4]  # parked, as a training distribution's variation does
+    stand_in = state.pos[0, 0] - 10.0 * np.array([math.cos(0.5), math.sin(0.5)])
+    expected = open_field()
+    expected.heading[0], expected.vel[0] = 0.5, state.vel[0]
+    expected.pos[0, 2], expected.vel[0, 2] = stand_in, 0.0
+    np.testing.assert_allclose(state_joint(state), state_joint(expected), atol=1e-6)
+    assert np.abs(state_joint(state)).max() < 20.0  # no parking-place distances
+
+
+def test_a_crowd_all_absent_is_valued_as_a_robot_alone():
+    torch.manual_seed(0)
+    policy = SarlPolicy(ValueNetwork())
+    crowd = open_field()
+    crowd.present[0, 1:] = False
+    alone = CrowdState.zeros(1, 1)
+    alone.goal[0, 0], alone.radius[:] = [5.0, 0.0], 0.3
+    for s in (crowd, alone):
+        s.heading[0] = 2.0
+    np.testing.assert_allclose(policy.values(state_joint(crowd)),
+                               policy.values(state_joint(alone)), rtol=1e-5)
+    np.testing.assert_allclose(policy.q_values(crowd, CONFIG),
+                               policy.q_values(alone, CONFIG), rtol=1e-5, atol=1e-6)
+
+
 def test_bad_config():
     with pytest.raises(ValueError, match="sarl.gamma"):
         SarlConfig(gamma=1.5)

@@ -131,15 +131,25 @@ ALONE_DISTANCE = 10.0
 
 
 def state_joint(state: CrowdState) -> np.ndarray:
-    """:func:`joint_state` of a simulator state: ``(E, n, 13)``. A robot alone gets one
-    standing stand-in human 10 m behind it (the attention needs someone to attend to; at
-    that distance no lookahead reward reaches it)."""
+    """:func:`joint_state` of a simulator state: ``(E, n, 13)``.
+
+    A robot alone gets one standing stand-in human 10 m behind it (the attention needs
+    someone to attend to; at that distance no lookahead reward reaches it). A human absent
+    from the episode (``state.present`` false, parked kilometres away by a training
+    distribution's ``variation``) is such a stand-in too, so that the network never sees
+    the parking place's distances (``docs/decisions.md``, SARL)."""
     pos, vel, radius = state.pos, state.vel, state.radius
+    behind = pos[:, 0] - ALONE_DISTANCE * np.stack([np.cos(state.heading),
+                                                    np.sin(state.heading)], -1)  # (E, 2)
     if state.n_agents == 1:
-        behind = np.stack([np.cos(state.heading), np.sin(state.heading)], -1) * -ALONE_DISTANCE
-        pos = np.concatenate([pos, (pos[:, 0] + behind)[:, None]], axis=1)
+        pos = np.concatenate([pos, behind[:, None]], axis=1)
         vel = np.concatenate([vel, np.zeros_like(vel)], axis=1)
         radius = np.concatenate([radius, radius], axis=1)
+    elif not state.present.all():
+        absent = ~state.present[:, :, None]
+        absent[:, 0] = False
+        pos = np.where(absent, behind[:, None], pos)
+        vel = np.where(absent, 0.0, vel)
     return joint_state(pos, vel, state.heading, state.goal[:, 0], state.v_pref[:, 0], radius)
 
 
@@ -216,7 +226,7 @@ def one_step_lookahead(state: CrowdState, actions: np.ndarray, sim_config: SimCo
     pos = pos + vel * sim_config.dt
     pred.pos, pred.vel = pos.reshape(e * a, n, 2), vel.reshape(e * a, n, 2)
     pred.heading = heading.reshape(-1)
-    for name in ("goal", "radius", "v_pref"):
+    for name in ("goal", "radius", "v_pref", "present"):
         setattr(pred, name, np.repeat(getattr(state, name), a, axis=0))
     pred.proxemic = np.full((e * a, n), assumed_proxemic)
     pred.proxemic[:, 0] = 0.0
