@@ -139,18 +139,21 @@ def state_joint(state: CrowdState) -> np.ndarray:
     distribution's ``variation``) is such a stand-in too, so that the network never sees
     the parking place's distances (``docs/decisions.md``, SARL)."""
     pos, vel, radius = state.pos, state.vel, state.radius
-    behind = pos[:, 0] - ALONE_DISTANCE * np.stack([np.cos(state.heading),
-                                                    np.sin(state.heading)], -1)  # (E, 2)
     if state.n_agents == 1:
-        pos = np.concatenate([pos, behind[:, None]], axis=1)
+        pos = np.concatenate([pos, _stand_in(state)], axis=1)
         vel = np.concatenate([vel, np.zeros_like(vel)], axis=1)
         radius = np.concatenate([radius, radius], axis=1)
-    elif not state.present.all():
+    elif not state.present.all():  # the robot (index 0) is always present
         absent = ~state.present[:, :, None]
-        absent[:, 0] = False
-        pos = np.where(absent, behind[:, None], pos)
+        pos = np.where(absent, _stand_in(state), pos)
         vel = np.where(absent, 0.0, vel)
     return joint_state(pos, vel, state.heading, state.goal[:, 0], state.v_pref[:, 0], radius)
+
+
+def _stand_in(state: CrowdState) -> np.ndarray:
+    """``(E, 1, 2)``: the point ``ALONE_DISTANCE`` behind each robot."""
+    back = np.stack([np.cos(state.heading), np.sin(state.heading)], -1)
+    return (state.pos[:, 0] - ALONE_DISTANCE * back)[:, None]
 
 
 def mlp(sizes: list[int], last_relu: bool) -> nn.Sequential:
