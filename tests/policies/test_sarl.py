@@ -6,11 +6,13 @@ import torch
 
 from sinrl.envs import RewardConfig, make_vec_env
 from sinrl.policies.sarl import (
+    ALONE_DISTANCE,
     SarlConfig,
     SarlPolicy,
     ValueNetwork,
     action_set,
     joint_state,
+    one_step_lookahead,
     state_joint,
 )
 from sinrl.sim import CrowdState, SimConfig
@@ -148,17 +150,27 @@ def test_value_network_is_permutation_invariant_and_batches_envs():
 
 
 def test_absent_humans_are_standing_stand_ins_behind_the_robot():
-    state = open_field()
-    state.heading[0] = 0.5
+    state = open_field()  # goal 5 m along +x
+    state.heading[0] = 0.5  # the stand-in does not follow the heading
     state.vel[0] = [[0.5, 0.0], [1.0, 0.0], [0.0, 1.0]]
     state.present[0, 2] = False
     state.pos[0, 2] = [1e4, 1e4]  # parked, as a training distribution's variation does
-    stand_in = state.pos[0, 0] - 10.0 * np.array([math.cos(0.5), math.sin(0.5)])
     expected = open_field()
     expected.heading[0], expected.vel[0] = 0.5, state.vel[0]
-    expected.pos[0, 2], expected.vel[0, 2] = stand_in, 0.0
-    np.testing.assert_allclose(state_joint(state), state_joint(expected), atol=1e-6)
-    assert np.abs(state_joint(state)).max() < 20.0  # no parking-place distances
+    expected.pos[0, 2], expected.vel[0, 2] = [-ALONE_DISTANCE, 0.0], 0.0
+    np.testing.assert_allclose(state_joint(state), state_joint(expected), atol=1e-5)
+    assert np.abs(state_joint(state)).max() <= ALONE_DISTANCE + 1  # no parking distances
+
+
+@pytest.mark.parametrize("heading", [0.0, math.pi / 2, math.pi])
+def test_a_robot_alone_sees_the_same_stand_in_after_every_action(heading):
+    alone = CrowdState.zeros(1, 1)
+    alone.goal[0, 0], alone.radius[:], alone.heading[0] = [5.0, 0.0], 0.3, heading
+    pred, _, _ = one_step_lookahead(alone, action_set(), CONFIG, RewardConfig(), 0.5)
+    human = state_joint(pred)[:, 0, 6:]  # (A, 7): the stand-in in the goal-aligned frame
+    np.testing.assert_allclose(human, np.broadcast_to(human[0], human.shape), atol=1e-4)
+    assert human[0, 0] == pytest.approx(-ALONE_DISTANCE)  # behind, never towards the goal
+    assert human[0, 1] == pytest.approx(0.0, abs=1e-4)
 
 
 def test_a_crowd_all_absent_is_valued_as_a_robot_alone():

@@ -126,15 +126,20 @@ def joint_state(pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, goal: np.
     return np.stack(own_n + human, axis=-1).astype(np.float32)
 
 
-#: how far behind a robot alone its stand-in human stands (metres)
-ALONE_DISTANCE = 10.0
+#: how far behind a robot alone its stand-in human stands, on the line from its goal through
+#: it (metres): far beyond every scenario's arena and any lookahead reward
+#: (``docs/decisions.md``, SARL: 10 m left a robot turned away from its goal standing still)
+ALONE_DISTANCE = 100.0
 
 
 def state_joint(state: CrowdState) -> np.ndarray:
     """:func:`joint_state` of a simulator state: ``(E, n, 13)``.
 
-    A robot alone gets one standing stand-in human 10 m behind it (the attention needs
-    someone to attend to; at that distance no lookahead reward reaches it). A human absent
+    A robot alone gets one standing stand-in human ``ALONE_DISTANCE`` behind it, on the
+    line from its goal through it (the attention needs someone to attend to). In the
+    network's goal-aligned frame the stand-in is then the same for every action of the
+    lookahead, so it favours none, and it never stands between the robot and its goal,
+    whichever way the robot faces. A human absent
     from the episode (``state.present`` false, parked kilometres away by a training
     distribution's ``variation``) is such a stand-in too, so that the network never sees
     the parking place's distances (``docs/decisions.md``, SARL)."""
@@ -151,9 +156,12 @@ def state_joint(state: CrowdState) -> np.ndarray:
 
 
 def _stand_in(state: CrowdState) -> np.ndarray:
-    """``(E, 1, 2)``: the point ``ALONE_DISTANCE`` behind each robot."""
-    back = np.stack([np.cos(state.heading), np.sin(state.heading)], -1)
-    return (state.pos[:, 0] - ALONE_DISTANCE * back)[:, None]
+    """``(E, 1, 2)``: the point ``ALONE_DISTANCE`` behind each robot, seen from its goal (a
+    robot on its goal: towards -x, as :func:`joint_state`'s frame is then unrotated)."""
+    to_goal = state.goal[:, 0] - state.pos[:, 0]
+    length = np.linalg.norm(to_goal, axis=-1, keepdims=True)
+    ahead = np.where(length > 0.0, to_goal / np.where(length > 0.0, length, 1.0), [1.0, 0.0])
+    return (state.pos[:, 0] - ALONE_DISTANCE * ahead)[:, None]
 
 
 def mlp(sizes: list[int], last_relu: bool) -> nn.Sequential:
