@@ -9,8 +9,9 @@
 #                                                   (the paper's three row groups)
 # Spiking-PPO-SD: seeds 0-4, the other approaches seeds 0-2, each PPO approach the imitation
 # of the cautious ORCA robot + STEPS PPO steps on its training distribution
-# (docs/generalization.md), RANDOM_STEPS on random (the paper's 1e7: its curves still climb at
-# 4e6, docs/training.md); SARL: 3,000 imitation episodes + SARL_STEPS RL steps. JOBS
+# (docs/generalization.md) on circle crossing, CI_STEPS on circle interaction and RANDOM_STEPS
+# on random (the paper's 6e6 and 1e7: a curve of each still climbs at 4e6, docs/training.md,
+# "The step budget of the grid"); SARL: 3,000 imitation episodes + SARL_STEPS RL steps. JOBS
 # trainings run at once, each on one thread (two single-threaded runs on two cores beat one
 # two-threaded run). Started runs resume (a run stopped before its first checkpoint starts
 # again), finished ones are skipped and those trained for fewer steps than their budget are
@@ -26,6 +27,7 @@ cd "$(dirname "$0")/.."
 source tools/grid_lib.sh
 SINRL=".venv/bin/python -m sinrl.cli"
 STEPS=${STEPS:-4000000}
+CI_STEPS=${CI_STEPS:-6000000}
 RANDOM_STEPS=${RANDOM_STEPS:-10000000}
 SARL_STEPS=${SARL_STEPS:-1000000}
 SCENARIOS=${SCENARIOS:-circle_crossing}
@@ -44,6 +46,7 @@ for s in $(printf '%s\n' $SD_SEEDS $SEEDS | sort -nu); do
   for sc in $SCENARIOS; do
     for a in ${@:-spiking-ppo-sd spiking-ppo-cuba si-ppo sarl}; do
       seeds=$SEEDS; steps=$STEPS
+      if [ "$sc" = circle_interaction ]; then steps=$CI_STEPS; fi
       if [ "$sc" = random ]; then steps=$RANDOM_STEPS; fi
       if [ "$a" = spiking-ppo-sd ]; then seeds=$SD_SEEDS; fi
       if [ "$a" = sarl ]; then steps=$SARL_STEPS; fi
