@@ -14,3 +14,14 @@ asked = json.loads(config.read_text()).get("steps", 0) if config.exists() else 0
 sys.exit(0 if trained >= max(asked, budget) else 1)
 PY
 }
+
+# trained_steps RUN: the env-steps of the run's final policy.
+trained_steps() {
+  python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["timesteps"])' "$1/policy.json"
+}
+
+# ckpt_steps CHECKPOINT: the env-steps in a checkpoint folder's name (ckpt_N_steps).
+ckpt_steps() {
+  local name=${1##*/ckpt_}
+  echo "${name%_steps}"
+}

@@ -9,7 +9,8 @@
 # curves, manifest and latest checkpoint (about 1 MB), enough for `sinrl train --resume` to
 # continue it on another machine (tools/readme_runs.sh puts it back). Keeping the finished run
 # removes its partial copy. A finished run can be kept with --partial too (its final
-# checkpoint), so a longer --steps can resume it on another machine.
+# checkpoint), so a longer --steps can resume it on another machine; keeping that run again as
+# finished leaves this copy in place.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/grid_lib.sh
@@ -37,6 +38,11 @@ for run in "$@"; do
     [ -f "$run/$f" ] && cp "$run/$f" "$dest/$f"
   done
   if [ -d "$run/eval_cache" ]; then mkdir -p "$dest/eval_cache" && cp "$run"/eval_cache/*.json "$dest/eval_cache/" 2>/dev/null || true; fi
-  rm -rf "docs/grid_partial/$rel"
+  # the partial copy of an earlier point of this training is superseded; one of its final
+  # checkpoint (kept with --partial to be resumed to a longer budget) is not
+  partial=$(ls -d "docs/grid_partial/$rel"/checkpoints/ckpt_*_steps 2>/dev/null | sort -V | tail -1)
+  if [ -n "$partial" ] && [ "$(ckpt_steps "$partial")" -lt "$(trained_steps "$run")" ]; then
+    rm -rf "docs/grid_partial/$rel"
+  fi
   echo "kept $run -> $dest"
 done
