@@ -7,10 +7,10 @@
 #   bash tools/keep_run.sh --partial runs/grid/ALGO/SCENARIO/seed_K
 # keeps a run still training (stop or pause it first) in docs/grid_partial/: its config,
 # curves, manifest and latest checkpoint (about 1 MB), enough for `sinrl train --resume` to
-# continue it on another machine (tools/readme_runs.sh puts it back). Keeping the finished run
-# removes its partial copy. A finished run can be kept with --partial too (its final
-# checkpoint), so a longer --steps can resume it on another machine; keeping that run again as
-# finished leaves this copy in place.
+# continue it on another machine (tools/readme_runs.sh puts it back). A finished run can be
+# kept with --partial too (its final checkpoint), so a longer --steps can resume it on another
+# machine. Keeping a finished run removes a partial copy of an earlier point of its training
+# and leaves one of its final checkpoint in place.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/grid_lib.sh
