@@ -25,3 +25,9 @@ ckpt_steps() {
   local name=${1##*/ckpt_}
   echo "${name%_steps}"
 }
+
+# newest_checkpoint RUN: the folder of RUN's newest checkpoint, or nothing (status 0 either way,
+# so that `set -e -o pipefail` callers go on when a run has none).
+newest_checkpoint() {
+  ls -d "$1"/checkpoints/ckpt_*_steps 2>/dev/null | sort -V | tail -1 || true
+}

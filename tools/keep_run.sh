@@ -19,7 +19,7 @@ if [ "${1:-}" = --partial ]; then partial=1; shift; fi
 for run in "$@"; do
   rel="${run#runs/grid/}"
   if [ "$partial" = 1 ]; then
-    latest=$(ls -d "$run"/checkpoints/ckpt_*_steps 2>/dev/null | sort -V | tail -1)
+    latest=$(newest_checkpoint "$run")
     [ -n "$latest" ] || { echo "skip $run: no checkpoint yet" >&2; continue; }
     dest="docs/grid_partial/$rel"
     rm -rf "$dest"
@@ -40,7 +40,7 @@ for run in "$@"; do
   if [ -d "$run/eval_cache" ]; then mkdir -p "$dest/eval_cache" && cp "$run"/eval_cache/*.json "$dest/eval_cache/" 2>/dev/null || true; fi
   # the partial copy of an earlier point of this training is superseded; one of its final
   # checkpoint (kept with --partial to be resumed to a longer budget) is not
-  partial=$(ls -d "docs/grid_partial/$rel"/checkpoints/ckpt_*_steps 2>/dev/null | sort -V | tail -1)
+  partial=$(newest_checkpoint "docs/grid_partial/$rel")
   if [ -n "$partial" ] && [ "$(ckpt_steps "$partial")" -lt "$(trained_steps "$run")" ]; then
     rm -rf "docs/grid_partial/$rel"
   fi
