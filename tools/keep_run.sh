@@ -11,28 +11,29 @@
 # kept with --partial too (its final checkpoint), so a longer --steps can resume it on another
 # machine. Keeping a finished run removes a partial copy of an earlier point of its training
 # and leaves one of its final checkpoint in place.
+#   bash tools/keep_run.sh --auto runs/grid/*/*/seed_*
+# keeps each run as what it is: a finished one as above, one in training with --partial;
+# what a machine about to lose runs/ should run last, the trainings paused around it so that
+# no curve is copied half-written: pkill -STOP -f "sinrl.cli train"; ...; pkill -CONT -f ...
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/grid_lib.sh
-partial=0
-if [ "${1:-}" = --partial ]; then partial=1; shift; fi
-for run in "$@"; do
-  rel="${run#runs/grid/}"
-  if [ "$partial" = 1 ]; then
-    latest=$(newest_checkpoint "$run")
-    [ -n "$latest" ] || { echo "skip $run: no checkpoint yet" >&2; continue; }
-    dest="docs/grid_partial/$rel"
-    rm -rf "$dest"
-    mkdir -p "$dest/checkpoints"
-    for f in config.json training_curve.csv imitation.csv validation.csv sinrl-run.json; do
-      [ -f "$run/$f" ] && cp "$run/$f" "$dest/$f"
-    done
-    cp -r "$latest" "$dest/checkpoints/"
-    echo "kept $run (in training, ${latest##*/}) -> $dest"
-    continue
-  fi
-  run_done "$run" || { echo "skip $run: not finished" >&2; continue; }
-  dest="docs/grid/$rel"
+
+keep_partial() {  # RUN REL
+  local run=$1 dest="docs/grid_partial/$2" latest
+  latest=$(newest_checkpoint "$run")
+  [ -n "$latest" ] || { echo "skip $run: no checkpoint yet" >&2; return 0; }
+  rm -rf "$dest"
+  mkdir -p "$dest/checkpoints"
+  for f in config.json training_curve.csv imitation.csv validation.csv sinrl-run.json; do
+    [ -f "$run/$f" ] && cp "$run/$f" "$dest/$f"
+  done
+  cp -r "$latest" "$dest/checkpoints/"
+  echo "kept $run (in training, ${latest##*/}) -> $dest"
+}
+
+keep_finished() {  # RUN REL
+  local run=$1 rel=$2 dest="docs/grid/$2" partial
   mkdir -p "$dest"
   for f in config.json training_curve.csv imitation.csv validation.csv policy.json model.safetensors; do
     [ -f "$run/$f" ] && cp "$run/$f" "$dest/$f"
@@ -45,4 +46,16 @@ for run in "$@"; do
     rm -rf "docs/grid_partial/$rel"
   fi
   echo "kept $run -> $dest"
+}
+
+mode=finished
+case "${1:-}" in --partial) mode=partial; shift ;; --auto) mode=auto; shift ;; esac
+for run in "$@"; do
+  run=${run%/}
+  rel="${run#runs/grid/}"
+  if [ "$mode" = partial ]; then keep_partial "$run" "$rel"; continue; fi
+  if run_done "$run"; then keep_finished "$run" "$rel"
+  elif [ "$mode" = auto ]; then keep_partial "$run" "$rel"
+  else echo "skip $run: not finished" >&2
+  fi
 done

@@ -75,3 +75,17 @@ def test_partial_keeps_the_newest_checkpoint_and_finishing_supersedes_it(tmp_pat
     assert _keep(repo, "runs/grid/a/random/seed_0").returncode == 0
     assert not partial.exists()
     assert (repo / "docs/grid/a/random/seed_0/policy.json").exists()
+
+
+def test_auto_keeps_each_run_as_what_it_is(tmp_path):
+    repo = _repo(tmp_path)
+    _run(repo, "a/random/seed_0", 100, 100)
+    _run(repo, "a/random/seed_1", 40, 100, checkpoints=(40, 60))  # resumed to a longer budget
+    _run(repo, "a/random/seed_2", 0, 100, finished=False)  # started, no checkpoint yet
+    done = _keep(repo, "--auto", *(f"runs/grid/a/random/seed_{k}/" for k in range(3)))
+    assert done.returncode == 0, done.stderr
+    assert (repo / "docs/grid/a/random/seed_0/policy.json").exists()
+    assert not (repo / "docs/grid/a/random/seed_1").exists()
+    kept = repo / "docs/grid_partial/a/random/seed_1/checkpoints"
+    assert [p.name for p in kept.iterdir()] == ["ckpt_60_steps"]
+    assert "skip runs/grid/a/random/seed_2: no checkpoint yet" in done.stderr
