@@ -21,7 +21,10 @@
 # runs kept in training (docs/grid_partial, `keep_run.sh --partial`: newer than their
 # docs/grid copy, so they go first) are put back first, without overwriting anything under
 # runs/grid; each training is kept in docs/grid as soon as
-# it finishes, and the report's cached evaluations after the report.
+# it finishes, and the report's cached evaluations after the report. While they train, every
+# KEEP_EVERY seconds (default 1800; 0: never) tools/keep_grid.sh keeps the runs in training
+# from their newest checkpoints in docs/grid_partial, so a machine that goes loses at most that
+# much of each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/grid_lib.sh
@@ -35,6 +38,7 @@ SD_SEEDS=${SD_SEEDS:-0 1 2 3 4}
 SEEDS=${SEEDS:-0 1 2}
 JOBS=${JOBS:-2}
 REPORT=${REPORT:-1}
+KEEP_EVERY=${KEEP_EVERY:-1800}
 mkdir -p runs/grid runs/grid_report/eval_cache
 [ -d docs/grid_partial ] && cp -rn docs/grid_partial/. runs/grid/
 cp -rn docs/grid/. runs/grid/
@@ -60,7 +64,13 @@ for s in $(printf '%s\n' $SD_SEEDS $SEEDS | sort -nu); do
 done
 if [ "${DRY_RUN:-0}" = 1 ]; then printf '%s\n' "${jobs[@]}"; exit 0; fi
 if [ ${#jobs[@]} -gt 0 ]; then
+  if [ "$KEEP_EVERY" -gt 0 ]; then
+    bash tools/keep_grid.sh "$KEEP_EVERY" > runs/grid_keep.log 2>&1 &
+    keeper=$!
+    trap 'kill $keeper 2>/dev/null || true' EXIT
+  fi
   printf '%s\n' "${jobs[@]}" | NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 xargs -P "$JOBS" -I{} sh -c '( {} ) > /dev/null'
+  if [ "$KEEP_EVERY" -gt 0 ]; then kill "$keeper" 2>/dev/null || true; fi
 fi
 if [ "$REPORT" = 1 ]; then
   $SINRL report runs/grid --out runs/grid_report --robustness-on circle_crossing --jobs "$JOBS" --no-progress
