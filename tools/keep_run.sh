@@ -44,6 +44,7 @@ keep_finished() {  # RUN REL
   partial=$(newest_checkpoint "docs/grid_partial/$rel")
   if [ -n "$partial" ] && [ "$(ckpt_steps "$partial")" -lt "$(trained_steps "$run")" ]; then
     rm -rf "docs/grid_partial/$rel"
+    (cd docs && rmdir -p "grid_partial/${rel%/*}" 2>/dev/null) || true  # its empty folders
   fi
   echo "kept $run -> $dest"
 }

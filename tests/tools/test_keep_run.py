@@ -74,6 +74,7 @@ def test_partial_keeps_the_newest_checkpoint_and_finishing_supersedes_it(tmp_pat
     (run / "config.json").write_text(json.dumps({"steps": 200}))
     assert _keep(repo, "runs/grid/a/random/seed_0").returncode == 0
     assert not partial.exists()
+    assert not (repo / "docs/grid_partial/a").exists()  # nor the folders left empty
     assert (repo / "docs/grid/a/random/seed_0/policy.json").exists()
 
 
