@@ -8,6 +8,7 @@
 #                                    most EVERY seconds and one checkpoint interval per training
 # Only trainings started from this checkout (`sinrl.cli train` with this folder as their
 # working directory) are paused, and they are continued however this script ends.
+{  # read whole before it runs: a `git pull` during a grid of days must not change it
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd -P)
@@ -46,3 +47,5 @@ while true; do
   sleep "$1" & wait $!  # `wait`, not a foreground sleep, so a signal is handled at once
   keep_once
 done
+exit
+}

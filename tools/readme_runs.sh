@@ -25,6 +25,7 @@
 # KEEP_EVERY seconds (default 1800; 0: never) tools/keep_grid.sh keeps the runs in training
 # from their newest checkpoints in docs/grid_partial, so a machine that goes loses at most that
 # much of each.
+{  # read whole before it runs: a `git pull` during a grid of days must not change it
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/grid_lib.sh
@@ -78,3 +79,5 @@ if [ "$REPORT" = 1 ]; then
   mkdir -p docs/grid_references/eval_cache
   cp -r runs/grid_report/eval_cache/. docs/grid_references/eval_cache/
 fi
+exit
+}
