@@ -10,9 +10,12 @@ from pathlib import Path
 from tests.tools.test_keep_run import ROOT, _run
 
 # keep_run.sh stand-in: records the state letter (R/S running or sleeping, T stopped) of the
-# processes whose PIDs are in $PIDS while it runs
+# processes $MINE and $THEIRS while it runs. A stopped process shows T only once it has been
+# scheduled to take the signal, so it waits up to 10 s for $MINE to show it.
 RECORDING_KEEP = """#!/usr/bin/env bash
-for pid in $PIDS; do awk '{print $3}' /proc/$pid/stat >> states.txt; done
+state() { awk '{print $3}' /proc/$1/stat; }
+for _ in $(seq 100); do [ "$(state $MINE)" = T ] && break; sleep 0.1; done
+{ state $MINE; state $THEIRS; } >> states.txt
 """
 
 
@@ -57,7 +60,8 @@ def test_trainings_of_this_checkout_are_paused_during_the_copy_only(tmp_path):
         time.sleep(0.3)
         done = subprocess.run(["bash", "tools/keep_grid.sh"], cwd=repo, text=True,
                               capture_output=True,
-                              env={"PIDS": f"{mine.pid} {theirs.pid}", "PATH": "/usr/bin:/bin"})
+                              env={"MINE": str(mine.pid), "THEIRS": str(theirs.pid),
+                                   "PATH": "/usr/bin:/bin"})
         assert done.returncode == 0, done.stderr
         during = (repo / "states.txt").read_text().split()
         assert during[0] == "T" and during[1] != "T"
