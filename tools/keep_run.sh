@@ -12,9 +12,8 @@
 # machine. Keeping a finished run removes a partial copy of an earlier point of its training
 # and leaves one of its final checkpoint in place.
 #   bash tools/keep_run.sh --auto runs/grid/*/*/seed_*
-# keeps each run as what it is: a finished one as above, one in training with --partial;
-# what a machine about to lose runs/ should run last, the trainings paused around it so that
-# no curve is copied half-written: pkill -STOP -f "sinrl.cli train"; ...; pkill -CONT -f ...
+# keeps each run as what it is: a finished one as above, one in training with --partial
+# (tools/keep_grid.sh runs it on the whole grid with the trainings paused around the copy).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/grid_lib.sh
