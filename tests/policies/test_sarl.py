@@ -14,6 +14,7 @@ from sinrl.policies.sarl import (
     joint_state,
     one_step_lookahead,
     state_joint,
+    steps_to_goal,
 )
 from sinrl.sim import CrowdState, SimConfig
 
@@ -115,6 +116,69 @@ def test_an_overestimated_value_cannot_keep_the_robot_beside_its_goal():
     assert after >= 5.0 - CONFIG.goal_tolerance  # it enters the goal zone
 
 
+class OptimisticDiscounted(Optimistic):
+    config = SarlConfig(ceiling="discounted")
+
+
+def test_a_discounted_ceiling_breaks_the_tie_of_turning_and_standing_toward_the_goal():
+    # an overestimating V clipped to the undiscounted ceiling depends on the distance alone:
+    # every turn in place ties with standing still, and the tie-break decides (docs/training.md)
+    state = open_field()
+    state.heading[0] = -7 * math.pi / 8  # the goal 157.5° to the robot's left
+    plain = SarlPolicy(Optimistic(), RewardConfig())
+    stand = int(np.flatnonzero((plain.actions == [-1.0, 0.0]).all(1))[0])
+    left = int(np.flatnonzero((plain.actions == [-1.0, 1.0]).all(1))[0])
+    q = plain.q_values(state, CONFIG)
+    assert q[0, left] == q[0, stand]
+    discounted = SarlPolicy(OptimisticDiscounted(), RewardConfig())
+    q = discounted.q_values(state, CONFIG)
+    assert q[0, left] > q[0, stand]
+    assert discounted.predict_state(state, CONFIG)[0, 1] > 0.0  # it turns toward the goal
+
+
+def test_an_overestimating_robot_turned_away_reaches_its_goal_under_the_discounted_ceiling():
+    sim = SimConfig.from_dict({**SimConfig(scenario="circle_crossing", n_agents=1).to_dict(),
+                               "variation": {"share": 1.0, "heading": [math.pi, math.pi]}})
+    env = make_vec_env("circle_crossing", 1, seed=3, sim_config=sim)
+    policy = SarlPolicy(OptimisticDiscounted(), RewardConfig())
+    env.reset()
+    for _ in range(sim.time_limit):
+        _, _, done, info = env.step(policy.predict_state(env.core.sim.state, sim))
+        if done[0]:
+            break
+    assert info[0]["event"] == "goal"
+
+
+def test_steps_to_goal_is_the_straight_drive_and_a_lower_bound_turned_away():
+    d = torch.tensor([0.2, 1.0, 5.0, 5.0])
+    v = torch.tensor([1.0, 0.5, 1.0, 1.0])
+    offset = torch.tensor([0.0, 0.0, 0.0, -math.pi])
+    steps = steps_to_goal(d, v, offset, CONFIG)
+    # facing the goal: full speed straight ahead, counted step by step
+    for i in range(3):
+        n = 1
+        while d[i] - n * v[i] * CONFIG.dt > CONFIG.goal_tolerance:
+            n += 1
+        assert steps[i] == n
+    # turned away: 2 steps can make no progress (heading >= 90° off after a 45° turn), and
+    # turning in place first (4 steps) then driving is one way that takes longer
+    assert steps[3] == steps[2] + 2
+    assert steps[3] <= steps[2] + round(math.pi / CONFIG.max_dtheta)
+
+
+def test_the_discounted_ceiling_is_below_the_undiscounted_one():
+    torch.manual_seed(0)
+    joint = torch.rand(64, 3, 13) * 8.0
+    joint[:, :, 1] = 0.5 + 0.5 * torch.rand(64, 1)
+    values = torch.full((64,), 100.0)
+    plain = SarlPolicy(Optimistic(), RewardConfig()).bounded(values, joint)
+    discounted = SarlPolicy(OptimisticDiscounted(), RewardConfig()).bounded(values, joint,
+                                                                            CONFIG)
+    assert (discounted <= plain).all() and (discounted < plain).any()
+    with pytest.raises(ValueError, match="sim_config"):
+        SarlPolicy(OptimisticDiscounted(), RewardConfig()).bounded(values, joint)
+
+
 def test_lookahead_sees_a_collision_as_terminal():
     state = open_field()
     state.pos[0, 1] = [0.5, 0.0]  # a human right in front
@@ -193,3 +257,5 @@ def test_bad_config():
         SarlConfig(gamma=1.5)
     with pytest.raises(ValueError, match="sarl.mlp1"):
         SarlConfig(mlp1=())
+    with pytest.raises(ValueError, match="undiscounted, discounted"):
+        SarlConfig(ceiling="tight")

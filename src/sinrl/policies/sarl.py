@@ -16,7 +16,10 @@ lookahead over a discrete unicycle action set.
   without moving).
 * :meth:`SarlPolicy.bounded`: ``V(s')`` is clipped to the largest return the reward allows;
   without it an overestimate beside the goal made standing still beat entering the goal zone
-  (measured: ``docs/decisions.md``, SARL).
+  (measured: ``docs/decisions.md``, SARL). ``SarlConfig.ceiling`` says which largest return:
+  ``undiscounted`` (the default, what the README's SARL runs trained with) or ``discounted``
+  (the goal bonus discounted by :func:`steps_to_goal`, so that a clipped value still prefers
+  turning toward the goal to standing still: ``docs/training.md``, the SARL empty-room check).
 * :class:`SarlPolicy`: for every env and action at once, the robot moves (unicycle), the humans
   keep their velocity for one step, the reward of that step is estimated with the socially
   integrated reward (humans' proxemic radii unknown: ``assumed_proxemic``, PD 0.5 m, the
@@ -46,6 +49,8 @@ from sinrl.sim.state import CrowdState
 
 SELF_FEATURES, HUMAN_FEATURES = 6, 7
 JOINT_FEATURES = SELF_FEATURES + HUMAN_FEATURES
+#: the largest returns ``V(s')`` may be clipped to (``SarlConfig.ceiling``, ``SarlPolicy.bounded``)
+CEILINGS = ("undiscounted", "discounted")
 
 
 @dataclass(frozen=True)
@@ -66,9 +71,13 @@ class SarlConfig:
     rotations: int = 17
     gamma: float = 0.99
     assumed_proxemic: float = 0.5
+    ceiling: str = "undiscounted"
 
     def __post_init__(self) -> None:
         check_types(self, "sarl")
+        if self.ceiling not in CEILINGS:
+            raise ValueError(f"sarl.ceiling must be one of {', '.join(CEILINGS)}, got "
+                             f"{self.ceiling!r}")
         check_range("sarl.speeds", self.speeds, 1)
         check_range("sarl.rotations", self.rotations, 1)
         check_range("sarl.gamma", self.gamma, 0.0, 1.0)
@@ -250,6 +259,23 @@ def one_step_lookahead(state: CrowdState, actions: np.ndarray, sim_config: SimCo
     return pred, reward, events != RUNNING
 
 
+def steps_to_goal(distance: torch.Tensor, v_pref: torch.Tensor, heading_offset: torch.Tensor,
+                  sim_config: SimConfig) -> torch.Tensor:
+    """The fewest steps ``(B,)`` in which a unicycle robot ``distance`` from its goal, its
+    heading ``heading_offset`` off the goal's direction, can enter the goal zone (all ``(B,)``).
+
+    A step whose heading (turned by at most ``max_dtheta`` first) is 90° or more off the goal
+    takes the robot no nearer, and driving only turns the goal further aside, so the first
+    ``floor((|offset| - 90°) / max_dtheta)`` steps make no progress; then covering
+    ``distance - goal_tolerance`` at ``v_pref`` per ``dt`` takes the rest (at least one).
+    """
+    reach = (distance - sim_config.goal_tolerance).clamp(min=0.0)
+    travel = torch.ceil(reach / (v_pref * sim_config.dt)).clamp(min=1.0)
+    offset = torch.remainder(heading_offset + math.pi, 2.0 * math.pi) - math.pi
+    turn = torch.floor((offset.abs() - math.pi / 2).clamp(min=0.0) / sim_config.max_dtheta)
+    return travel + turn
+
+
 class SarlPolicy:
     """SARL acting by one-step lookahead (batched over envs and actions).
 
@@ -269,25 +295,36 @@ class SarlPolicy:
         self.spec = spec or {"algo": "sarl", "obs_config": {}}
 
     @torch.no_grad()
-    def values(self, joint: np.ndarray) -> np.ndarray:
+    def values(self, joint: np.ndarray, sim_config: SimConfig | None = None) -> np.ndarray:
         """``V`` of ``(B, n, 13)`` joint states, ``(B,)``, clipped by :meth:`bounded`."""
         x = torch.from_numpy(joint)
-        return self.bounded(self.network(x), x).numpy()
+        return self.bounded(self.network(x), x, sim_config).numpy()
 
     def q_values(self, state: CrowdState, sim_config: SimConfig) -> np.ndarray:
         """``(E, A)`` lookahead values ``r + gamma V(s')`` of every action."""
         pred, reward, terminal = one_step_lookahead(
             state, self.actions, sim_config, self.reward_config, self.config.assumed_proxemic)
-        nxt = self.values(state_joint(pred)).reshape(reward.shape)
+        nxt = self.values(state_joint(pred), sim_config).reshape(reward.shape)
         return reward + np.where(terminal, 0.0, self.config.gamma * nxt)
 
-    def bounded(self, values: torch.Tensor, joint: torch.Tensor) -> torch.Tensor:
-        """``values`` ``(B,)`` clipped to the largest return the reward allows from each
-        state: the goal bonus plus the progress reward for the whole distance (every other
-        term is a penalty). Beside the goal an overestimated ``V`` would otherwise make
-        standing still look better than entering the goal zone."""
+    def bounded(self, values: torch.Tensor, joint: torch.Tensor,
+                sim_config: SimConfig | None = None) -> torch.Tensor:
+        """``values`` ``(B,)`` of the joint states ``(B, n, 13)`` clipped to the largest
+        return the reward allows from each state: the progress reward for the whole distance
+        plus the goal bonus (every other term is a penalty), the bonus discounted by the
+        fewest steps to the goal (:func:`steps_to_goal`, which needs ``sim_config``) when
+        ``config.ceiling`` is ``discounted``. Beside the goal an overestimated ``V`` would
+        otherwise make standing still look better than entering the goal zone."""
         c = self.reward_config
-        return torch.minimum(values, c.goal + c.progress * joint[:, 0, 0])
+        distance = joint[:, 0, 0]
+        goal = torch.full_like(distance, c.goal)
+        if self.config.ceiling == "discounted":
+            if sim_config is None:
+                raise ValueError("the discounted ceiling needs the simulator's step "
+                                 "(sim_config)")
+            steps = steps_to_goal(distance, joint[:, 0, 1], joint[:, 0, 2], sim_config)
+            goal = goal * self.config.gamma ** (steps - 1.0)
+        return torch.minimum(values, goal + c.progress * distance)
 
     def predict_state(self, state: CrowdState, sim_config: SimConfig,
                       deterministic: bool = True, epsilon: float = 0.0,

@@ -277,7 +277,7 @@ def rl_loop(env: CrowdNavVecEnv, val_env: CrowdNavVecEnv, policy: SarlPolicy,
         curve.writer.bar.update(env.num_envs)
         if memory.size >= cfg.batch_size:
             batch = mixed_batch(memory, demos, cfg.batch_size, cfg.demo_fraction, rng)
-            loss = td_update(policy, target, optimizer, batch)
+            loss = td_update(policy, target, optimizer, batch, sim)
         if run.steps // cfg.target_update > prev // cfg.target_update:
             target.load_state_dict(network.state_dict())
         if run.steps - last_row >= 4096 or run.steps >= total:

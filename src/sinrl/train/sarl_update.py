@@ -10,6 +10,7 @@ from tqdm.auto import tqdm
 from sinrl.envs.vec_env import CrowdNavVecEnv
 from sinrl.policies.model_based import ModelBasedPolicy
 from sinrl.policies.sarl import SarlPolicy, ValueNetwork, state_joint
+from sinrl.sim.config import SimConfig
 from sinrl.train.imitation import teacher_rollouts
 
 
@@ -45,13 +46,15 @@ def fit_values(network: ValueNetwork, states: np.ndarray, targets: np.ndarray, e
     return losses
 
 
-def td_update(policy: SarlPolicy, target: ValueNetwork, optimizer, batch) -> float:
+def td_update(policy: SarlPolicy, target: ValueNetwork, optimizer, batch,
+              sim_config: SimConfig) -> float:
     """One step on ``(V(s) - r - bootstrap * V_target(s'))^2``, ``V_target`` clipped as in
-    the lookahead (:meth:`SarlPolicy.bounded`)."""
+    the lookahead (:meth:`SarlPolicy.bounded`, whose discounted ceiling needs the training
+    env's ``sim_config``)."""
     state, reward, nxt, bootstrap = batch
     network = policy.network
     with torch.no_grad():
-        y = reward + bootstrap * policy.bounded(target(nxt), nxt)
+        y = reward + bootstrap * policy.bounded(target(nxt), nxt, sim_config)
     loss = torch.nn.functional.mse_loss(network(state), y)
     optimizer.zero_grad()
     loss.backward()
