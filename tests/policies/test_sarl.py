@@ -257,5 +257,5 @@ def test_bad_config():
         SarlConfig(gamma=1.5)
     with pytest.raises(ValueError, match="sarl.mlp1"):
         SarlConfig(mlp1=())
-    with pytest.raises(ValueError, match="undiscounted, discounted"):
+    with pytest.raises(ValueError, match="sarl.ceiling.*undiscounted, discounted"):
         SarlConfig(ceiling="tight")

@@ -19,7 +19,8 @@ lookahead over a discrete unicycle action set.
   (measured: ``docs/decisions.md``, SARL). ``SarlConfig.ceiling`` says which largest return:
   ``undiscounted`` (the default, what the README's SARL runs trained with) or ``discounted``
   (the goal bonus discounted by :func:`steps_to_goal`, so that a clipped value still prefers
-  turning toward the goal to standing still: ``docs/training.md``, the SARL empty-room check).
+  turning toward the goal to standing still; trained once, it did not make SARL pass the
+  empty room: ``docs/training.md``, the SARL empty-room check).
 * :class:`SarlPolicy`: for every env and action at once, the robot moves (unicycle), the humans
   keep their velocity for one step, the reward of that step is estimated with the socially
   integrated reward (humans' proxemic radii unknown: ``assumed_proxemic``, PD 0.5 m, the
@@ -40,7 +41,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from sinrl.configs import check_range, check_types, from_mapping
+from sinrl.configs import check_choice, check_range, check_types, from_mapping
 from sinrl.envs.core import to_command
 from sinrl.envs.reward import RewardConfig, reward_terms
 from sinrl.sim.config import SimConfig
@@ -75,9 +76,7 @@ class SarlConfig:
 
     def __post_init__(self) -> None:
         check_types(self, "sarl")
-        if self.ceiling not in CEILINGS:
-            raise ValueError(f"sarl.ceiling must be one of {', '.join(CEILINGS)}, got "
-                             f"{self.ceiling!r}")
+        check_choice("sarl.ceiling", self.ceiling, CEILINGS)
         check_range("sarl.speeds", self.speeds, 1)
         check_range("sarl.rotations", self.rotations, 1)
         check_range("sarl.gamma", self.gamma, 0.0, 1.0)
@@ -317,13 +316,13 @@ class SarlPolicy:
         otherwise make standing still look better than entering the goal zone."""
         c = self.reward_config
         distance = joint[:, 0, 0]
-        goal = torch.full_like(distance, c.goal)
+        goal = c.goal
         if self.config.ceiling == "discounted":
             if sim_config is None:
                 raise ValueError("the discounted ceiling needs the simulator's step "
                                  "(sim_config)")
             steps = steps_to_goal(distance, joint[:, 0, 1], joint[:, 0, 2], sim_config)
-            goal = goal * self.config.gamma ** (steps - 1.0)
+            goal = c.goal * self.config.gamma ** (steps - 1.0)
         return torch.minimum(values, goal + c.progress * distance)
 
     def predict_state(self, state: CrowdState, sim_config: SimConfig,
