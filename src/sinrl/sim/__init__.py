@@ -5,15 +5,24 @@ Arrays are ``(E, N, ...)``: ``E`` environments, ``N`` agents, the robot at index
 
 from sinrl.sim.awareness import AWARENESS_PRESETS, AwarenessMix
 from sinrl.sim.config import HUMAN_MODELS, OrcaConfig, SfmConfig, SimConfig
-from sinrl.sim.dynamics import COLLISION, EVENT_NAMES, GOAL, RUNNING, TIMEOUT, step
+from sinrl.sim.dynamics import (
+    COLLISION,
+    EVENT_NAMES,
+    GOAL,
+    OBSTACLE,
+    RUNNING,
+    TIMEOUT,
+    outcome_class,
+    step,
+)
 from sinrl.sim.scenarios import SCENARIOS, Layout, Scenario, get_scenario, sample_layout
 from sinrl.sim.scenarios import register as register_scenario
 from sinrl.sim.simulator import CrowdSim
 from sinrl.sim.state import CrowdState
 
 __all__ = [
-    "AWARENESS_PRESETS", "COLLISION", "EVENT_NAMES", "GOAL", "HUMAN_MODELS", "RUNNING",
+    "AWARENESS_PRESETS", "COLLISION", "EVENT_NAMES", "GOAL", "HUMAN_MODELS", "OBSTACLE", "RUNNING",
     "SCENARIOS", "TIMEOUT", "AwarenessMix", "CrowdSim", "CrowdState", "Layout", "OrcaConfig",
     "Scenario", "SfmConfig", "SimConfig", "get_scenario", "register_scenario", "sample_layout",
-    "step",
+    "outcome_class", "step",
 ]

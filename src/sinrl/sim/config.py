@@ -20,9 +20,12 @@ from sinrl.configs import (
     from_mapping,
 )
 from sinrl.sim.awareness import AwarenessMix, resolve_awareness
+from sinrl.sim.motion import MOTION_MODELS
 from sinrl.sim.scenarios import SCENARIOS
 
-HUMAN_MODELS = ("orca", "sfm")
+#: the built-in human motion models (the registry, :data:`sinrl.sim.motion.MOTION_MODELS`,
+#: is what configs are checked against)
+HUMAN_MODELS = tuple(MOTION_MODELS)
 #: the most agents one environment may hold, and the fastest preferred speed (m/s)
 MAX_AGENTS = 1000
 MAX_SPEED = 10.0
@@ -35,17 +38,20 @@ MAX_ARENA = 1000.0
 
 @dataclass(frozen=True)
 class OrcaConfig:
-    """ORCA parameters (CrowdNav's values)."""
+    """ORCA parameters (CrowdNav's values; ``time_horizon_obst``: how far ahead walls are
+    avoided, CrowdNav's 5 s)."""
 
     neighbor_dist: float = 10.0
     max_neighbors: int = 10
     time_horizon: float = 5.0
+    time_horizon_obst: float = 5.0
 
     def __post_init__(self) -> None:
         check_types(self, "sim.orca")
         check_range("orca.neighbor_dist", self.neighbor_dist, 0.0, low_open=True)
         check_range("orca.max_neighbors", self.max_neighbors, 1)
         check_range("orca.time_horizon", self.time_horizon, 0.0, low_open=True)
+        check_range("orca.time_horizon_obst", self.time_horizon_obst, 0.0, low_open=True)
 
 
 @dataclass(frozen=True)
@@ -53,7 +59,9 @@ class SfmConfig:
     """Social force model parameters (Helbing & Molnár; circular form, PD).
 
     ``F_i = (v_pref_i e_i - v_i) / tau + sum_j A exp((r_ij - d_ij) / B) w_ij n_ij`` with
-    ``r_ij = r_i + r_prox_i + r_j`` and anisotropy ``w_ij = lam + (1 - lam)(1 + cos phi_ij) / 2``.
+    ``r_ij = r_i + r_prox_i + r_j`` and anisotropy ``w_ij = lam + (1 - lam)(1 + cos phi_ij) / 2``;
+    each obstacle adds ``A_w exp((r_i - d_iw) / B_w)`` from its nearest point
+    (``wall_strength``, ``wall_range``: docs/decisions.md, Obstacles).
     """
 
     tau: float = 0.5
@@ -61,6 +69,8 @@ class SfmConfig:
     range: float = 0.3
     anisotropy: float = 0.35
     neighbor_dist: float = 10.0
+    wall_strength: float = 10.0
+    wall_range: float = 0.2
 
     def __post_init__(self) -> None:
         check_types(self, "sim.sfm")
@@ -69,6 +79,8 @@ class SfmConfig:
         check_range("sfm.range", self.range, 0.0, low_open=True)
         check_range("sfm.anisotropy", self.anisotropy, 0.0, 1.0)
         check_range("sfm.neighbor_dist", self.neighbor_dist, 0.0, low_open=True)
+        check_range("sfm.wall_strength", self.wall_strength, 0.0)
+        check_range("sfm.wall_range", self.wall_range, 0.0, low_open=True)
 
 
 #: where a standing human of a varied episode stands (:class:`VariationConfig`)
@@ -163,7 +175,7 @@ class SimConfig:
             object.__setattr__(self, "awareness", resolve_awareness(self.awareness))
         check_types(self, "sim")
         check_choice("scenario", self.scenario, tuple(SCENARIOS))
-        check_choice("human_model", self.human_model, HUMAN_MODELS)
+        check_choice("human_model", self.human_model, tuple(MOTION_MODELS))
         resolve_awareness(self.awareness)
         if self.n_agents is not None:
             check_range("n_agents", self.n_agents, 1, MAX_AGENTS)

@@ -2,12 +2,16 @@
 
 Order inside a step (all envs at once, docs/decisions.md, Simulation):
 
-1. every human picks a new velocity with its motion model (``orca`` or ``sfm``) from the
-   current state, the robot's current velocity included (simultaneous decisions);
+1. every human picks a new velocity with its motion model (an entry of
+   :data:`sinrl.sim.motion.MOTION_MODELS`) from the current state, the robot's current
+   velocity included (simultaneous decisions);
 2. the robot turns by ``dtheta`` then drives ``v`` along its new heading (unicycle);
-3. robot-human collisions are checked along the straight motion of the step (swept);
-4. positions advance by ``velocity * dt``; episode statistics are updated;
-5. the event is ``collision`` > ``goal`` > ``timeout`` > ``running``.
+3. robot-human and robot-obstacle collisions are checked along the straight motion of the
+   step (swept);
+4. positions advance by ``velocity * dt``; episode statistics are updated
+   (:func:`_statistics`);
+5. the event is ``collision`` (a human) > ``collision_obstacle`` > ``goal`` > ``timeout`` >
+   ``running``.
 """
 
 from __future__ import annotations
@@ -18,12 +22,21 @@ import numpy as np
 from numba import njit, prange
 
 from sinrl.sim.config import SimConfig
-from sinrl.sim.orca import orca_velocities
-from sinrl.sim.sfm import sfm_velocities
+from sinrl.sim.motion import get_model
+from sinrl.sim.obstacles import swept_wall_distance
 from sinrl.sim.state import CrowdState
 
-RUNNING, GOAL, COLLISION, TIMEOUT = 0, 1, 2, 3
-EVENT_NAMES = ("running", "goal", "collision", "timeout")
+RUNNING, GOAL, COLLISION, TIMEOUT, OBSTACLE = 0, 1, 2, 3, 4
+EVENT_NAMES = ("running", "goal", "collision", "timeout", "collision_obstacle")
+#: the events that end an episode in a collision, and their outcome names
+COLLISIONS = (COLLISION, OBSTACLE)
+COLLISION_OUTCOMES = ("collision", "collision_obstacle")
+
+
+def outcome_class(outcome: str) -> str:
+    """``goal``, ``collision`` (with a human or an obstacle) or ``timeout``: the three
+    classes whose rates sum to 100 (``running`` stays itself)."""
+    return "collision" if outcome in COLLISION_OUTCOMES else outcome
 
 
 @njit(cache=True)
@@ -86,51 +99,65 @@ def preferred_velocities(pos, goal, v_pref, dt, out):
                 out[e, i, 1] = dy * s
 
 
+@njit(cache=True)
+def _statistics(e, pos, vel, goal, radius, proxemic, v_pref, x, y, pv_count, inside,
+                speed_dev_sum, speed_dev_n, human_overlaps, goal_tolerance, interaction_radius):
+    """Episode statistics of env ``e`` after its positions advanced (the robot at
+    ``(x, y)``): proxemic entries, human speed deviation near the robot, human overlaps."""
+    n = pos.shape[1]
+    for j in range(1, n):
+        dx, dy = pos[e, j, 0] - x, pos[e, j, 1] - y
+        d = math.sqrt(dx * dx + dy * dy)
+        now_inside = d - radius[e, 0] - radius[e, j] < proxemic[e, j]
+        if now_inside and not inside[e, j]:
+            pv_count[e] += 1
+        inside[e, j] = now_inside
+        at_goal = ((goal[e, j, 0] - pos[e, j, 0]) ** 2 + (goal[e, j, 1] - pos[e, j, 1]) ** 2
+                   <= goal_tolerance * goal_tolerance)
+        if d < interaction_radius and not at_goal:
+            speed = math.sqrt(vel[e, j, 0] ** 2 + vel[e, j, 1] ** 2)
+            speed_dev_sum[e] += abs(speed - v_pref[e, j])
+            speed_dev_n[e] += 1
+        for k in range(j + 1, n):
+            hx, hy = pos[e, j, 0] - pos[e, k, 0], pos[e, j, 1] - pos[e, k, 1]
+            if hx * hx + hy * hy <= (radius[e, j] + radius[e, k]) ** 2:
+                human_overlaps[e] += 1
+
+
 @njit(cache=True, parallel=True)
 def _advance(pos, vel, goal, radius, proxemic, v_pref, heading, steps, path_length, min_gap,
              pv_count, inside, speed_dev_sum, speed_dev_n, human_overlaps, command, dt,
-             goal_tolerance, time_limit, interaction_radius, events):
+             goal_tolerance, time_limit, interaction_radius, vertex, nxt, events):
     """Steps 2-5 of the module docstring, in place; ``vel[:, 1:]`` already holds the new
     human velocities."""
     n_env, n = pos.shape[0], pos.shape[1]
     for e in prange(n_env):
-        x, y, th, vx, vy = unicycle(pos[e, 0, 0], pos[e, 0, 1], heading[e],
-                                    command[e, 0], command[e, 1], dt)
+        x0, y0 = pos[e, 0, 0], pos[e, 0, 1]
+        x, y, th, vx, vy = unicycle(x0, y0, heading[e], command[e, 0], command[e, 1], dt)
         heading[e] = th
         vel[e, 0, 0], vel[e, 0, 1] = vx, vy
         collided = False
         for j in range(1, n):
-            d = swept_distance(pos[e, j, 0] - pos[e, 0, 0], pos[e, j, 1] - pos[e, 0, 1],
+            d = swept_distance(pos[e, j, 0] - x0, pos[e, j, 1] - y0,
                                vel[e, j, 0] - vx, vel[e, j, 1] - vy, dt)
             gap = d - radius[e, 0] - radius[e, j]
             min_gap[e] = min(min_gap[e], gap)
             if gap <= 0.0:
                 collided = True
+        walled = swept_wall_distance(vertex[e], nxt[e], x0, y0, x, y) <= radius[e, 0]
         for j in range(n):
             pos[e, j, 0] += vel[e, j, 0] * dt
             pos[e, j, 1] += vel[e, j, 1] * dt
         steps[e] += 1
         path_length[e] += command[e, 0] * dt
-        for j in range(1, n):
-            dx, dy = pos[e, j, 0] - x, pos[e, j, 1] - y
-            d = math.sqrt(dx * dx + dy * dy)
-            now_inside = d - radius[e, 0] - radius[e, j] < proxemic[e, j]
-            if now_inside and not inside[e, j]:
-                pv_count[e] += 1
-            inside[e, j] = now_inside
-            at_goal = ((goal[e, j, 0] - pos[e, j, 0]) ** 2 + (goal[e, j, 1] - pos[e, j, 1]) ** 2
-                       <= goal_tolerance * goal_tolerance)
-            if d < interaction_radius and not at_goal:
-                speed = math.sqrt(vel[e, j, 0] ** 2 + vel[e, j, 1] ** 2)
-                speed_dev_sum[e] += abs(speed - v_pref[e, j])
-                speed_dev_n[e] += 1
-            for k in range(j + 1, n):
-                hx, hy = pos[e, j, 0] - pos[e, k, 0], pos[e, j, 1] - pos[e, k, 1]
-                if hx * hx + hy * hy <= (radius[e, j] + radius[e, k]) ** 2:
-                    human_overlaps[e] += 1
+        _statistics(e, pos, vel, goal, radius, proxemic, v_pref, x, y, pv_count, inside,
+                    speed_dev_sum, speed_dev_n, human_overlaps, goal_tolerance,
+                    interaction_radius)
         gx, gy = goal[e, 0, 0] - x, goal[e, 0, 1] - y
         if collided:
             events[e] = COLLISION
+        elif walled:
+            events[e] = OBSTACLE
         elif gx * gx + gy * gy <= goal_tolerance * goal_tolerance:
             events[e] = GOAL
         elif steps[e] >= time_limit:
@@ -153,22 +180,15 @@ def check_command(command: np.ndarray, n_envs: int) -> np.ndarray:
 
 def model_velocities(state: CrowdState, config: SimConfig, model: str | None = None,
                      first: int = 1) -> np.ndarray:
-    """``(E, N, 2)`` new velocities of agents ``first..N-1`` under a motion model (``orca``
-    or ``sfm``; the config's human model by default); rows below ``first`` keep their current
-    velocity. Each agent heads for its goal at ``v_pref`` and keeps ``radius + proxemic``
-    from the others' bodies; each human yields to the robot by its ``awareness``."""
+    """``(E, N, 2)`` new velocities of agents ``first..N-1`` under a motion model (an entry
+    of :data:`~sinrl.sim.motion.MOTION_MODELS`; the config's human model by default); rows
+    below ``first`` keep their current velocity. Each agent heads for its goal at ``v_pref``
+    and keeps ``radius + proxemic`` from the others' bodies and its body from the obstacles;
+    each human yields to the robot by its ``awareness``."""
     pref = np.empty_like(state.pos)
     preferred_velocities(state.pos, state.goal, state.v_pref, config.dt, pref)
     out = state.vel.copy()
-    args = (state.pos, state.vel, state.radius, state.proxemic, state.awareness, pref,
-            state.v_pref, first)
-    if (model or config.human_model) == "orca":
-        o = config.orca
-        orca_velocities(*args, o.neighbor_dist, o.max_neighbors, o.time_horizon, config.dt, out)
-    else:
-        s = config.sfm
-        sfm_velocities(*args, s.tau, s.strength, s.range, s.anisotropy, s.neighbor_dist,
-                       config.dt, out)
+    get_model(model or config.human_model).velocities(state, config, pref, first, out)
     return out
 
 
@@ -198,5 +218,6 @@ def step(state: CrowdState, command: np.ndarray,
     _advance(new.pos, new.vel, new.goal, new.radius, new.proxemic, new.v_pref, new.heading,
              new.steps, new.path_length, new.min_gap, new.pv_count, new.inside,
              new.speed_dev_sum, new.speed_dev_n, new.human_overlaps, command, config.dt,
-             config.goal_tolerance, config.time_limit, config.interaction_radius, events)
+             config.goal_tolerance, config.time_limit, config.interaction_radius,
+             new.obstacle_vertex, new.obstacle_next, events)
     return new, events

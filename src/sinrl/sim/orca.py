@@ -2,10 +2,14 @@
 
 Written by hand with numba because RVO2 (and its binding ``pyrvo``) steps one simulator at a
 time from Python; here one call computes the new velocities of all ``(E, N)`` agents in
-compiled code. The algorithm follows RVO2's ``Agent::computeNewVelocity`` line by line (agents
-only, no static obstacles): the ``max_neighbors`` nearest agents within ``neighbor_dist`` give
-one ORCA half-plane each, then linear programs 2 and 3 find the velocity closest to the
-preferred one. ``pyrvo`` is the test oracle (``tests/sim/test_orca.py``).
+compiled code. The algorithm follows RVO2's ``Agent::computeNewVelocity`` line by line: every
+obstacle edge within ``time_horizon_obst * max_speed + radius`` that faces the agent gives an
+obstacle half-plane (:func:`_obstacle_lines`, RVO2's legs, cut-off line and foreign legs), the
+``max_neighbors`` nearest agents within ``neighbor_dist`` give one ORCA half-plane each, then
+linear programs 2 and 3 find the velocity closest to the preferred one, the obstacle lines
+kept as hard constraints. RVO2 finds the obstacle edges with a kd-tree; here every edge is
+tested (scenes have tens of edges), which selects the same edges. ``pyrvo`` is the test
+oracle (``tests/sim/test_orca.py``, with and without obstacles).
 
 Social extension (``docs/decisions.md``, Simulation): agent ``i`` avoids agent ``j`` with the
 combined radius ``r_i + r_prox_i + r_j``, so every human keeps its own proxemic radius; with
@@ -25,6 +29,8 @@ import math
 
 import numpy as np
 from numba import njit, prange
+
+from sinrl.sim.obstacles import dist_sq_point_segment, left_of
 
 RVO_EPSILON = 1e-5
 
@@ -86,13 +92,16 @@ def _lp2(px, py, dx, dy, m, radius, ox, oy, direction_opt):
 
 
 @njit(cache=True)
-def _lp3(px, py, dx, dy, m, begin, radius, rx, ry, qpx, qpy, qdx, qdy):
-    """Least-violating velocity when the ORCA constraints are infeasible."""
+def _lp3(px, py, dx, dy, m, n_obst, begin, radius, rx, ry, qpx, qpy, qdx, qdy):
+    """Least-violating velocity when the ORCA constraints are infeasible; the first
+    ``n_obst`` lines (obstacles) stay hard constraints."""
     distance = 0.0
     for i in range(begin, m):
         if _det(dx[i], dy[i], px[i] - rx, py[i] - ry) > distance:
-            k = 0
-            for j in range(i):
+            for k in range(n_obst):
+                qpx[k], qpy[k], qdx[k], qdy[k] = px[k], py[k], dx[k], dy[k]
+            k = n_obst
+            for j in range(n_obst, i):
                 determinant = _det(dx[i], dy[i], dx[j], dy[j])
                 if abs(determinant) <= RVO_EPSILON:
                     if dx[i] * dx[j] + dy[i] * dy[j] > 0.0:
@@ -182,9 +191,192 @@ def _orca_line(pix, piy, vix, viy, pjx, pjy, vjx, vjy, combined, share, inv_th, 
     return vix + share * u_x, viy + share * u_y, ldx, ldy
 
 
+@njit(cache=True)
+def _obstacle_neighbors(vertex, nxt, ax, ay, range_sq, nb_d, nb_v):
+    """RVO2's obstacle neighbours of an agent at ``(ax, ay)``: the edges within
+    ``sqrt(range_sq)`` whose right side the agent is on, nearest first; returns the count."""
+    count = 0
+    for v in range(vertex.shape[0]):
+        w = nxt[v]
+        if w < 0 or left_of(vertex[v, 0], vertex[v, 1], vertex[w, 0], vertex[w, 1], ax, ay) >= 0.0:
+            continue
+        dsq = dist_sq_point_segment(vertex[v, 0], vertex[v, 1], vertex[w, 0], vertex[w, 1],
+                                    ax, ay)
+        if dsq < range_sq:
+            k = count
+            count += 1
+            while k > 0 and dsq < nb_d[k - 1]:
+                nb_d[k] = nb_d[k - 1]
+                nb_v[k] = nb_v[k - 1]
+                k -= 1
+            nb_d[k] = dsq
+            nb_v[k] = v
+    return count
+
+
+@njit(cache=True)
+def _leg(rx, ry, dist_sq, radius, left):
+    """Unit direction of the tangent from the agent to a vertex's circle (left or right)."""
+    leg = math.sqrt(max(dist_sq - radius * radius, 0.0))
+    if left:
+        return (rx * leg - ry * radius) / dist_sq, (rx * radius + ry * leg) / dist_sq
+    return (rx * leg + ry * radius) / dist_sq, (-rx * radius + ry * leg) / dist_sq
+
+
+@njit(cache=True)
+def _obstacle_lines(vertex, nxt, prv, convex, direction, ax, ay, vx, vy, radius, inv_th,
+                    neighbors, count, px, py, dx, dy):
+    """RVO2's obstacle ORCA lines of one agent (position ``a``, velocity ``v``) from its
+    ``count`` obstacle ``neighbors`` (edge start vertices, nearest first), written to
+    ``px, py, dx, dy`` from index 0; returns how many."""
+    n = 0
+    r_sq = radius * radius
+    for k in range(count):
+        o1 = neighbors[k]
+        o2 = nxt[o1]
+        r1x, r1y = vertex[o1, 0] - ax, vertex[o1, 1] - ay
+        r2x, r2y = vertex[o2, 0] - ax, vertex[o2, 1] - ay
+        covered = False
+        for j in range(n):
+            if (_det(inv_th * r1x - px[j], inv_th * r1y - py[j], dx[j], dy[j])
+                    - inv_th * radius >= -RVO_EPSILON
+                    and _det(inv_th * r2x - px[j], inv_th * r2y - py[j], dx[j], dy[j])
+                    - inv_th * radius >= -RVO_EPSILON):
+                covered = True
+                break
+        if covered:
+            continue
+        d1, d2 = r1x * r1x + r1y * r1y, r2x * r2x + r2y * r2y
+        ox, oy = vertex[o2, 0] - vertex[o1, 0], vertex[o2, 1] - vertex[o1, 1]
+        s = (-r1x * ox - r1y * oy) / (ox * ox + oy * oy)
+        dlx, dly = -r1x - s * ox, -r1y - s * oy
+        d_line = dlx * dlx + dly * dly
+        if s < 0.0 and d1 <= r_sq:  # collision with the left vertex
+            if convex[o1]:
+                norm = math.sqrt(d1)
+                px[n], py[n], dx[n], dy[n] = 0.0, 0.0, -r1y / norm, r1x / norm
+                n += 1
+            continue
+        if s > 1.0 and d2 <= r_sq:  # collision with the right vertex
+            if convex[o2] and _det(r2x, r2y, direction[o2, 0], direction[o2, 1]) >= 0.0:
+                norm = math.sqrt(d2)
+                px[n], py[n], dx[n], dy[n] = 0.0, 0.0, -r2y / norm, r2x / norm
+                n += 1
+            continue
+        if s >= 0.0 and s < 1.0 and d_line <= r_sq:  # collision with the edge
+            px[n], py[n], dx[n], dy[n] = 0.0, 0.0, -direction[o1, 0], -direction[o1, 1]
+            n += 1
+            continue
+        if s < 0.0 and d_line <= r_sq:  # seen obliquely: the left vertex alone
+            if not convex[o1]:
+                continue
+            o2 = o1
+            llx, lly = _leg(r1x, r1y, d1, radius, True)
+            rlx, rly = _leg(r1x, r1y, d1, radius, False)
+        elif s > 1.0 and d_line <= r_sq:  # seen obliquely: the right vertex alone
+            if not convex[o2]:
+                continue
+            o1 = o2
+            llx, lly = _leg(r2x, r2y, d2, radius, True)
+            rlx, rly = _leg(r2x, r2y, d2, radius, False)
+        else:
+            if convex[o1]:
+                llx, lly = _leg(r1x, r1y, d1, radius, True)
+            else:
+                llx, lly = -direction[o1, 0], -direction[o1, 1]
+            if convex[o2]:
+                rlx, rly = _leg(r2x, r2y, d2, radius, False)
+            else:
+                rlx, rly = direction[o1, 0], direction[o1, 1]
+        left_n = prv[o1]
+        left_foreign = right_foreign = False
+        if convex[o1] and _det(llx, lly, -direction[left_n, 0], -direction[left_n, 1]) >= 0.0:
+            llx, lly = -direction[left_n, 0], -direction[left_n, 1]
+            left_foreign = True
+        if convex[o2] and _det(rlx, rly, direction[o2, 0], direction[o2, 1]) <= 0.0:
+            rlx, rly = direction[o2, 0], direction[o2, 1]
+            right_foreign = True
+        lcx, lcy = inv_th * (vertex[o1, 0] - ax), inv_th * (vertex[o1, 1] - ay)
+        rcx, rcy = inv_th * (vertex[o2, 0] - ax), inv_th * (vertex[o2, 1] - ay)
+        cvx, cvy = rcx - lcx, rcy - lcy
+        same = o1 == o2
+        t = 0.5 if same else ((vx - lcx) * cvx + (vy - lcy) * cvy) / (cvx * cvx + cvy * cvy)
+        t_left = (vx - lcx) * llx + (vy - lcy) * lly
+        t_right = (vx - rcx) * rlx + (vy - rcy) * rly
+        if (t < 0.0 and t_left < 0.0) or (same and t_left < 0.0 and t_right < 0.0):
+            wx, wy = vx - lcx, vy - lcy
+            norm = math.sqrt(wx * wx + wy * wy)
+            ux, uy = wx / norm, wy / norm
+            px[n], py[n] = lcx + radius * inv_th * ux, lcy + radius * inv_th * uy
+            dx[n], dy[n] = uy, -ux
+            n += 1
+            continue
+        if t > 1.0 and t_right < 0.0:
+            wx, wy = vx - rcx, vy - rcy
+            norm = math.sqrt(wx * wx + wy * wy)
+            ux, uy = wx / norm, wy / norm
+            px[n], py[n] = rcx + radius * inv_th * ux, rcy + radius * inv_th * uy
+            dx[n], dy[n] = uy, -ux
+            n += 1
+            continue
+        d_cut = math.inf if (t < 0.0 or t > 1.0 or same) else \
+            (vx - lcx - t * cvx) ** 2 + (vy - lcy - t * cvy) ** 2
+        d_left = math.inf if t_left < 0.0 else \
+            (vx - lcx - t_left * llx) ** 2 + (vy - lcy - t_left * lly) ** 2
+        d_right = math.inf if t_right < 0.0 else \
+            (vx - rcx - t_right * rlx) ** 2 + (vy - rcy - t_right * rly) ** 2
+        if d_cut <= d_left and d_cut <= d_right:
+            ldx, ldy, cx, cy = -direction[o1, 0], -direction[o1, 1], lcx, lcy
+        elif d_left <= d_right:
+            if left_foreign:
+                continue
+            ldx, ldy, cx, cy = llx, lly, lcx, lcy
+        else:
+            if right_foreign:
+                continue
+            ldx, ldy, cx, cy = -rlx, -rly, rcx, rcy
+        dx[n], dy[n] = ldx, ldy
+        px[n], py[n] = cx + radius * inv_th * -ldy, cy + radius * inv_th * ldx
+        n += 1
+    return n
+
+
+@njit(cache=True)
+def agent_velocity(p, v, radius, proxemic, awareness, pref, speed, i, neighbor_dist,
+                   time_horizon, dt, vertex, nxt, prv, convex, direction, time_horizon_obst,
+                   ob_v, n_ob, nb_d, nb_j, lines, scratch):
+    """ORCA velocity of agent ``i`` of one environment (rows ``(N, ...)``) given its
+    ``n_ob`` obstacle neighbours ``ob_v`` (nearest first); ``nb_d, nb_j``: ``max_neighbors``
+    scratch, ``lines, scratch``: ``(4, max_neighbors + V)`` line buffers."""
+    px, py, dx, dy = lines[0], lines[1], lines[2], lines[3]
+    n_obst = _obstacle_lines(vertex, nxt, prv, convex, direction, p[i, 0], p[i, 1], v[i, 0],
+                             v[i, 1], radius[i], 1.0 / time_horizon_obst, ob_v, n_ob, px, py,
+                             dx, dy)
+    to_robot = awareness[i]  # agent 0 (the robot, when it plans): its own share
+    count = _nearest(p, i, neighbor_dist, nb_d, nb_j, to_robot <= 0.0)
+    reach = radius[i] + proxemic[i]
+    for n in range(count):
+        j = nb_j[n]
+        share, combined = 0.5 if i > 0 else to_robot, reach + radius[j]
+        if j == 0:  # the robot: the human's share, and its zone scaled alike
+            share = to_robot
+            combined = radius[i] + proxemic[i] * (2.0 * to_robot) + radius[0]
+        m = n_obst + n
+        px[m], py[m], dx[m], dy[m] = _orca_line(
+            p[i, 0], p[i, 1], v[i, 0], v[i, 1], p[j, 0], p[j, 1], v[j, 0], v[j, 1],
+            combined, share, 1.0 / time_horizon, 1.0 / dt)
+    total = n_obst + count
+    fail, rx, ry = _lp2(px, py, dx, dy, total, speed, pref[i, 0], pref[i, 1], False)
+    if fail < total:
+        rx, ry = _lp3(px, py, dx, dy, total, n_obst, fail, speed, rx, ry, scratch[0],
+                      scratch[1], scratch[2], scratch[3])
+    return rx, ry
+
+
 @njit(cache=True, parallel=True)
 def orca_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, first,
-                    neighbor_dist, max_neighbors, time_horizon, dt, out):
+                    neighbor_dist, max_neighbors, time_horizon, dt, out, vertex, nxt, prv,
+                    convex, direction, time_horizon_obst):
     """New ORCA velocities of agents ``first..N-1`` of every environment, written to ``out``.
 
     Args:
@@ -194,35 +386,27 @@ def orca_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, 
             agent 0's own share toward the humans.
         first: agents with a smaller index (the robot, ``first=1``) are avoided, not moved.
         out: ``(E, N, 2)``; only ``out[:, first:]`` is written.
+        vertex, nxt, prv, convex, direction: ``(E, V, ...)`` obstacle vertex records
+            (:mod:`sinrl.sim.obstacles`; ``V = 0``: no obstacles); agents keep their body
+            radius from them, looking ``time_horizon_obst`` seconds ahead.
     """
     n_env, n_agents = pos.shape[0], pos.shape[1]
-    inv_th = 1.0 / time_horizon
-    inv_dt = 1.0 / dt
+    n_vert = vertex.shape[1]
     for e in prange(n_env):
         nb_d = np.empty(max_neighbors)
         nb_j = np.empty(max_neighbors, np.int64)
-        px, py = np.empty(max_neighbors), np.empty(max_neighbors)
-        dx, dy = np.empty(max_neighbors), np.empty(max_neighbors)
-        qpx, qpy = np.empty(max_neighbors), np.empty(max_neighbors)
-        qdx, qdy = np.empty(max_neighbors), np.empty(max_neighbors)
-        p, v = pos[e], vel[e]
+        ob_d = np.empty(n_vert)
+        ob_v = np.empty(n_vert, np.int64)
+        lines = np.empty((4, max_neighbors + n_vert))
+        scratch = np.empty((4, max_neighbors + n_vert))
         for i in range(first, n_agents):
-            to_robot = awareness[e, i]  # agent 0 (the robot, when it plans): its own share
-            count = _nearest(p, i, neighbor_dist, nb_d, nb_j, to_robot <= 0.0)
-            reach = radius[e, i] + proxemic[e, i]
-            for n in range(count):
-                j = nb_j[n]
-                share, combined = 0.5 if i > 0 else to_robot, reach + radius[e, j]
-                if j == 0:  # the robot: the human's share, and its zone scaled alike
-                    share = to_robot
-                    combined = radius[e, i] + proxemic[e, i] * (2.0 * to_robot) + radius[e, 0]
-                px[n], py[n], dx[n], dy[n] = _orca_line(
-                    p[i, 0], p[i, 1], v[i, 0], v[i, 1], p[j, 0], p[j, 1], v[j, 0], v[j, 1],
-                    combined, share, inv_th, inv_dt)
             speed = max_speed[e, i]
-            fail, rx, ry = _lp2(px, py, dx, dy, count, speed,
-                                pref_vel[e, i, 0], pref_vel[e, i, 1], False)
-            if fail < count:
-                rx, ry = _lp3(px, py, dx, dy, count, fail, speed, rx, ry, qpx, qpy, qdx, qdy)
+            reach_sq = (time_horizon_obst * speed + radius[e, i]) ** 2
+            n_ob = _obstacle_neighbors(vertex[e], nxt[e], pos[e, i, 0], pos[e, i, 1], reach_sq,
+                                       ob_d, ob_v)
+            rx, ry = agent_velocity(pos[e], vel[e], radius[e], proxemic[e], awareness[e],
+                                    pref_vel[e], speed, i, neighbor_dist, time_horizon, dt,
+                                    vertex[e], nxt[e], prv[e], convex[e], direction[e],
+                                    time_horizon_obst, ob_v, n_ob, nb_d, nb_j, lines, scratch)
             out[e, i, 0] = rx
             out[e, i, 1] = ry

@@ -20,7 +20,7 @@ of the sampled start-goal pairs chosen at random and swapped to index 0.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -28,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from sinrl.plugins import load_entry_points
+from sinrl.sim.obstacles import as_polygon, vertex_count
 from sinrl.sim.awareness import RECIPROCAL
 
 if TYPE_CHECKING:
@@ -65,6 +66,10 @@ class Scenario:
         arena: ``arena(config) -> config`` with the arena grown for ``config.agents`` agents
             and never shrunk (the density sweep's :func:`fitted_arena`).
         respawn: one of :data:`RESPAWN_RULES`.
+        obstacles: ``obstacles(config) -> polygons``: the scenario's static obstacles for a
+            config (walls, columns; ``(k, 2)`` vertex arrays in RVO2's convention,
+            :mod:`sinrl.sim.obstacles`); ``None``: open floor. ``draw`` must place starts and
+            goals clear of them.
     """
 
     name: str
@@ -74,6 +79,7 @@ class Scenario:
     spaced: bool
     arena: Callable[[SimConfig], SimConfig]
     respawn: str = "antipode"
+    obstacles: Callable[[SimConfig], Sequence[np.ndarray]] | None = None
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.replace("_", "").isalnum():
@@ -84,6 +90,9 @@ class Scenario:
         if self.respawn not in RESPAWN_RULES:
             raise ValueError(f"scenario {self.name!r}: unknown respawn rule {self.respawn!r}; "
                              f"valid choices: {', '.join(RESPAWN_RULES)}")
+        if self.obstacles is not None and not callable(self.obstacles):
+            raise ValueError(f"scenario {self.name!r}: obstacles must be a function of the "
+                             "config")
         for name in ("draw", "arena"):
             if not callable(getattr(self, name)):
                 raise ValueError(f"scenario {self.name!r}: {name} must be a function")
@@ -105,6 +114,8 @@ class Layout:
         heading: the robot's initial heading (rad; toward its goal unless varied).
         present: ``(n,)`` whether each agent takes part (absent humans are parked at
             :data:`PARK`, see :class:`~sinrl.sim.config.VariationConfig`).
+        obstacles: the episode's static obstacles, ``(k, 2)`` polygons
+            (:mod:`sinrl.sim.obstacles`).
     """
 
     start: np.ndarray
@@ -114,6 +125,7 @@ class Layout:
     awareness: np.ndarray
     heading: float
     present: np.ndarray
+    obstacles: tuple[np.ndarray, ...] = ()
 
 
 @njit(cache=True)
@@ -222,6 +234,17 @@ def get_scenario(name: str) -> Scenario:
                          f"{', '.join(SCENARIOS)}") from None
 
 
+def scenario_obstacles(config: SimConfig) -> tuple[np.ndarray, ...]:
+    """The static obstacles of ``config.scenario`` under ``config`` (``()``: open floor)."""
+    make = get_scenario(config.scenario).obstacles
+    return () if make is None else tuple(as_polygon(p) for p in make(config))
+
+
+def obstacle_capacity(config: SimConfig) -> int:
+    """Obstacle vertices one environment of ``config`` holds (the state's ``V``)."""
+    return vertex_count(scenario_obstacles(config))
+
+
 def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
     """Draw one layout for ``config.agents`` agents of ``config.scenario`` from ``rng``.
 
@@ -258,7 +281,8 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
     start, goal, v_pref = start[order], goal[order], v_pref[order]
     to_goal = goal[0] - start[0]
     layout = Layout(start, goal, v_pref, proxemic[order], awareness[order],
-                    float(np.arctan2(to_goal[1], to_goal[0])), np.ones(n, np.bool_))
+                    float(np.arctan2(to_goal[1], to_goal[0])), np.ones(n, np.bool_),
+                    scenario_obstacles(config))
     variation = config.variation
     if variation.active and rng.random() < variation.share:  # no draw when inactive
         vary(layout, variation, rng, config.min_spacing)

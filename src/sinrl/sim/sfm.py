@@ -9,25 +9,33 @@ by an anisotropy factor that favours agents ahead. The force is integrated with 
 over ``dt`` and the speed clipped to ``v_pref``. The robot's (agent 0's) repulsion on human
 ``i`` is scaled by ``awareness[e, i] / 0.5`` (:mod:`sinrl.sim.awareness`; 0: the human does
 not see the robot); when the robot plans with the model (``first=0``), every human's force on
-it is scaled by ``awareness[e, 0] / 0.5``, its own share.
+it is scaled by ``awareness[e, 0] / 0.5``, its own share. Each obstacle polygon within
+``neighbor_dist`` repels with ``A_w exp((r_i - d_iw) / B_w)`` from its nearest boundary point
+(Helbing's wall force, one per polygon).
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
+
+from sinrl.sim.obstacles import closest_on_segment
 
 
 @njit(cache=True, parallel=True)
 def sfm_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, first, tau,
-                   strength, force_range, anisotropy, neighbor_dist, dt, out):
+                   strength, force_range, anisotropy, neighbor_dist, dt, out, vertex, nxt,
+                   polygon, n_polygons, wall_strength, wall_range):
     """New social-force velocities of agents ``first..N-1``, written to ``out`` ``(E, N, 2)``.
 
-    Shapes as in :func:`sinrl.sim.orca.orca_velocities`.
+    Shapes as in :func:`sinrl.sim.orca.orca_velocities`; ``vertex, nxt, polygon`` the
+    obstacle vertex records (``(E, V, ...)``) of ``n_polygons`` polygons at most.
     """
     n_env, n_agents = pos.shape[0], pos.shape[1]
     for e in prange(n_env):
+        best = np.empty((n_polygons, 3))
         for i in range(first, n_agents):
             fx = (pref_vel[e, i, 0] - vel[e, i, 0]) / tau
             fy = (pref_vel[e, i, 1] - vel[e, i, 1]) / tau
@@ -52,6 +60,10 @@ def sfm_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, f
                 mag *= scale
                 fx += mag * nx
                 fy += mag * ny
+            wx, wy = _wall_force(pos[e, i, 0], pos[e, i, 1], radius[e, i], vertex[e], nxt[e],
+                                 polygon[e], best, wall_strength, wall_range, neighbor_dist)
+            fx += wx
+            fy += wy
             vx = vel[e, i, 0] + fx * dt
             vy = vel[e, i, 1] + fy * dt
             speed = math.sqrt(vx * vx + vy * vy)
@@ -60,3 +72,28 @@ def sfm_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, f
                 vy *= max_speed[e, i] / speed
             out[e, i, 0] = vx
             out[e, i, 1] = vy
+
+
+@njit(cache=True)
+def _wall_force(x, y, r, vertex, nxt, polygon, best, wall_strength, wall_range, reach):
+    """Sum over polygons of ``A_w exp((r - d) / B_w)`` away from each nearest boundary
+    point within ``reach`` (``best``: ``(P, 3)`` scratch)."""
+    best[:, 2] = math.inf
+    for v in range(vertex.shape[0]):
+        w = nxt[v]
+        if w < 0:
+            continue
+        qx, qy = closest_on_segment(vertex[v, 0], vertex[v, 1], vertex[w, 0], vertex[w, 1], x, y)
+        d = math.sqrt((x - qx) ** 2 + (y - qy) ** 2)
+        p = polygon[v]
+        if d < best[p, 2]:
+            best[p, 0], best[p, 1], best[p, 2] = qx, qy, d
+    fx, fy = 0.0, 0.0
+    for p in range(best.shape[0]):
+        d = best[p, 2]
+        if d >= reach or d < 1e-9:
+            continue
+        mag = wall_strength * math.exp((r - d) / wall_range)
+        fx += mag * (x - best[p, 0]) / d
+        fy += mag * (y - best[p, 1]) / d
+    return fx, fy

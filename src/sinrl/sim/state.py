@@ -10,6 +10,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from sinrl.sim.awareness import RECIPROCAL
+from sinrl.sim.obstacles import pack
 from sinrl.sim.scenarios import Layout
 
 
@@ -36,6 +37,10 @@ class CrowdState:
         speed_dev_sum, speed_dev_n: ``(E,)`` sum and count of ``| |v_i| - v_pref_i |`` over
             humans within the interaction radius (not yet at their goal), per step.
         human_overlaps: ``(E,)`` human-human body overlaps (pair-steps).
+        obstacle_vertex, obstacle_next, obstacle_prev, obstacle_convex, obstacle_direction,
+        obstacle_polygon: ``(E, V, ...)`` every environment's static obstacles as RVO2
+            vertex records (:class:`sinrl.sim.obstacles.PackedObstacles`), ``V = 0`` in an
+            obstacle-free scenario.
     """
 
     pos: np.ndarray
@@ -56,11 +61,18 @@ class CrowdState:
     speed_dev_sum: np.ndarray
     speed_dev_n: np.ndarray
     human_overlaps: np.ndarray
+    obstacle_vertex: np.ndarray
+    obstacle_next: np.ndarray
+    obstacle_prev: np.ndarray
+    obstacle_convex: np.ndarray
+    obstacle_direction: np.ndarray
+    obstacle_polygon: np.ndarray
 
     @classmethod
-    def zeros(cls, n_envs: int, n_agents: int) -> CrowdState:
-        """An all-zero state of ``n_envs`` environments with ``n_agents`` agents."""
-        e, n = n_envs, n_agents
+    def zeros(cls, n_envs: int, n_agents: int, n_vertices: int = 0) -> CrowdState:
+        """An all-zero state of ``n_envs`` environments with ``n_agents`` agents and room for
+        ``n_vertices`` obstacle vertices each (all padding)."""
+        e, n, v = n_envs, n_agents, n_vertices
         return cls(
             pos=np.zeros((e, n, 2)), vel=np.zeros((e, n, 2)), goal=np.zeros((e, n, 2)),
             radius=np.zeros((e, n)), proxemic=np.zeros((e, n)), v_pref=np.ones((e, n)),
@@ -69,7 +81,11 @@ class CrowdState:
             steps=np.zeros(e, np.int64), start_dist=np.ones(e), path_length=np.zeros(e),
             min_gap=np.full(e, np.inf), pv_count=np.zeros(e, np.int64),
             inside=np.zeros((e, n), np.bool_), speed_dev_sum=np.zeros(e),
-            speed_dev_n=np.zeros(e, np.int64), human_overlaps=np.zeros(e, np.int64))
+            speed_dev_n=np.zeros(e, np.int64), human_overlaps=np.zeros(e, np.int64),
+            obstacle_vertex=np.zeros((e, v, 2)), obstacle_next=np.full((e, v), -1, np.int64),
+            obstacle_prev=np.full((e, v), -1, np.int64),
+            obstacle_convex=np.zeros((e, v), np.bool_), obstacle_direction=np.zeros((e, v, 2)),
+            obstacle_polygon=np.full((e, v), -1, np.int64))
 
     @property
     def n_envs(self) -> int:
@@ -78,6 +94,12 @@ class CrowdState:
     @property
     def n_agents(self) -> int:
         return self.pos.shape[1]
+
+    @property
+    def n_polygons(self) -> int:
+        """The most obstacle polygons any environment holds (``P``)."""
+        poly = self.obstacle_polygon
+        return int(poly.max()) + 1 if poly.size else 0
 
     def copy(self) -> CrowdState:
         """A deep copy (every array copied)."""
@@ -99,6 +121,11 @@ class CrowdState:
         self.heading[envs] = [lay.heading for lay in layouts]
         self.start_dist[envs] = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
         self.min_gap[envs] = np.inf
+        capacity = self.obstacle_vertex.shape[1]
+        for e, lay in zip(np.asarray(envs).tolist(), layouts, strict=True):
+            packed = pack(lay.obstacles, capacity)
+            for name in ("vertex", "next", "prev", "convex", "direction", "polygon"):
+                getattr(self, f"obstacle_{name}")[e] = getattr(packed, name)
         for arr in (self.steps, self.path_length, self.pv_count, self.inside,
                     self.speed_dev_sum, self.speed_dev_n, self.human_overlaps):
             arr[envs] = 0
