@@ -4,7 +4,6 @@ from sinrl.sim import CrowdSim, SimConfig
 from sinrl.sim.obstacles import pack
 from sinrl.sim.sfm import sfm_velocities
 
-
 #: the obstacle arguments of a wall-free scene
 NO_WALLS = (np.zeros((1, 0, 2)), np.zeros((1, 0), np.int64), np.zeros((1, 0), np.int64), 0,
             10.0, 0.2)

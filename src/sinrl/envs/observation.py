@@ -1,8 +1,8 @@
 """The robot's observation as one flat float32 vector (paper Appendix A;
 ``docs/decisions.md``, Observation).
 
-Layout of one observation, ``D = 6 + H * F + H`` values, ``H = max_humans``,
-``F = 2 + 5 (k + 1)``:
+Layout of one observation, ``D = 6 + S * F + S`` values, ``S = H + M`` slots,
+``H = max_humans``, ``M = max_obstacles``, ``F = 2 + 5 (k + 1)``:
 
 ===========  ======  ==================================================================
 slice        size    content
@@ -11,7 +11,10 @@ robot        6       ``[d_g, dp_g_x, dp_g_y, theta, v_pref, r_0]``, ``dp_g = p_g
 humans       H * F   per human, closest first: ``[r_i, r_i + r_0]`` then ``k + 1`` frames
                      ``[d, dp_x, dp_y, dv_x, dv_y]`` (current first), ``dp = p_0 - p_i``,
                      ``dv = v_0 - v_i``; zeros for padding slots
-mask         H       1 for a real human, 0 for padding
+obstacles    M * F   per obstacle polygon, closest first: its boundary point nearest to the
+                     robot as a static agent of radius 0: ``[0, r_0]`` then the same frames
+                     (``dv = v_0``); zeros for padding slots
+mask         S       1 for a real human or obstacle, 0 for padding
 ===========  ======  ==================================================================
 
 Frame (PD): vectors are expressed in the robot's frame (x along its current heading; every
@@ -26,6 +29,11 @@ lava-dl's input block quantizes to steps of 1/32): metres and m/s are kept unsca
 the norms of the clipped vectors, velocities are clipped per coordinate to ``±CLIP`` and
 the heading is wrapped to ``[-pi, pi)``. Before an episode has ``k`` past steps the first
 frame is repeated.
+
+Obstacles (``docs/decisions.md``, Obstacles) take slots on the same agent axis as the humans,
+so every network that reads humans (the spiking feature extractor's time axis, the LSTM)
+reads them with no new input; ``M = 0`` (the default) is the observation of every model
+trained before obstacles existed, bit for bit.
 """
 
 from __future__ import annotations
@@ -38,6 +46,7 @@ import numpy as np
 from numba import njit, prange
 
 from sinrl.configs import check_choice, check_range, check_types, from_mapping
+from sinrl.sim.obstacles import nearest_points
 from sinrl.sim.state import CrowdState
 
 ROBOT_FEATURES = 6
@@ -50,17 +59,19 @@ FRAMES = ("robot", "world")
 
 @dataclass(frozen=True)
 class ObservationConfig:
-    """``max_humans`` slots (padding with a mask), ``history`` past frames ``k`` and the
-    coordinate ``frame`` of every vector: ``robot`` (x along the robot's current heading, PD)
-    or ``world``."""
+    """``max_humans`` slots (padding with a mask), ``max_obstacles`` slots for the nearest
+    obstacles, ``history`` past frames ``k`` and the coordinate ``frame`` of every vector:
+    ``robot`` (x along the robot's current heading, PD) or ``world``."""
 
     max_humans: int = 9
     history: int = 2
     frame: str = "robot"
+    max_obstacles: int = 0
 
     def __post_init__(self) -> None:
         check_types(self, "obs")
         check_range("max_humans", self.max_humans, 1, 1000)
+        check_range("max_obstacles", self.max_obstacles, 0, 1000)
         check_range("history", self.history, 0, 100)
         check_choice("frame", self.frame, FRAMES)
 
@@ -75,17 +86,23 @@ class ObservationConfig:
         return 2 + FRAME_FEATURES * (self.history + 1)
 
     @property
+    def slots(self) -> int:
+        """Agent slots ``S = H + M`` (humans, then obstacles)."""
+        return self.max_humans + self.max_obstacles
+
+    @property
     def size(self) -> int:
         """Length ``D`` of the flat observation."""
-        return ROBOT_FEATURES + self.max_humans * (self.human_features + 1)
+        return ROBOT_FEATURES + self.slots * (self.human_features + 1)
 
 
 def split_observation(obs, config: ObservationConfig):
-    """Split ``(B, D)`` observations into robot ``(B, 6)``, humans ``(B, H, F)``, mask ``(B, H)``.
+    """Split ``(B, D)`` observations into robot ``(B, 6)``, agents ``(B, S, F)`` (humans then
+    obstacles), mask ``(B, S)``.
 
     Works on numpy arrays and torch tensors alike.
     """
-    h, f = config.max_humans, config.human_features
+    h, f = config.slots, config.human_features
     robot = obs[:, :ROBOT_FEATURES]
     humans = obs[:, ROBOT_FEATURES:ROBOT_FEATURES + h * f].reshape(obs.shape[0], h, f)
     mask = obs[:, ROBOT_FEATURES + h * f:]
@@ -106,9 +123,20 @@ def _frames(pos, vel, out):
 
 
 def current_frames(state: CrowdState) -> np.ndarray:
-    """``(E, N-1, 5)`` raw ``[d, dp_x, dp_y, dv_x, dv_y]`` of every human (no clipping)."""
-    out = np.empty((state.n_envs, state.n_agents - 1, FRAME_FEATURES))
+    """``(E, N-1+P, 5)`` raw ``[d, dp_x, dp_y, dv_x, dv_y]`` of every human, then of every
+    obstacle polygon's point nearest to the robot (no clipping; ``d = inf`` for a polygon an
+    environment lacks)."""
+    n_h, n_p = state.n_agents - 1, state.n_polygons
+    out = np.empty((state.n_envs, n_h + n_p, FRAME_FEATURES))
     _frames(state.pos, state.vel, out)
+    if n_p:
+        near = np.empty((state.n_envs, n_p, 3))
+        nearest_points(np.ascontiguousarray(state.pos[:, 0]), state.obstacle_vertex,
+                       state.obstacle_next, state.obstacle_polygon, n_p, near)
+        rel = state.pos[:, None, 0] - near[..., :2]
+        out[:, n_h:, 0] = near[..., 2]
+        out[:, n_h:, 1:3] = np.where(np.isfinite(near[..., 2:]), rel, 0.0)
+        out[:, n_h:, 3:5] = state.vel[:, None, 0]
     return out
 
 
@@ -131,10 +159,12 @@ def _rot(x, y, c, s):
 
 
 @njit(cache=True, parallel=True)
-def _build(pos, goal, heading, v_pref, radius, present, hist, max_humans, robot_frame, out):
+def _build(pos, goal, heading, v_pref, radius, present, hist, max_humans, max_obstacles,
+           robot_frame, out):
     n_env, n_frames = hist.shape[0], hist.shape[1]
+    n_h = pos.shape[1] - 1
     f = 2 + FRAME_FEATURES * n_frames
-    mask0 = ROBOT_FEATURES + max_humans * f
+    mask0 = ROBOT_FEATURES + (max_humans + max_obstacles) * f
     for e in prange(n_env):
         row = out[e]
         row[:] = 0.0
@@ -144,26 +174,41 @@ def _build(pos, goal, heading, v_pref, radius, present, hist, max_humans, robot_
         row[0], row[1], row[2] = d, gx, gy
         row[3] = (heading[e] + math.pi) % (2.0 * math.pi) - math.pi
         row[4], row[5] = v_pref[e, 0], radius[e, 0]
-        order = np.argsort(hist[e, 0, :, 0], kind="mergesort")
+        order = np.argsort(hist[e, 0, :n_h, 0], kind="mergesort")
         slot = 0
         for j in order:
             if slot >= max_humans:
                 break
             if not present[e, j + 1]:
                 continue
-            base = ROBOT_FEATURES + slot * f
-            row[base] = radius[e, j + 1]
-            row[base + 1] = radius[e, j + 1] + radius[e, 0]
-            for k in range(n_frames):
-                o = base + 2 + FRAME_FEATURES * k
-                px, py = _rot(hist[e, k, j, 1], hist[e, k, j, 2], c, s)
-                d, px, py = _clip_vec(px, py)
-                row[o], row[o + 1], row[o + 2] = d, px, py
-                vx, vy = _rot(hist[e, k, j, 3], hist[e, k, j, 4], c, s)
-                row[o + 3] = _clip(vx)
-                row[o + 4] = _clip(vy)
+            _slot(row, hist[e], j, ROBOT_FEATURES + slot * f, radius[e, j + 1], radius[e, 0],
+                  c, s)
             row[mask0 + slot] = 1.0
             slot += 1
+        order = np.argsort(hist[e, 0, n_h:, 0], kind="mergesort")
+        slot = 0
+        for j in order:
+            if slot >= max_obstacles or not math.isfinite(hist[e, 0, n_h + j, 0]):
+                break
+            _slot(row, hist[e], n_h + j, ROBOT_FEATURES + (max_humans + slot) * f, 0.0,
+                  radius[e, 0], c, s)
+            row[mask0 + max_humans + slot] = 1.0
+            slot += 1
+
+
+@njit(cache=True, inline="always")
+def _slot(row, hist, j, base, r_j, r_0, c, s):
+    """Write agent ``j``'s radii and frames (history ``(k + 1, N', 5)``) at ``row[base:]``."""
+    row[base] = r_j
+    row[base + 1] = r_j + r_0
+    for k in range(hist.shape[0]):
+        o = base + 2 + FRAME_FEATURES * k
+        px, py = _rot(hist[k, j, 1], hist[k, j, 2], c, s)
+        d, px, py = _clip_vec(px, py)
+        row[o], row[o + 1], row[o + 2] = d, px, py
+        vx, vy = _rot(hist[k, j, 3], hist[k, j, 4], c, s)
+        row[o + 3] = _clip(vx)
+        row[o + 4] = _clip(vy)
 
 
 def build_observation(state: CrowdState, history: np.ndarray,
@@ -171,11 +216,12 @@ def build_observation(state: CrowdState, history: np.ndarray,
     """``(E, D)`` float32 observations from the state and its frame history.
 
     Args:
-        history: ``(E, k + 1, N - 1, 5)`` raw frames, current first (see :func:`push_frames`).
+        history: ``(E, k + 1, N - 1 + P, 5)`` raw frames, current first (see
+            :func:`push_frames`).
     """
     out = np.empty((state.n_envs, config.size), np.float32)
     _build(state.pos, state.goal, state.heading, state.v_pref, state.radius, state.present,
-           history, config.max_humans, config.frame == "robot", out)
+           history, config.max_humans, config.max_obstacles, config.frame == "robot", out)
     return out
 
 

@@ -1,7 +1,8 @@
 """The socially integrated reward ``R_t = R_Nav + R_SA`` (paper Appendix B;
 ``docs/decisions.md``, Reward).
 
-``R_Nav`` is exactly one of: ``+R_g`` on goal, ``-R_c`` on collision, ``-R_time`` on timeout,
+``R_Nav`` is exactly one of: ``+R_g`` on goal, ``-R_c`` on collision (with a human or an
+obstacle), ``-R_time`` on timeout,
 otherwise ``+R_gd1 |Δd_g|`` when the robot got closer to its goal and ``-R_gd2 |Δd_g|`` when
 it got farther. ``R_SA = (1/M) Σ_i λ R_i`` over the ``M`` humans whose centre is closer than
 ``r_SI`` to the robot's centre (0 when ``M = 0``), with
@@ -20,7 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from sinrl.configs import check_range, check_types, from_mapping
-from sinrl.sim.dynamics import COLLISION, GOAL, TIMEOUT
+from sinrl.sim.dynamics import COLLISION, GOAL, OBSTACLE, TIMEOUT
 from sinrl.sim.state import CrowdState
 
 TERMS = ("goal", "collision", "timeout", "progress", "retreat", "social_velocity",
@@ -64,7 +65,7 @@ def _terms(prev_goal_dist, pos, vel, goal, radius, proxemic, events, c, out):
         ev = events[e]
         if ev == GOAL:
             out[e, 0] = c[0]
-        elif ev == COLLISION:
+        elif ev == COLLISION or ev == OBSTACLE:
             out[e, 1] = -c[1]
         elif ev == TIMEOUT:
             out[e, 2] = -c[2]

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from sinrl.eval.rollout import Episodes
+from sinrl.sim.dynamics import COLLISION_OUTCOMES
 
 
 def proxemic_violations(ep: Episodes, k: int) -> int:
@@ -117,7 +118,9 @@ def summarize(ep: Episodes, goal_tolerance: float = 0.3, dt: float = 0.25,
     return {
         "episodes": n,
         "goal_rate": 100.0 * float(success.mean()),
-        "collision_rate": 100.0 * float(np.mean(outcome == "collision")),
+        "collision_rate": 100.0 * float(np.mean(np.isin(outcome, COLLISION_OUTCOMES))),
+        "collision_human_rate": 100.0 * float(np.mean(outcome == "collision")),
+        "collision_obstacle_rate": 100.0 * float(np.mean(outcome == "collision_obstacle")),
         "timeout_rate": 100.0 * float(np.mean(outcome == "timeout")),
         "pv": int(sum(proxemic_violations(ep, k) for k in range(n))),
         "dr_mean": float(dr.mean()),

@@ -59,11 +59,14 @@ class Episodes:
     Attributes:
         robot_pos, robot_vel: ``(K, S+1, 2)`` from the reset state on, NaN after the end.
         human_pos, human_vel: ``(K, S+1, n, 2)`` likewise.
-        length: ``(K,)`` steps taken.  outcome: ``(K,)`` ``goal|collision|timeout``.
+        length: ``(K,)`` steps taken.  outcome: ``(K,)`` ``goal|collision|timeout`` or
+            ``collision_obstacle``.
         goal: ``(K, 2)`` robot goal.  robot_radius, robot_v_pref: ``(K,)``.
         human_radius, proxemic_radius, human_goal: ``(K, n)``, ``(K, n)``, ``(K, n, 2)``.
         awareness: ``(K, n)`` each human's share of the avoidance toward the robot.
         metrics: the env's ``episode_metrics`` of each episode.
+        obstacle_vertex, obstacle_next: ``(K, V, 2)``, ``(K, V)`` each episode's obstacles
+            (:mod:`sinrl.sim.obstacles` records; ``V = 0``: open floor).
     """
 
     robot_pos: np.ndarray
@@ -80,6 +83,15 @@ class Episodes:
     human_goal: np.ndarray
     awareness: np.ndarray
     metrics: list[dict[str, Any]]
+    obstacle_vertex: np.ndarray | None = None
+    obstacle_next: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        k = len(self.length)
+        if self.obstacle_vertex is None:
+            self.obstacle_vertex = np.zeros((k, 0, 2))
+        if self.obstacle_next is None:
+            self.obstacle_next = np.zeros((k, 0), np.int64)
 
     def save(self, path: str | Path) -> None:
         """Write every array to an ``.npz`` file (metrics go to JSON elsewhere)."""
@@ -141,7 +153,10 @@ def _run(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
     rv, hp = rp.copy(), np.full((n_episodes, s + 1, n_hum, 2), np.nan)
     hv = hp.copy()
     length = np.zeros(n_episodes, np.int64)
-    outcome = np.empty(n_episodes, dtype="<U9")
+    outcome = np.empty(n_episodes, dtype="<U18")
+    state = env.core.sim.state
+    walls = np.zeros((n_episodes, *state.obstacle_vertex.shape[1:]))
+    wall_next = np.full((n_episodes, state.obstacle_next.shape[1]), -1, np.int64)
     goal, r_rad, r_vp = np.zeros((n_episodes, 2)), np.zeros(n_episodes), np.ones(n_episodes)
     h_rad, prox = np.zeros((n_episodes, n_hum)), np.zeros((n_episodes, n_hum))
     h_goal = np.zeros((n_episodes, n_hum, 2))
@@ -150,17 +165,19 @@ def _run(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
     obs = env.reset()
     infos = env.reset_infos
 
-    def record(k: int, t: int, info: dict) -> None:
+    def record(k: int, t: int, info: dict, e: int = -1) -> None:
         rp[k, t], rv[k, t] = info["robot"]["position"], info["robot"]["velocity"]
         hp[k, t], hv[k, t] = info["humans"]["position"], info["humans"]["velocity"]
         if t == 0:
+            now = env.core.sim.state
+            walls[k], wall_next[k] = now.obstacle_vertex[e], now.obstacle_next[e]
             goal[k], r_rad[k] = info["robot"]["goal"], info["robot"]["radius"]
             r_vp[k] = info["robot"]["v_pref"]
             h_rad[k], prox[k] = info["humans"]["radius"], info["humans"]["proxemic_radius"]
             h_goal[k], aware[k] = info["humans"]["goal"], info["humans"]["awareness"]
 
     for e in np.flatnonzero(current < n_episodes).tolist():
-        record(int(current[e]), 0, infos[e])
+        record(int(current[e]), 0, infos[e], e)
     bar = tqdm(total=n_episodes, desc="episodes", disable=not progress)
     # torch policies keep their (quantized) weights fixed for the whole evaluation
     with frozen_weights(policy) if isinstance(policy, torch.nn.Module) else nullcontext():
@@ -178,7 +195,7 @@ def _run(env: CrowdNavVecEnv, policy: Policy | StatePolicy, n_episodes: int,
                     bar.update(1)
                     current[e] += step
                     if current[e] < n_episodes:
-                        record(int(current[e]), 0, env.reset_infos[e])
+                        record(int(current[e]), 0, env.reset_infos[e], e)
     bar.close()
     return Episodes(rp, rv, hp, hv, length, outcome, goal, r_rad, r_vp, h_rad, prox, h_goal,
-                    aware, metrics)
+                    aware, metrics, walls, wall_next)

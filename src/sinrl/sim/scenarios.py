@@ -15,6 +15,16 @@ of the sampled start-goal pairs chosen at random and swapped to index 0.
   antipode ± 0.5 m per coordinate (goals ``min_spacing`` apart too).
 * ``random``: starts and goals uniform in a ``square_size`` square centred on the origin,
   ``min_spacing`` apart, start-goal distance >= 4 m.
+
+Scenes with walls (``docs/decisions.md``, Obstacles): each is closed by four walls around a
+``square_size`` square (wall ends never offer a way round), walls are thin segments.
+
+* ``corridor``: a :data:`CORRIDOR_WIDTH` corridor along x; half the agents start in its
+  left end and walk to its right end, half the other way (two opposing flows).
+* ``doorway``: a wall across the room at x = 0 with a :data:`DOOR_WIDTH` gap at its middle;
+  half the agents start left of it and walk to the right side, half the other way.
+* ``room``: starts and goals uniform in the room (as ``random``), clear of the walls and of
+  four square columns at ``(±c, ±c)``, ``c = square_size / 4``.
 """
 
 from __future__ import annotations
@@ -28,8 +38,8 @@ import numpy as np
 from numba import njit
 
 from sinrl.plugins import load_entry_points
-from sinrl.sim.obstacles import as_polygon, vertex_count
 from sinrl.sim.awareness import RECIPROCAL
+from sinrl.sim.obstacles import as_polygon, vertex_count
 
 if TYPE_CHECKING:
     from sinrl.sim.config import SimConfig, VariationConfig
@@ -190,6 +200,90 @@ def draw_random(i, n, u, c, circle_r, square):
     return sx, sy, gx, gy, (sx - gx) ** 2 + (sy - gy) ** 2 >= MIN_START_GOAL**2
 
 
+#: the walled scenes' sizes (metres): corridor width, door gap, column side, and how far
+#: starts and goals keep from any wall
+CORRIDOR_WIDTH = 3.0
+DOOR_WIDTH = 1.5
+COLUMN_SIDE = 0.8
+WALL_MARGIN = 0.5
+#: the share of the corridor's / room's length its start and goal areas take at each end
+END_AREA = 0.25
+
+
+@njit(cache=True)
+def draw_corridor(i, n, u, c, circle_r, square):
+    """Even agents start at the left end and walk to the right end, odd ones the reverse."""
+    half = 0.5 * square - WALL_MARGIN
+    area = END_AREA * square
+    y_half = 0.5 * CORRIDOR_WIDTH - WALL_MARGIN
+    sx = -half + area * u[c]
+    gx = half - area * u[c + 1]
+    sy, gy = y_half * (2.0 * u[c + 2] - 1.0), y_half * (2.0 * u[c + 3] - 1.0)
+    if i % 2 == 1:
+        sx, gx = -sx, -gx
+    return sx, sy, gx, gy, True
+
+
+@njit(cache=True)
+def draw_doorway(i, n, u, c, circle_r, square):
+    """Even agents start left of the dividing wall and go right of it, odd ones the reverse;
+    starts and goals keep :data:`WALL_MARGIN` + 1 m from the dividing wall."""
+    half = 0.5 * square - WALL_MARGIN
+    depth = half - 1.0 - WALL_MARGIN
+    sx = -(1.0 + WALL_MARGIN) - depth * u[c]
+    gx = (1.0 + WALL_MARGIN) + depth * u[c + 1]
+    sy, gy = half * (2.0 * u[c + 2] - 1.0), half * (2.0 * u[c + 3] - 1.0)
+    if i % 2 == 1:
+        sx, gx = -sx, -gx
+    return sx, sy, gx, gy, True
+
+
+@njit(cache=True)
+def _clear_of_columns(x, y, square):
+    at = 0.25 * square
+    reach = 0.5 * COLUMN_SIDE + WALL_MARGIN
+    return abs(abs(x) - at) >= reach or abs(abs(y) - at) >= reach
+
+
+@njit(cache=True)
+def draw_room(i, n, u, c, circle_r, square):
+    """Start and goal uniform in the room, clear of its walls and columns, at least
+    :data:`MIN_START_GOAL` apart."""
+    half = 0.5 * square - WALL_MARGIN
+    sx, sy = half * (2.0 * u[c] - 1.0), half * (2.0 * u[c + 1] - 1.0)
+    gx, gy = half * (2.0 * u[c + 2] - 1.0), half * (2.0 * u[c + 3] - 1.0)
+    ok = ((sx - gx) ** 2 + (sy - gy) ** 2 >= MIN_START_GOAL**2
+          and _clear_of_columns(sx, sy, square) and _clear_of_columns(gx, gy, square))
+    return sx, sy, gx, gy, ok
+
+
+def _box(half_x: float, half_y: float) -> list[np.ndarray]:
+    """Four thin walls around ``[-half_x, half_x] x [-half_y, half_y]``."""
+    corners = [(-half_x, -half_y), (half_x, -half_y), (half_x, half_y), (-half_x, half_y)]
+    return [np.array([corners[k], corners[(k + 1) % 4]]) for k in range(4)]
+
+
+def corridor_walls(config: SimConfig) -> list[np.ndarray]:
+    """The corridor: ``square_size`` long, :data:`CORRIDOR_WIDTH` wide, closed at its ends."""
+    return _box(0.5 * config.square_size, 0.5 * CORRIDOR_WIDTH)
+
+
+def doorway_walls(config: SimConfig) -> list[np.ndarray]:
+    """The room's four walls and the dividing wall at x = 0 with its door."""
+    half = 0.5 * config.square_size
+    door = 0.5 * DOOR_WIDTH
+    return [*_box(half, half), np.array([[0.0, door], [0.0, half]]),
+            np.array([[0.0, -half], [0.0, -door]])]
+
+
+def room_walls(config: SimConfig) -> list[np.ndarray]:
+    """The room's four walls and four square columns (counter-clockwise)."""
+    at, h = 0.25 * config.square_size, 0.5 * COLUMN_SIDE
+    square = np.array([[-h, -h], [h, -h], [h, h], [-h, h]])
+    columns = [square + (sx * at, sy * at) for sx in (-1, 1) for sy in (-1, 1)]
+    return [*_box(0.5 * config.square_size, 0.5 * config.square_size), *columns]
+
+
 def _circle_for(per_agent: float) -> Callable[[SimConfig], SimConfig]:
     """Arena rule: a circle with at least ``per_agent x min_spacing`` of radius per agent."""
     def arena(config: SimConfig) -> SimConfig:
@@ -240,9 +334,11 @@ def scenario_obstacles(config: SimConfig) -> tuple[np.ndarray, ...]:
     return () if make is None else tuple(as_polygon(p) for p in make(config))
 
 
-def obstacle_capacity(config: SimConfig) -> int:
-    """Obstacle vertices one environment of ``config`` holds (the state's ``V``)."""
-    return vertex_count(scenario_obstacles(config))
+def obstacle_capacity(config: SimConfig) -> tuple[int, int]:
+    """Obstacle vertices and polygons one environment of ``config`` holds (the state's
+    ``V`` and ``P``)."""
+    polygons = scenario_obstacles(config)
+    return vertex_count(polygons), len(polygons)
 
 
 def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
@@ -356,6 +452,12 @@ register(Scenario("circle_crossing", "agents at random on a circle, each heading
                   "antipode", 8, draw_circle_crossing, True, _circle_for(1.0 / math.pi)))
 register(Scenario("random", "random starts and goals in a square", 10, draw_random, True,
                   _square_arena, respawn="resample"))
+register(Scenario("corridor", "two opposing flows along a walled corridor", 8, draw_corridor,
+                  True, _square_arena, obstacles=corridor_walls))
+register(Scenario("doorway", "a crowd passing both ways through a door in a wall", 8,
+                  draw_doorway, True, _square_arena, obstacles=doorway_walls))
+register(Scenario("room", "random starts and goals in a walled room with columns", 10,
+                  draw_room, True, _square_arena, obstacles=room_walls))
 
 
 def load_plugins() -> list[str]:

@@ -32,7 +32,7 @@ class CrowdSim:
             raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
         self.config = config
         self.n_envs = int(n_envs)
-        self.state = CrowdState.zeros(self.n_envs, config.agents, obstacle_capacity(config))
+        self.state = CrowdState.zeros(self.n_envs, config.agents, *obstacle_capacity(config))
         self.rngs = [np.random.default_rng() for _ in range(self.n_envs)]
 
     def seed(self, seeds: Sequence[int | None]) -> None:

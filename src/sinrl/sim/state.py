@@ -41,6 +41,7 @@ class CrowdState:
         obstacle_polygon: ``(E, V, ...)`` every environment's static obstacles as RVO2
             vertex records (:class:`sinrl.sim.obstacles.PackedObstacles`), ``V = 0`` in an
             obstacle-free scenario.
+        obstacle_used: ``(E, P)`` which of the ``P`` polygon slots each environment fills.
     """
 
     pos: np.ndarray
@@ -67,11 +68,13 @@ class CrowdState:
     obstacle_convex: np.ndarray
     obstacle_direction: np.ndarray
     obstacle_polygon: np.ndarray
+    obstacle_used: np.ndarray
 
     @classmethod
-    def zeros(cls, n_envs: int, n_agents: int, n_vertices: int = 0) -> CrowdState:
+    def zeros(cls, n_envs: int, n_agents: int, n_vertices: int = 0,
+              n_polygons: int = 0) -> CrowdState:
         """An all-zero state of ``n_envs`` environments with ``n_agents`` agents and room for
-        ``n_vertices`` obstacle vertices each (all padding)."""
+        ``n_vertices`` obstacle vertices in ``n_polygons`` polygons each (all padding)."""
         e, n, v = n_envs, n_agents, n_vertices
         return cls(
             pos=np.zeros((e, n, 2)), vel=np.zeros((e, n, 2)), goal=np.zeros((e, n, 2)),
@@ -85,7 +88,8 @@ class CrowdState:
             obstacle_vertex=np.zeros((e, v, 2)), obstacle_next=np.full((e, v), -1, np.int64),
             obstacle_prev=np.full((e, v), -1, np.int64),
             obstacle_convex=np.zeros((e, v), np.bool_), obstacle_direction=np.zeros((e, v, 2)),
-            obstacle_polygon=np.full((e, v), -1, np.int64))
+            obstacle_polygon=np.full((e, v), -1, np.int64),
+            obstacle_used=np.zeros((e, n_polygons), np.bool_))
 
     @property
     def n_envs(self) -> int:
@@ -97,9 +101,8 @@ class CrowdState:
 
     @property
     def n_polygons(self) -> int:
-        """The most obstacle polygons any environment holds (``P``)."""
-        poly = self.obstacle_polygon
-        return int(poly.max()) + 1 if poly.size else 0
+        """The obstacle polygons one environment may hold (``P``)."""
+        return self.obstacle_used.shape[1]
 
     def copy(self) -> CrowdState:
         """A deep copy (every array copied)."""
@@ -126,6 +129,10 @@ class CrowdState:
             packed = pack(lay.obstacles, capacity)
             for name in ("vertex", "next", "prev", "convex", "direction", "polygon"):
                 getattr(self, f"obstacle_{name}")[e] = getattr(packed, name)
+            if len(lay.obstacles) > self.n_polygons:
+                raise ValueError(f"{len(lay.obstacles)} obstacles do not fit the state's "
+                                 f"{self.n_polygons}")
+            self.obstacle_used[e] = np.arange(self.n_polygons) < len(lay.obstacles)
         for arr in (self.steps, self.path_length, self.pv_count, self.inside,
                     self.speed_dev_sum, self.speed_dev_n, self.human_overlaps):
             arr[envs] = 0

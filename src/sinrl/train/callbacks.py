@@ -13,6 +13,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
 
 from sinrl.files import append_line, csv_text, write_text
+from sinrl.sim.dynamics import outcome_class
 
 CURVE_FIELDS = ("timesteps", "episodes", "ep_reward_mean", "ep_length_mean", "goal_rate",
                 "collision_rate", "timeout_rate", "steps_per_s", "wall_time_s")
@@ -102,7 +103,7 @@ class CurveWriter:
 
     def row(self, steps: int, reward: float, length: float) -> dict[str, float]:
         n = max(len(self.outcomes), 1)
-        rates = {f"{k}_rate": sum(o == k for o in self.outcomes) / n
+        rates = {f"{k}_rate": sum(outcome_class(o) == k for o in self.outcomes) / n
                  for k in ("goal", "collision", "timeout")}
         elapsed = time.perf_counter() - self.t0
         speed = (steps - self.start) / max(elapsed, 1e-9)

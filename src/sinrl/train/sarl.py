@@ -42,7 +42,7 @@ from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
 from sinrl.envs.vec_env import CrowdNavVecEnv
 from sinrl.files import append_line, csv_text, write_json, write_text
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork, state_joint
-from sinrl.sim import SimConfig
+from sinrl.sim import SimConfig, outcome_class
 from sinrl.train import checkpoints
 from sinrl.train.callbacks import CurveWriter, Report, score
 from sinrl.train.io import save_policy
@@ -145,7 +145,7 @@ def validate(policy: SarlPolicy, env: CrowdNavVecEnv, episodes: int,
         _, _, done, infos = env.step(policy.predict_state(env.core.sim.state,
                                                           env.core.sim_config))
         for e in np.flatnonzero(done & (finished < quota)):
-            counts[infos[e]["episode_metrics"]["outcome"]] += 1
+            counts[outcome_class(infos[e]["episode_metrics"]["outcome"])] += 1
             finished[e] += 1
     return {f"{k}_rate": 100.0 * v / episodes for k, v in counts.items()}
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from sinrl.eval.rollout import Episodes
-from sinrl.viz.trajectory import ROBOT_COLOR
+from sinrl.viz.trajectory import ROBOT_COLOR, draw_obstacles
 
 
 def animate_episode(episodes: Episodes, index: int, path: str | Path, title: str = "",
@@ -32,6 +32,7 @@ def animate_episode(episodes: Episodes, index: int, path: str | Path, title: str
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=8)
     ax.plot(*episodes.goal[index], "*", color=ROBOT_COLOR, ms=12)
+    draw_obstacles(ax, episodes, index)
     bodies = [Circle(humans[0, i], episodes.human_radius[index, i], color="tab:blue")
               for i in range(humans.shape[1])]
     zones = [Circle(humans[0, i], episodes.human_radius[index, i]

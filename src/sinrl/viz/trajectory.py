@@ -25,6 +25,29 @@ def _marks(n: int, every: int) -> list[int]:
     return marks if marks[-1] == n else [*marks, n]
 
 
+WALL_COLOR = "0.2"
+
+
+def draw_obstacles(ax, episodes: Episodes, index: int) -> None:
+    """Episode ``index``'s obstacles on ``ax``: every edge a dark line, closed polygons
+    filled grey."""
+    vertex, nxt = episodes.obstacle_vertex[index], episodes.obstacle_next[index]
+    for v in np.flatnonzero(nxt >= 0):
+        w = nxt[v]
+        ax.plot([vertex[v, 0], vertex[w, 0]], [vertex[v, 1], vertex[w, 1]], color=WALL_COLOR,
+                lw=2.5, solid_capstyle="butt", zorder=1)
+    seen: set[int] = set()
+    for v in np.flatnonzero(nxt >= 0).tolist():
+        if v in seen:
+            continue
+        ring = [v]
+        while nxt[ring[-1]] != v:
+            ring.append(int(nxt[ring[-1]]))
+        seen.update(ring)
+        if len(ring) > 2:
+            ax.fill(vertex[ring, 0], vertex[ring, 1], color="0.75", zorder=1)
+
+
 def draw_trajectory(ax, episodes: Episodes, index: int, every: int = 10):
     """Episode ``index`` on ``ax``; returns the awareness colour map's mappable."""
     plt = pyplot()
@@ -35,6 +58,7 @@ def draw_trajectory(ax, episodes: Episodes, index: int, every: int = 10):
     robot, humans = episodes.robot_pos[index, : n + 1], episodes.human_pos[index, : n + 1]
     cmap, norm = plt.get_cmap(AWARENESS_CMAP), Normalize(0.0, 0.5)
     marks = _marks(n, every)
+    draw_obstacles(ax, episodes, index)
     for i in range(humans.shape[1]):
         aware = float(episodes.awareness[index, i])
         c = cmap(norm(min(aware, 0.5)))
