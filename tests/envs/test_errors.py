@@ -8,8 +8,8 @@ from sinrl.sim import SimConfig
 
 
 def test_unknown_scenario():
-    with pytest.raises(ValueError, match=r"unknown scenario 'corridor'.*circle_crossing"):
-        make_vec_env("corridor", 2)
+    with pytest.raises(ValueError, match=r"unknown scenario 'no_such_scene'.*circle_crossing"):
+        make_vec_env("no_such_scene", 2)
 
 
 def test_unknown_human_model():

@@ -7,7 +7,7 @@ from sinrl.eval.claims import (
     lowest_pv,
     sd_generalizes,
 )
-from sinrl.sim import SCENARIOS
+from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
 
 
 def row(algo, ev, goal, pv, train="circle_crossing", **extra):

@@ -45,13 +45,24 @@ def test_distance_ratio_of_a_straight_and_a_detour_path():
     assert distance_ratio(detour, 0, goal_tolerance=0.3) == pytest.approx(8.0 / 4.0)
 
 
+def merge(eps):
+    arrays = [f.name for f in fields(Episodes) if f.name != "metrics"]
+    return Episodes(**{f: np.concatenate([getattr(e, f) for e in eps]) for f in arrays},
+                    metrics=[{}] * len(eps))
+
+
 def test_outcome_rates():
     eps = [hand_made([0.0, 1.0], outcome=o) for o in ("goal", "goal", "collision", "timeout")]
-    arrays = [f.name for f in fields(Episodes) if f.name != "metrics"]
-    merged = Episodes(*[np.concatenate([getattr(e, f) for e in eps]) for f in arrays], [{}] * 4)
-    m = summarize(merged)
+    m = summarize(merge(eps))
     assert (m["goal_rate"], m["collision_rate"], m["timeout_rate"]) == (50.0, 25.0, 25.0)
     assert m["episodes"] == 4
+
+
+def test_obstacle_collisions_count_as_collisions_and_apart():
+    outcomes = ("goal", "collision", "collision_obstacle", "collision_obstacle", "timeout")
+    m = summarize(merge([hand_made([0.0, 1.0], outcome=o) for o in outcomes]))
+    assert (m["goal_rate"], m["collision_rate"], m["timeout_rate"]) == (20.0, 60.0, 20.0)
+    assert (m["collision_human_rate"], m["collision_obstacle_rate"]) == (20.0, 40.0)
 
 
 def test_trajectory_metrics_agree_with_the_simulator_counters():

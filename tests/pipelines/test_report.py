@@ -6,7 +6,7 @@ import pytest
 from sinrl.eval.aggregate import aggregate
 from sinrl.eval.suite import GENERALIZATION
 from sinrl.pipelines.report import find_runs, report
-from sinrl.sim import SCENARIOS
+from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
 from sinrl.train import resolve_config, train_run
 from sinrl.viz.tables import latex, markdown
 
@@ -57,7 +57,7 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
                  "efficiency.png"):
         assert (out / name).exists(), name
     rows = (out / "results.csv").read_text().splitlines()
-    n = len(SCENARIOS)  # the cross-validation runs on every registered scenario
+    n = len(SCENARIOS)  # the cross-validation runs on the paper's scenarios
     assert len(rows) == 1 + 5 * n  # (2 approaches + orca, sfm, goal-seeker) x scenarios
     assert sum(r.startswith("none (model-based),orca,") for r in rows) == n
     assert sum(r.startswith("none (model-based),goal-seeker,") for r in rows) == n

@@ -4,11 +4,19 @@ import numpy as np
 import pytest
 
 from sinrl.sim import SCENARIOS, SimConfig, sample_layout
-from sinrl.sim.scenarios import ANGLE_JITTER, GOAL_JITTER, MIN_START_GOAL, RADIUS_JITTER
+from sinrl.sim.scenarios import (
+    ANGLE_JITTER,
+    GOAL_JITTER,
+    MIN_START_GOAL,
+    RADIUS_JITTER,
+    fitted_arena,
+)
 
 
 def layouts(scenario, n=None, count=200, seed=0):
-    cfg = SimConfig(scenario=scenario, n_agents=n)
+    # the scenario's arena rule (it never shrinks an arena; the open scenarios need it only
+    # far beyond 14 agents, a 3 m corridor already at 13)
+    cfg = fitted_arena(SimConfig(scenario=scenario, n_agents=n))
     rng = np.random.default_rng(seed)
     return cfg, [sample_layout(cfg, rng) for _ in range(count)]
 

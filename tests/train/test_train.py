@@ -106,7 +106,7 @@ def test_resume_before_the_first_checkpoint_starts_over(tmp_path):
 
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"algo": "dqn"}, r"unknown algo 'dqn'.*spiking-ppo-sd"),
-    ({"scenario": "corridor"}, r"unknown scenario 'corridor'"),
+    ({"scenario": "no_such_scene"}, r"unknown scenario 'no_such_scene'"),
     ({"steps": 0}, r"steps must be a positive integer"),
     ({"overrides": {"ppo": {"lr": 1.0}}}, r"unknown ppo setting"),
     ({"overrides": {"optimizer": {}}}, r"unknown config section"),

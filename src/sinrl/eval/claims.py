@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from sinrl.sim import SCENARIOS
+from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.train.callbacks import read_curve
 
 SD, CUBA, SIPPO, SARL = "spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl"
@@ -40,8 +40,8 @@ UNTRAINED = "none (model-based)"
 
 
 def unseen(train: str) -> tuple[str, ...]:
-    """The scenarios a policy trained on ``train`` never saw: every other one."""
-    return tuple(name for name in SCENARIOS if name != train)
+    """The paper's scenarios a policy trained on ``train`` never saw: every other one."""
+    return tuple(name for name in PAPER_SCENARIOS if name != train)
 
 
 #: the circle-crossing group's unseen scenarios
@@ -103,7 +103,7 @@ def sd_generalizes(main: Sequence[dict], train: str = TRAINED_ON) -> dict[str, A
 def lowest_pv(main: Sequence[dict], train: str = TRAINED_ON) -> dict[str, Any]:
     text = "The socially integrated policies have the lowest PV"
     parts, holds = [], True
-    for sc in SCENARIOS:
+    for sc in PAPER_SCENARIOS:
         ours = {a: c["pv_mean"] for a in SOCIALLY_INTEGRATED if (c := _cell(main, a, sc, train))}
         theirs = {a: c["pv_mean"] for a in OTHERS if (c := _cell(main, a, sc, train))}
         if not ours or not theirs:
@@ -137,7 +137,7 @@ def _name(scenario: str) -> str:
 def training_groups(main: Sequence[dict]) -> list[str]:
     """The training scenarios of ``main``'s trained rows, in the paper's order."""
     found = {r["train_scenario"] for r in main}
-    return [sc for sc in SCENARIOS if sc in found]
+    return [sc for sc in PAPER_SCENARIOS if sc in found]
 
 
 def _over_groups(per_group: dict[str, dict[str, Any]]) -> dict[str, Any]:

@@ -14,6 +14,9 @@ that learned *navigation*, not three layouts, must handle:
 * ``fast_humans``: humans preferring 1.0-1.5 m/s, faster than the robot (0.5-1.0 m/s);
 * ``dense``: 16 agents on circle crossing, the circle grown to fit them;
 * ``circle_interaction`` / ``random``: the paper's other two scenarios.
+
+``walls`` is the walled scenes (``corridor``, ``doorway``, ``room``; their layouts in
+``sinrl.sim.scenarios``), where no detour leaves the crowd.
 """
 
 from __future__ import annotations
@@ -68,8 +71,14 @@ GENERALIZATION = (
     Condition("random", "random", scenario="random"),
 )
 
+WALLS = (
+    Condition("corridor", "corridor", scenario="corridor"),
+    Condition("doorway", "doorway", scenario="doorway"),
+    Condition("room", "room with columns", scenario="room"),
+)
+
 #: every suite by name (``sinrl eval --suite NAME``)
-SUITES: dict[str, tuple[Condition, ...]] = {"generalization": GENERALIZATION}
+SUITES: dict[str, tuple[Condition, ...]] = {"generalization": GENERALIZATION, "walls": WALLS}
 
 
 def get_suite(name: str) -> tuple[Condition, ...]:

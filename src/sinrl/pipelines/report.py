@@ -39,6 +39,7 @@ from sinrl.eval.evaluate import evaluate, evaluate_with_energy
 from sinrl.eval.suite import GENERALIZATION
 from sinrl.files import make_folder, write_json, write_text
 from sinrl.pipelines.behaviour import behaviour_figure
+from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
 from sinrl.sim.scenarios import fitted_arena
@@ -230,7 +231,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
     def sim(scenario: str, preset: str = awareness, **kw: Any) -> SimConfig:
         return SimConfig(scenario=scenario, awareness=preset, **kw)
 
-    per_run = _evaluate_grid(everyone, [({"eval_scenario": sc}, sim(sc)) for sc in SCENARIOS],
+    per_run = _evaluate_grid(everyone, [({"eval_scenario": sc}, sim(sc)) for sc in PAPER_SCENARIOS],
                              episodes, seed, cache, "cross-validation", progress, mapper)
     write_json(out / "runs.json", [{k: v for k, v in r.items() if k != "metrics"}
                                    | _headline(r["metrics"]) for r in per_run])
@@ -240,7 +241,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
     write_text(out / "results.tex", latex(main) + "\n")
     caption = human_settings(sim("circle_crossing"), agents=False) + \
         "; the scenarios' crowds: " + ", ".join(
-            f"{sc.replace('_', ' ')} {sim(sc).agents} agents" for sc in SCENARIOS)
+            f"{sc.replace('_', ' ')} {sim(sc).agents} agents" for sc in PAPER_SCENARIOS)
     lines = ["# SINRL report", "", f"Runs under `{root}`: {len(runs)}; {episodes} evaluation "
              f"episodes per policy and cell (seed {seed}); reference policies: "
              f"{', '.join(baselines) or 'none'}.", "", "## Cross-validation", "",
@@ -256,7 +257,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
     if robustness:
         robust = aggregate(_evaluate_grid(
             detailed, [({"eval_scenario": sc, "awareness": p}, sim(sc, p))
-                       for p in ROBUSTNESS_PRESETS for sc in SCENARIOS],
+                       for p in ROBUSTNESS_PRESETS for sc in PAPER_SCENARIOS],
             episodes, seed, cache, "robustness", progress, mapper))
         density = aggregate(_evaluate_grid(
             detailed, [({"eval_scenario": "circle_crossing", "n_agents": n},
@@ -326,7 +327,7 @@ def _training_section(runs: list[Run], out: Path) -> list[str]:
             curves[run.train_scenario][run.algo].append(run.path / "training_curve.csv")
     if not curves:  # approaches that keep no training curve
         return []
-    order = [sc for sc in SCENARIOS if sc in curves]  # the paper's column order
+    order = [sc for sc in PAPER_SCENARIOS if sc in curves]  # the paper's column order
     plot_training_curves({sc: curves[sc] for sc in order}, out / "training_rewards.png")
     return ["## Training rewards", "",
             "Mean episode reward and goal rate of the last 100 training episodes, mean and "
@@ -371,7 +372,7 @@ def _energy_section(runs: list[Run], per_run: list[dict[str, Any]], sim,
             continue
         policy = load_policy(run.path)
         per_scenario = {scenario: evaluate_with_energy(policy, sim(scenario), energy_episodes,
-                                                       seed)[2] for scenario in SCENARIOS}
+                                                       seed)[2] for scenario in PAPER_SCENARIOS}
         energy[algo][train] = {"seed": run.seed, "path": str(run.path),
                                "scenarios": per_scenario}
         name = f"energy_{algo}_{train}.png"

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from sinrl.pipelines.executors import Job, execute
 from sinrl.pipelines.report import report
-from sinrl.sim import SCENARIOS
+from sinrl.eval.paper import PAPER_SCENARIOS
 
 APPROACHES = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl")
 
@@ -43,7 +43,7 @@ class Budget:
 BUDGETS = {
     "full": Budget({"circle_interaction": 6_000_000, "circle_crossing": 6_000_000,
                     "random": 10_000_000}, seeds=10, episodes=200),
-    "smoke": Budget(dict.fromkeys(SCENARIOS, 256), seeds=1, episodes=4,
+    "smoke": Budget(dict.fromkeys(PAPER_SCENARIOS, 256), seeds=1, episodes=4,
                     overrides={"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
                                "imitation": {"episodes": 4, "epochs": 1}},
                     sarl_steps=64, sarl_seeds=1,
@@ -61,7 +61,7 @@ def grid(budget: str, out: str | Path) -> list[Job]:
     b = BUDGETS[budget]
     jobs = []
     for algo in APPROACHES:
-        for scenario in SCENARIOS:
+        for scenario in PAPER_SCENARIOS:
             steps, seeds, overrides = b.plan(algo, scenario)
             jobs += [Job(algo, scenario, seed, steps,
                          Path(out) / "runs" / algo / scenario / f"seed_{seed}", overrides or {})

@@ -45,7 +45,15 @@ from sinrl.configs import check_choice, check_range, check_types, from_mapping
 from sinrl.envs.core import to_command
 from sinrl.envs.reward import RewardConfig, reward_terms
 from sinrl.sim.config import SimConfig
-from sinrl.sim.dynamics import COLLISION, GOAL, RUNNING, swept_distances, wrap_angle
+from sinrl.sim.dynamics import (
+    COLLISION,
+    GOAL,
+    OBSTACLE,
+    RUNNING,
+    swept_distances,
+    wrap_angle,
+)
+from sinrl.sim.obstacles import nearest_points, wall_hits
 from sinrl.sim.state import CrowdState
 
 SELF_FEATURES, HUMAN_FEATURES = 6, 7
@@ -150,14 +158,32 @@ def state_joint(state: CrowdState) -> np.ndarray:
     whichever way the robot faces. A human absent
     from the episode (``state.present`` false, parked kilometres away by a training
     distribution's ``variation``) is such a stand-in too, so that the network never sees
-    the parking place's distances (``docs/decisions.md``, SARL)."""
+    the parking place's distances (``docs/decisions.md``, SARL). Each obstacle polygon adds
+    a standing human of radius 0 at its boundary point nearest to the robot (none in an
+    obstacle-free scenario)."""
     pos, vel, radius = state.pos, state.vel, state.radius
-    if state.n_agents == 1:
+    if state.n_polygons:
+        near = np.empty((state.n_envs, state.n_polygons, 3))
+        nearest_points(np.ascontiguousarray(pos[:, 0]), state.obstacle_vertex,
+                       state.obstacle_next, state.obstacle_polygon, state.n_polygons, near)
+        points = np.where(np.isfinite(near[..., 2:]), near[..., :2], _stand_in(state))
+        pos = np.concatenate([pos, points], axis=1)
+        vel = np.concatenate([vel, np.zeros_like(points)], axis=1)
+        radius = np.concatenate([radius, np.zeros(points.shape[:2])], axis=1)
+        present = np.concatenate([state.present, np.ones(points.shape[:2], np.bool_)], axis=1)
+        return _joint_with_absent(state, pos, vel, radius, present)
+    return _joint_with_absent(state, pos, vel, radius, state.present)
+
+
+def _joint_with_absent(state: CrowdState, pos: np.ndarray, vel: np.ndarray,
+                       radius: np.ndarray, present: np.ndarray) -> np.ndarray:
+    """:func:`joint_state` with the stand-in of :func:`state_joint` for absent agents."""
+    if pos.shape[1] == 1:
         pos = np.concatenate([pos, _stand_in(state)], axis=1)
         vel = np.concatenate([vel, np.zeros_like(vel)], axis=1)
         radius = np.concatenate([radius, radius], axis=1)
-    elif not state.present.all():  # the robot (index 0) is always present
-        absent = ~state.present[:, :, None]
+    elif not present.all():  # the robot (index 0) is always present
+        absent = ~present[:, :, None]
         pos = np.where(absent, _stand_in(state), pos)
         vel = np.where(absent, 0.0, vel)
     return joint_state(pos, vel, state.heading, state.goal[:, 0], state.v_pref[:, 0], radius)
@@ -236,7 +262,7 @@ def one_step_lookahead(state: CrowdState, actions: np.ndarray, sim_config: SimCo
     v = command[..., 0]
     heading = wrap_angle(state.heading[:, None] + command[..., 1])  # (E, A)
     robot_vel = np.stack([v * np.cos(heading), v * np.sin(heading)], -1)  # (E, A, 2)
-    pred = CrowdState.zeros(e * a, n)
+    pred = CrowdState.zeros(e * a, n, state.obstacle_vertex.shape[1], state.n_polygons)
     pos = np.repeat(state.pos[:, None], a, axis=1)  # (E, A, N, 2)
     vel = np.repeat(state.vel[:, None], a, axis=1)
     vel[:, :, 0] = robot_vel
@@ -245,17 +271,32 @@ def one_step_lookahead(state: CrowdState, actions: np.ndarray, sim_config: SimCo
     pos = pos + vel * sim_config.dt
     pred.pos, pred.vel = pos.reshape(e * a, n, 2), vel.reshape(e * a, n, 2)
     pred.heading = heading.reshape(-1)
-    for name in ("goal", "radius", "v_pref", "present"):
+    for name in ("goal", "radius", "v_pref", "present", "obstacle_vertex", "obstacle_next",
+                 "obstacle_prev", "obstacle_convex", "obstacle_direction", "obstacle_polygon",
+                 "obstacle_used"):
         setattr(pred, name, np.repeat(getattr(state, name), a, axis=0))
     pred.proxemic = np.full((e * a, n), assumed_proxemic)
     pred.proxemic[:, 0] = 0.0
     collide = (gap <= state.radius[:, None, :1] + state.radius[:, None, 1:]).any(-1)
     reached = np.linalg.norm(pos[:, :, 0] - state.goal[:, None, 0], axis=-1) \
         <= sim_config.goal_tolerance
-    events = np.where(collide, COLLISION, np.where(reached, GOAL, RUNNING)).astype(np.int8)
+    walled = _hits_walls(state, pos[:, :, 0])
+    events = np.where(collide, COLLISION, np.where(
+        walled, OBSTACLE, np.where(reached, GOAL, RUNNING))).astype(np.int8)
     prev = np.repeat(state.goal_distance(), a)
     reward = reward_terms(prev, pred, events.reshape(-1), reward_config).sum(1).reshape(e, a)
     return pred, reward, events != RUNNING
+
+
+def _hits_walls(state: CrowdState, after: np.ndarray) -> np.ndarray:
+    """``(E, A)``: whether the robot's straight move to each of ``after`` ``(E, A, 2)``
+    touches an obstacle (the simulator's check)."""
+    hit = np.zeros(after.shape[:2], np.bool_)
+    if state.obstacle_vertex.shape[1]:
+        wall_hits(state.obstacle_vertex, state.obstacle_next,
+                  np.ascontiguousarray(state.pos[:, 0]), np.ascontiguousarray(after),
+                  np.ascontiguousarray(state.radius[:, 0]), hit)
+    return hit
 
 
 def steps_to_goal(distance: torch.Tensor, v_pref: torch.Tensor, heading_offset: torch.Tensor,

@@ -157,6 +157,16 @@ def swept_wall_distance(vertex, nxt, x0, y0, x1, y1):
 
 
 @njit(cache=True)
+def wall_hits(vertex, nxt, start, after, radius, out):
+    """``out (E, A)``: whether the straight move from ``start (E, 2)`` to each of ``after
+    (E, A, 2)`` comes within ``radius (E,)`` of an obstacle edge."""
+    for e in range(after.shape[0]):
+        for k in range(after.shape[1]):
+            out[e, k] = swept_wall_distance(vertex[e], nxt[e], start[e, 0], start[e, 1],
+                                            after[e, k, 0], after[e, k, 1]) <= radius[e]
+
+
+@njit(cache=True)
 def nearest_points(pos, vertex, nxt, polygon, n_polygons, out):
     """``out (E, P, 3)``: per environment and polygon, the boundary point nearest to
     ``pos (E, 2)`` and its distance (``inf`` for polygons the environment lacks)."""

@@ -207,7 +207,7 @@ DOOR_WIDTH = 1.5
 COLUMN_SIDE = 0.8
 WALL_MARGIN = 0.5
 #: the share of the corridor's / room's length its start and goal areas take at each end
-END_AREA = 0.25
+END_AREA = 0.35
 
 
 @njit(cache=True)
@@ -290,6 +290,15 @@ def _circle_for(per_agent: float) -> Callable[[SimConfig], SimConfig]:
         need = config.agents * config.min_spacing * per_agent
         return replace(config, circle_radius=max(config.circle_radius, need))
     return arena
+
+
+def _corridor_arena(config: SimConfig) -> SimConfig:
+    """Arena rule: a corridor long enough for half the agents in each end area, 1.6
+    ``min_spacing^2`` each (random placement jams well before a lattice's 1; 8 agents fit
+    the default 10 m)."""
+    width = CORRIDOR_WIDTH - 2.0 * WALL_MARGIN
+    need = math.ceil(config.agents / 2) * 1.6 * config.min_spacing**2 / (END_AREA * width)
+    return replace(config, square_size=max(config.square_size, need))
 
 
 def _square_arena(config: SimConfig) -> SimConfig:
@@ -453,7 +462,7 @@ register(Scenario("circle_crossing", "agents at random on a circle, each heading
 register(Scenario("random", "random starts and goals in a square", 10, draw_random, True,
                   _square_arena, respawn="resample"))
 register(Scenario("corridor", "two opposing flows along a walled corridor", 8, draw_corridor,
-                  True, _square_arena, obstacles=corridor_walls))
+                  True, _corridor_arena, obstacles=corridor_walls))
 register(Scenario("doorway", "a crowd passing both ways through a door in a wall", 8,
                   draw_doorway, True, _square_arena, obstacles=doorway_walls))
 register(Scenario("room", "random starts and goals in a walled room with columns", 10,

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from sinrl.files import write_text
+from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS
 
@@ -40,15 +41,19 @@ def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
     return f"{mean:.2f}" + (f"{pm}{std:.2f}" if entry["seeds"] > 1 else "")
 
 
+#: column order: the paper's scenarios, then the rest of the registry
+_ORDER = (*PAPER_SCENARIOS, *(s for s in SCENARIOS if s not in PAPER_SCENARIOS))
+
+
 def _scenarios(rows: Sequence[dict[str, Any]]) -> list[str]:
     """The evaluation scenarios of ``rows`` in the paper's order."""
     found = {r["eval_scenario"] for r in rows}
-    return [s for s in SCENARIOS if s in found] + sorted(found - set(SCENARIOS))
+    return [s for s in _ORDER if s in found] + sorted(found - set(_ORDER))
 
 
 def _grid(rows: Sequence[dict[str, Any]]) -> tuple[list[tuple[str, str]], list[str]]:
     """The row keys ``(train_scenario, algo)`` and the evaluation scenarios of ``rows``."""
-    order = {sc: i for i, sc in enumerate(SCENARIOS)}
+    order = {sc: i for i, sc in enumerate(_ORDER)}
     keys = sorted({(r["train_scenario"], r["algo"]) for r in rows},
                   key=lambda k: (order.get(k[0], len(order)), k[0], k[1]))
     return keys, _scenarios(rows)

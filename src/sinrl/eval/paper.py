@@ -1,0 +1,11 @@
+"""The paper's experiment: the lists its grid, claims and report are made of.
+
+The registries (:data:`sinrl.sim.SCENARIOS`, the approaches) are the universe a user chooses
+from; an experiment names its own members, so a scenario added by the project (the walled
+scenes) or by a plug-in never changes the paper's grid, its claims or its column order.
+"""
+
+from __future__ import annotations
+
+#: the paper's three scenarios, in its column order
+PAPER_SCENARIOS: tuple[str, ...] = ("circle_interaction", "circle_crossing", "random")
