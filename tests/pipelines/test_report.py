@@ -4,9 +4,9 @@ import shutil
 import pytest
 
 from sinrl.eval.aggregate import aggregate
+from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
 from sinrl.eval.suite import GENERALIZATION
 from sinrl.pipelines.report import find_runs, report
-from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
 from sinrl.train import resolve_config, train_run
 from sinrl.viz.tables import latex, markdown
 

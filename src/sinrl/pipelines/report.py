@@ -36,10 +36,10 @@ from tqdm.auto import tqdm
 from sinrl.eval.aggregate import aggregate
 from sinrl.eval.claims import check_claims, claims_markdown
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy
+from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.eval.suite import GENERALIZATION
 from sinrl.files import make_folder, write_json, write_text
 from sinrl.pipelines.behaviour import behaviour_figure
-from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
 from sinrl.sim.scenarios import fitted_arena

@@ -13,9 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.pipelines.executors import Job, execute
 from sinrl.pipelines.report import report
-from sinrl.eval.paper import PAPER_SCENARIOS
 
 APPROACHES = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl")
 

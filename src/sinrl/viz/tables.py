@@ -13,8 +13,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from sinrl.files import write_text
 from sinrl.eval.paper import PAPER_SCENARIOS
+from sinrl.files import write_text
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS
 
