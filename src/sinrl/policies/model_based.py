@@ -49,6 +49,9 @@ def observed_state(state: CrowdState, safety_space: float,
     seen = state.copy()
     seen.proxemic[:] = 0.0
     seen.proxemic[:, 0] = safety_space
+    if state.obstacle_vertex.shape[1]:  # the margin kept from walls as well: a wider body
+        seen.radius[:, 0] += safety_space
+        seen.proxemic[:, 0] = 0.0
     seen.awareness[:] = RECIPROCAL
     seen.awareness[:, 0] = responsibility
     return seen

@@ -24,6 +24,7 @@ from numba import njit, prange
 from sinrl.sim.config import SimConfig
 from sinrl.sim.motion import get_model
 from sinrl.sim.obstacles import swept_wall_distance
+from sinrl.sim.routes import advance_routes
 from sinrl.sim.state import CrowdState
 
 RUNNING, GOAL, COLLISION, TIMEOUT, OBSTACLE = 0, 1, 2, 3, 4
@@ -186,7 +187,7 @@ def model_velocities(state: CrowdState, config: SimConfig, model: str | None = N
     and keeps ``radius + proxemic`` from the others' bodies and its body from the obstacles;
     each human yields to the robot by its ``awareness``."""
     pref = np.empty_like(state.pos)
-    preferred_velocities(state.pos, state.goal, state.v_pref, config.dt, pref)
+    preferred_velocities(state.pos, state.targets(), state.v_pref, config.dt, pref)
     out = state.vel.copy()
     get_model(model or config.human_model).velocities(state, config, pref, first, out)
     return out
@@ -220,4 +221,10 @@ def step(state: CrowdState, command: np.ndarray,
              new.speed_dev_sum, new.speed_dev_n, new.human_overlaps, command, config.dt,
              config.goal_tolerance, config.time_limit, config.interaction_radius,
              new.obstacle_vertex, new.obstacle_next, events)
+    if new.route.shape[2]:
+        lost = np.zeros(new.route_index.shape, np.bool_)
+        advance_routes(new.pos, new.route, new.route_index, new.obstacle_vertex,
+                       new.obstacle_next, new.radius, lost)
+        for e in np.flatnonzero(lost.any(axis=1)).tolist():  # pushed off: a new route
+            new.plan(e, np.flatnonzero(lost[e]))
     return new, events

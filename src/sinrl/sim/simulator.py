@@ -81,3 +81,5 @@ class CrowdSim:
         for e, i in zip(*np.nonzero(d <= self.config.goal_tolerance), strict=True):
             s.goal[e, i + 1] = sample_layout(self.config, self.rngs[e]).goal[0] if resample \
                 else -s.pos[e, i + 1]
+            if s.route.shape[2]:
+                s.plan(e, np.array([i + 1]))

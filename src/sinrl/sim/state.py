@@ -11,6 +11,7 @@ import numpy as np
 
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.obstacles import pack
+from sinrl.sim.routes import ROUTE_POINTS, plan_routes, route_graph
 from sinrl.sim.scenarios import Layout
 
 
@@ -42,6 +43,9 @@ class CrowdState:
             vertex records (:class:`sinrl.sim.obstacles.PackedObstacles`), ``V = 0`` in an
             obstacle-free scenario.
         obstacle_used: ``(E, P)`` which of the ``P`` polygon slots each environment fills.
+        route, route_index: ``(E, N, R, 2)`` every agent's route around the obstacles (its
+            waypoints, then its goal repeated; :mod:`sinrl.sim.routes`) and ``(E, N)`` the
+            waypoint it heads for; ``R = 0`` without obstacles (agents head for their goal).
     """
 
     pos: np.ndarray
@@ -69,12 +73,16 @@ class CrowdState:
     obstacle_direction: np.ndarray
     obstacle_polygon: np.ndarray
     obstacle_used: np.ndarray
+    route: np.ndarray
+    route_index: np.ndarray
 
     @classmethod
     def zeros(cls, n_envs: int, n_agents: int, n_vertices: int = 0,
               n_polygons: int = 0) -> CrowdState:
         """An all-zero state of ``n_envs`` environments with ``n_agents`` agents and room for
-        ``n_vertices`` obstacle vertices in ``n_polygons`` polygons each (all padding)."""
+        ``n_vertices`` obstacle vertices in ``n_polygons`` polygons each (all padding; with
+        obstacles every agent gets a route of :data:`~sinrl.sim.routes.ROUTE_POINTS`)."""
+        r = ROUTE_POINTS if n_vertices else 0
         e, n, v = n_envs, n_agents, n_vertices
         return cls(
             pos=np.zeros((e, n, 2)), vel=np.zeros((e, n, 2)), goal=np.zeros((e, n, 2)),
@@ -89,7 +97,8 @@ class CrowdState:
             obstacle_prev=np.full((e, v), -1, np.int64),
             obstacle_convex=np.zeros((e, v), np.bool_), obstacle_direction=np.zeros((e, v, 2)),
             obstacle_polygon=np.full((e, v), -1, np.int64),
-            obstacle_used=np.zeros((e, n_polygons), np.bool_))
+            obstacle_used=np.zeros((e, n_polygons), np.bool_),
+            route=np.zeros((e, n, r, 2)), route_index=np.zeros((e, n), np.int64))
 
     @property
     def n_envs(self) -> int:
@@ -133,9 +142,29 @@ class CrowdState:
                 raise ValueError(f"{len(lay.obstacles)} obstacles do not fit the state's "
                                  f"{self.n_polygons}")
             self.obstacle_used[e] = np.arange(self.n_polygons) < len(lay.obstacles)
+            if self.route.shape[2]:
+                self.start_dist[e] = max(self.plan(e, np.arange(self.n_agents))[0], 1e-9)
         for arr in (self.steps, self.path_length, self.pv_count, self.inside,
                     self.speed_dev_sum, self.speed_dev_n, self.human_overlaps):
             arr[envs] = 0
+
+    def plan(self, e: int, agents: np.ndarray) -> np.ndarray:
+        """New routes of ``agents`` of env ``e`` from where they stand to their goals around
+        env ``e``'s obstacles; returns their ``(len(agents),)`` lengths."""
+        graph = route_graph(self.obstacle_vertex[e], self.obstacle_next[e])
+        route = np.empty((len(agents), self.route.shape[2], 2))
+        lengths = plan_routes(self.pos[e, agents], self.goal[e, agents], graph.nodes,
+                              graph.dist, graph.hop, self.obstacle_vertex[e],
+                              self.obstacle_next[e], route)
+        self.route[e, agents] = route
+        self.route_index[e, agents] = 0
+        return lengths
+
+    def targets(self) -> np.ndarray:
+        """``(E, N, 2)`` where each agent heads now: its route's waypoint, or its goal."""
+        if self.route.shape[2] == 0:
+            return self.goal
+        return np.take_along_axis(self.route, self.route_index[..., None, None], axis=2)[:, :, 0]
 
     def goal_distance(self) -> np.ndarray:
         """``(E,)`` robot-goal distance."""
