@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 import torch
@@ -183,3 +184,24 @@ def test_a_run_saved_before_a_setting_existed_resumes_at_its_old_behaviour(tmp_p
     with pytest.raises(ValueError, match=r"sim.variation.alone \(None -> 0.2\)"):
         checkpoints.check_settings(tmp_path, {**today, "sim": {"variation": {
             "share": 0.5, "alone": 0.2}}}, 4)
+
+
+def test_a_grid_run_saved_before_obstacles_resumes(tmp_path):
+    """A grid run's config (written before obstacles, routes and recorded crowds existed)
+    agrees with today's full config of the same settings; a new setting changed from its
+    old-behaviour value is a difference."""
+    from dataclasses import asdict
+
+    from sinrl.envs import ObservationConfig
+    from sinrl.sim import SimConfig
+
+    grid = Path(__file__).resolve().parents[2] / "docs" / "grid"
+    saved = json.loads(next(grid.glob("spiking-ppo-sd/*/seed_0/config.json")).read_text())
+    assert "react_distance" not in saved["sim"] and "max_obstacles" not in saved["obs"]
+    today = {**saved, "sim": SimConfig.from_dict(saved["sim"]).to_dict(),
+             "obs": asdict(ObservationConfig.from_dict(saved["obs"]))}
+    (tmp_path / "config.json").write_text(json.dumps(saved))
+    checkpoints.check_settings(tmp_path, today, 0)
+    with pytest.raises(ValueError, match=r"obs.max_obstacles \(None -> 4\)"):
+        checkpoints.check_settings(tmp_path, {**today, "obs": {**today["obs"],
+                                                               "max_obstacles": 4}}, 0)

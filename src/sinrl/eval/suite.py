@@ -16,7 +16,11 @@ that learned *navigation*, not three layouts, must handle:
 * ``circle_interaction`` / ``random``: the paper's other two scenarios.
 
 ``walls`` is the walled scenes (``corridor``, ``doorway``, ``room``; their layouts in
-``sinrl.sim.scenarios``), where no detour leaves the crowd.
+``sinrl.sim.scenarios``), where no detour leaves the crowd. ``real`` is the five ETH/UCY
+scenes with their pedestrians replayed on their recorded paths (``replay``: they never
+react, SocNavBench's protocol) and again with ``replay_reactive`` pedestrians, who switch to
+ORCA when the robot comes near (``docs/recorded.md``); the suite sets the human model
+itself, the awareness stays the caller's.
 """
 
 from __future__ import annotations
@@ -77,8 +81,16 @@ WALLS = (
     Condition("room", "room with columns", scenario="room"),
 )
 
+REAL = tuple(
+    Condition(f"{scene}{suffix}", f"{scene}{label}", scenario=scene,
+              settings={"human_model": model})
+    for suffix, label, model in (("", "", "replay"), ("_reactive", ", reactive",
+                                                      "replay_reactive"))
+    for scene in ("eth", "hotel", "univ", "zara1", "zara2"))
+
 #: every suite by name (``sinrl eval --suite NAME``)
-SUITES: dict[str, tuple[Condition, ...]] = {"generalization": GENERALIZATION, "walls": WALLS}
+SUITES: dict[str, tuple[Condition, ...]] = {"generalization": GENERALIZATION, "walls": WALLS,
+                                            "real": REAL}
 
 
 def get_suite(name: str) -> tuple[Condition, ...]:

@@ -166,6 +166,7 @@ class SimConfig:
     square_size: float = 10.0
     min_spacing: float = 1.0
     interaction_radius: float = 2.0
+    react_distance: float = 1.5
     orca: OrcaConfig = field(default_factory=OrcaConfig)
     sfm: SfmConfig = field(default_factory=SfmConfig)
     variation: VariationConfig = field(default_factory=VariationConfig)
@@ -193,6 +194,7 @@ class SimConfig:
         check_range("square_size", self.square_size, 0.0, 2 * MAX_ARENA, low_open=True)
         check_range("min_spacing", self.min_spacing, 0.0, MAX_ARENA)
         check_range("interaction_radius", self.interaction_radius, 0.0, MAX_ARENA)
+        check_range("react_distance", self.react_distance, 0.0, MAX_ARENA)
         check_range("goal_tolerance", self.goal_tolerance, 0.0, MAX_ARENA, low_open=True)
 
     @property

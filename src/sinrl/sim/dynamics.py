@@ -227,4 +227,7 @@ def step(state: CrowdState, command: np.ndarray,
                        new.obstacle_next, new.radius, lost)
         for e in np.flatnonzero(lost.any(axis=1)).tolist():  # pushed off: a new route
             new.plan(e, np.flatnonzero(lost[e]))
+    update = get_model(config.human_model).update
+    if update is not None:
+        update(new, config)
     return new, events

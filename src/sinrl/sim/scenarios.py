@@ -29,9 +29,11 @@ Scenes with walls (``docs/decisions.md``, Obstacles): each is closed by four wal
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from importlib import resources
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -40,6 +42,14 @@ from numba import njit
 from sinrl.plugins import load_entry_points
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.obstacles import as_polygon, vertex_count
+from sinrl.sim.recorded import (
+    SCENES,
+    heading_to,
+    last_positions,
+    load_scene,
+    sample_episode,
+    track_speeds,
+)
 
 if TYPE_CHECKING:
     from sinrl.sim.config import SimConfig, VariationConfig
@@ -80,6 +90,9 @@ class Scenario:
             config (walls, columns; ``(k, 2)`` vertex arrays in RVO2's convention,
             :mod:`sinrl.sim.obstacles`); ``None``: open floor. ``draw`` must place starts and
             goals clear of them.
+        recorded: the name of a recorded scene (:mod:`sinrl.sim.recorded`): its layouts
+            come from the recording (the robot's trip, every pedestrian's track) instead of
+            ``draw``, and its humans carry their tracks for the ``replay`` models.
     """
 
     name: str
@@ -90,6 +103,7 @@ class Scenario:
     arena: Callable[[SimConfig], SimConfig]
     respawn: str = "antipode"
     obstacles: Callable[[SimConfig], Sequence[np.ndarray]] | None = None
+    recorded: str | None = None
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.replace("_", "").isalnum():
@@ -126,6 +140,9 @@ class Layout:
             :data:`PARK`, see :class:`~sinrl.sim.config.VariationConfig`).
         obstacles: the episode's static obstacles, ``(k, 2)`` polygons
             (:mod:`sinrl.sim.obstacles`).
+        track: ``(n, S + 1, 2)`` every agent's recorded positions at the episode's steps
+            (NaN: not in the scene then; the robot's row is NaN), or ``None`` outside the
+            recorded scenes.
     """
 
     start: np.ndarray
@@ -136,6 +153,7 @@ class Layout:
     heading: float
     present: np.ndarray
     obstacles: tuple[np.ndarray, ...] = ()
+    track: np.ndarray | None = None
 
 
 @njit(cache=True)
@@ -339,8 +357,17 @@ def get_scenario(name: str) -> Scenario:
 
 def scenario_obstacles(config: SimConfig) -> tuple[np.ndarray, ...]:
     """The static obstacles of ``config.scenario`` under ``config`` (``()``: open floor)."""
-    make = get_scenario(config.scenario).obstacles
+    scenario = get_scenario(config.scenario)
+    if scenario.recorded is not None:
+        return load_scene(scenario.recorded).walls
+    make = scenario.obstacles
     return () if make is None else tuple(as_polygon(p) for p in make(config))
+
+
+def track_capacity(config: SimConfig) -> int:
+    """Recorded positions one agent of ``config`` holds (``time_limit + 1`` in a recorded
+    scene, else 0)."""
+    return config.time_limit + 1 if get_scenario(config.scenario).recorded else 0
 
 
 def obstacle_capacity(config: SimConfig) -> tuple[int, int]:
@@ -359,6 +386,8 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
     n = config.agents
     start, goal = np.empty((n, 2)), np.empty((n, 2))
     scenario = get_scenario(config.scenario)
+    if scenario.recorded is not None:
+        return recorded_layout(config, rng)
     size = 64 * n
     for _ in range(8):
         u = rng.random(size)
@@ -392,6 +421,35 @@ def sample_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
     if variation.active and rng.random() < variation.share:  # no draw when inactive
         vary(layout, variation, rng, config.min_spacing)
     return layout
+
+
+def recorded_layout(config: SimConfig, rng: np.random.Generator) -> Layout:
+    """One episode of a recorded scene (:func:`sinrl.sim.recorded.sample_episode`): the
+    robot on its trip, each human slot on its pedestrians' tracks (absent ones parked at
+    :data:`PARK` until they enter), their speeds as recorded, their proxemic radii and
+    awareness drawn as in every scenario."""
+    n = config.agents
+    scene = load_scene(get_scenario(config.scenario).recorded)
+    start_0, goal_0, tracks = sample_episode(scene, rng, config.time_limit, config.dt, n - 1)
+    # agent i waits at PARK + i PARK_SPACING, where the replay models park it too
+    park = np.stack([PARK + PARK_SPACING * np.arange(1, n), np.full(n - 1, PARK)], axis=1)
+    first = tracks[:, 0]
+    present = np.concatenate([[True], np.isfinite(first[:, 0])])
+    ends = last_positions(tracks)
+    start = np.concatenate([start_0[None], np.where(np.isfinite(first), first, park)])
+    goal = np.concatenate([goal_0[None], np.where(np.isfinite(ends), ends, park)])
+    extra = rng.random(n + 1)
+    lo, hi = config.v_pref_range
+    v_pref = np.concatenate([[lo + (hi - lo) * extra[0]],
+                             track_speeds(tracks, config.dt, hi)])
+    plo, phi = config.proxemic_range
+    proxemic = plo + (phi - plo) * extra[1:]
+    proxemic[0] = 0.0
+    awareness = config.awareness_mix.sample(rng, n)
+    awareness[0] = RECIPROCAL
+    track = np.concatenate([np.full((1, *tracks.shape[1:]), np.nan), tracks])
+    return Layout(start, goal, v_pref, proxemic, awareness, heading_to(start_0, goal_0),
+                  present, scene.walls, track)
 
 
 def vary(layout: Layout, variation: VariationConfig, rng: np.random.Generator,
@@ -467,6 +525,22 @@ register(Scenario("doorway", "a crowd passing both ways through a door in a wall
                   draw_doorway, True, _square_arena, obstacles=doorway_walls))
 register(Scenario("room", "random starts and goals in a walled room with columns", 10,
                   draw_room, True, _square_arena, obstacles=room_walls))
+
+
+def _recorded_slots() -> dict[str, int]:
+    """Human slots per recorded scene, as the converter measured them (cheap at import)."""
+    text = resources.files("sinrl").joinpath("data/ethucy/SOURCES.json").read_text()
+    return json.loads(text)["slots"]
+
+
+def _keep(config: SimConfig) -> SimConfig:
+    return config
+
+
+for _name, _slots in _recorded_slots().items():
+    if _name in SCENES:
+        register(Scenario(_name, f"ETH/UCY {_name}: pedestrians on their recorded paths",
+                          1 + _slots, draw_random, False, _keep, recorded=_name))
 
 
 def load_plugins() -> list[str]:

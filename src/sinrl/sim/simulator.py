@@ -15,7 +15,12 @@ import numpy as np
 
 from sinrl.sim import dynamics
 from sinrl.sim.config import SimConfig
-from sinrl.sim.scenarios import get_scenario, obstacle_capacity, sample_layout
+from sinrl.sim.scenarios import (
+    get_scenario,
+    obstacle_capacity,
+    sample_layout,
+    track_capacity,
+)
 from sinrl.sim.state import CrowdState
 
 
@@ -32,7 +37,8 @@ class CrowdSim:
             raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
         self.config = config
         self.n_envs = int(n_envs)
-        self.state = CrowdState.zeros(self.n_envs, config.agents, *obstacle_capacity(config))
+        self.state = CrowdState.zeros(self.n_envs, config.agents, *obstacle_capacity(config),
+                                      track_capacity(config))
         self.rngs = [np.random.default_rng() for _ in range(self.n_envs)]
 
     def seed(self, seeds: Sequence[int | None]) -> None:

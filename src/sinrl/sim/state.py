@@ -14,6 +14,10 @@ from sinrl.sim.obstacles import pack
 from sinrl.sim.routes import ROUTE_POINTS, plan_routes, route_graph
 from sinrl.sim.scenarios import Layout
 
+#: fields that are replaced at reset and never written in place, so :meth:`CrowdState.copy`
+#: shares them (a recorded episode's tracks are megabytes)
+SHARED = ("track",)
+
 
 @dataclass
 class CrowdState:
@@ -46,6 +50,11 @@ class CrowdState:
         route, route_index: ``(E, N, R, 2)`` every agent's route around the obstacles (its
             waypoints, then its goal repeated; :mod:`sinrl.sim.routes`) and ``(E, N)`` the
             waypoint it heads for; ``R = 0`` without obstacles (agents head for their goal).
+        track: ``(E, N, S + 1, 2)`` each agent's recorded positions at the episode's steps
+            (NaN: not in the scene; :mod:`sinrl.sim.recorded`), ``S + 1 = 0`` outside the
+            recorded scenes. Set at reset and never written afterwards, so copies share it.
+        reacting: ``(E, N)`` recorded humans that left their recording to avoid the robot
+            (the ``replay_reactive`` model).
     """
 
     pos: np.ndarray
@@ -75,10 +84,12 @@ class CrowdState:
     obstacle_used: np.ndarray
     route: np.ndarray
     route_index: np.ndarray
+    track: np.ndarray
+    reacting: np.ndarray
 
     @classmethod
     def zeros(cls, n_envs: int, n_agents: int, n_vertices: int = 0,
-              n_polygons: int = 0) -> CrowdState:
+              n_polygons: int = 0, n_track: int = 0) -> CrowdState:
         """An all-zero state of ``n_envs`` environments with ``n_agents`` agents and room for
         ``n_vertices`` obstacle vertices in ``n_polygons`` polygons each (all padding; with
         obstacles every agent gets a route of :data:`~sinrl.sim.routes.ROUTE_POINTS`)."""
@@ -98,7 +109,8 @@ class CrowdState:
             obstacle_convex=np.zeros((e, v), np.bool_), obstacle_direction=np.zeros((e, v, 2)),
             obstacle_polygon=np.full((e, v), -1, np.int64),
             obstacle_used=np.zeros((e, n_polygons), np.bool_),
-            route=np.zeros((e, n, r, 2)), route_index=np.zeros((e, n), np.int64))
+            route=np.zeros((e, n, r, 2)), route_index=np.zeros((e, n), np.int64),
+            track=np.zeros((e, n, n_track, 2)), reacting=np.zeros((e, n), np.bool_))
 
     @property
     def n_envs(self) -> int:
@@ -115,7 +127,8 @@ class CrowdState:
 
     def copy(self) -> CrowdState:
         """A deep copy (every array copied)."""
-        return CrowdState(**{f.name: getattr(self, f.name).copy() for f in fields(self)})
+        return CrowdState(**{f.name: getattr(self, f.name) if f.name in SHARED
+                             else getattr(self, f.name).copy() for f in fields(self)})
 
     def place(self, envs: np.ndarray, layouts: list[Layout], radius: float) -> None:
         """Start new episodes in environments ``envs`` from ``layouts`` (in place)."""
@@ -133,6 +146,11 @@ class CrowdState:
         self.heading[envs] = [lay.heading for lay in layouts]
         self.start_dist[envs] = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
         self.min_gap[envs] = np.inf
+        if self.track.shape[2]:  # replaced, not written: copies made before keep theirs
+            self.track = self.track.copy()
+            for e, lay in zip(np.asarray(envs).tolist(), layouts, strict=True):
+                self.track[e] = lay.track
+        self.reacting[envs] = False
         capacity = self.obstacle_vertex.shape[1]
         for e, lay in zip(np.asarray(envs).tolist(), layouts, strict=True):
             packed = pack(lay.obstacles, capacity)

@@ -76,7 +76,11 @@ class Schedule:
 ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("imitation", "dagger_rounds"), 0), (("imitation", "dagger_episodes"), 250),
     (("imitation", "dagger_epochs"), 5), (("sim", "variation", "alone"), 0.0),
-    (("sim", "variation", "standing_at"), "start"))
+    (("sim", "variation", "standing_at"), "start"),
+    # obstacles and recorded crowds: none of them changes an obstacle-free, unrecorded run
+    (("sim", "orca", "time_horizon_obst"), 5.0), (("sim", "sfm", "wall_strength"), 10.0),
+    (("sim", "sfm", "wall_range"), 0.2), (("sim", "react_distance"), 1.5),
+    (("obs", "max_obstacles"), 0))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:
