@@ -26,7 +26,15 @@ def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                              ("timeout", "timeout_rate"), ("pv", "pv")):
             values = np.array([m[metric] for m in ms], dtype=float)
             row[f"{name}_mean"], row[f"{name}_std"] = float(values.mean()), float(values.std())
-        for metric in ("speed_near_humans", "speed_away", "pass_behind_rate", "time_to_goal_s"):
+        for name, metric in (("collision_human", "collision_human_rate"),
+                             ("collision_obstacle", "collision_obstacle_rate")):
+            # evaluations from before obstacles: every collision was with a human
+            fallback = "collision_rate" if name == "collision_human" else None
+            values = np.array([m.get(metric, m[fallback] if fallback else 0.0) for m in ms],
+                              dtype=float)
+            row[f"{name}_mean"] = float(values.mean())
+        for metric in ("speed_near_humans", "speed_away", "pass_behind_rate", "time_to_goal_s",
+                       "path_length_success"):
             values = np.array([m.get(metric, np.nan) for m in ms], dtype=float)
             row[metric] = float(np.nanmean(values)) if np.isfinite(values).any() else math.nan
         n = np.array([m["episodes"] for m in ms], dtype=float)

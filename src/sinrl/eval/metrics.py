@@ -128,6 +128,8 @@ def summarize(ep: Episodes, goal_tolerance: float = 0.3, dt: float = 0.25,
         "dr_success_mean": float(dr[success].mean()) if success.any() else float("nan"),
         "dr_success_std": float(dr[success].std()) if success.any() else float("nan"),
         "time_to_goal_s": float(ep.length[success].mean() * dt) if success.any() else float("nan"),
+        "path_length_success": _mean([m.get("path_length", np.nan) for m, ok in
+                                      zip(ep.metrics, success, strict=True) if ok]),
         "min_distance_mean": _mean(gaps),
         "human_speed_deviation_mean": _mean(dev),
         "jerk_mean": float(np.mean([jerk(ep, k, dt) for k in range(n)])),

@@ -20,7 +20,7 @@ from sinrl.train import load_policy, resolve_config, train_run
 from sinrl.viz import plot_episode
 from sinrl.viz.animation import animate_episode
 from sinrl.viz.energy import plot_energy
-from sinrl.viz.tables import human_settings, suite_markdown
+from sinrl.viz.tables import suite_details_markdown, suite_humans, suite_markdown
 
 
 def evaluate_model(model: str | Path, sim: SimConfig, episodes: int, seed: int, out: str | Path,
@@ -66,10 +66,13 @@ def evaluate_suite_model(model: str | Path, suite: str, base: SimConfig, episode
             bar.update(1)
     bar.close()
     caption = (f"Suite `{suite}`, Goal / Col. / TO (%), {episodes} deterministic episodes per "
-               f"condition, evaluation seed {seed}; humans: {human_settings(base, False)}.")
+               f"condition, evaluation seed {seed}; humans: "
+               f"{suite_humans(conditions, base)}.")
     write_json(out / "suite.json", results)
-    write_text(out / "suite.md", suite_markdown(aggregate(rows),
-                                                {c.name: c.label for c in conditions}, caption))
+    labels = {c.name: c.label for c in conditions}
+    table = aggregate(rows)
+    write_text(out / "suite.md", suite_markdown(table, labels, caption) + "\n"
+               + suite_details_markdown(table, labels))
     write_json(out / "config.json", {"command": "eval", "suite": suite, "model": str(model),
                                      "episodes": episodes, "seed": seed, "n_envs": n_envs,
                                      "sim": base.to_dict()})

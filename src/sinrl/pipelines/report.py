@@ -37,7 +37,7 @@ from sinrl.eval.aggregate import aggregate
 from sinrl.eval.claims import check_claims, claims_markdown
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy
 from sinrl.eval.paper import PAPER_SCENARIOS
-from sinrl.eval.suite import GENERALIZATION
+from sinrl.eval.suite import get_suite
 from sinrl.files import make_folder, write_json, write_text
 from sinrl.pipelines.behaviour import behaviour_figure
 from sinrl.sim import SCENARIOS, SimConfig
@@ -53,8 +53,20 @@ from sinrl.viz.tables import (
     latex,
     markdown,
     robustness_markdown,
+    suite_details_markdown,
+    suite_humans,
     suite_markdown,
     write_csv,
+)
+
+#: the suites the report evaluates: name, section title, what they are
+REPORT_SUITES = (
+    ("generalization", "Generalization",
+     "Conditions no training scenario shows (docs/generalization.md)"),
+    ("walls", "Walls", "The walled scenes: corridor, doorway, room with columns "
+                       "(docs/decisions.md, Obstacles)"),
+    ("real", "Recorded crowds", "The ETH/UCY scenes with their pedestrians replayed, and "
+                                "replayed until the robot comes near (docs/recorded.md)"),
 )
 
 #: the training-scenario label of the untrained rows
@@ -271,19 +283,23 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
               f"Every policy on each scenario (humans: {caption}): goal rate against the "
               "distance ratio and against the time to goal.", "",
               "![success against path efficiency](efficiency.png)", ""]
-    suite: list[dict[str, Any]] = []
+    suites: dict[str, list[dict[str, Any]]] = {}
     if robustness:
-        suite = aggregate(_evaluate_grid(
-            detailed, [({"eval_scenario": c.scenario, "condition": c.name},
-                        c.sim(sim("circle_crossing"))) for c in GENERALIZATION],
-            episodes, seed, cache, "generalization", progress, mapper))
-        table = suite_markdown(suite, {c.name: c.label for c in GENERALIZATION})
-        write_csv(suite, out / "generalization.csv", extra=("condition",))
-        write_text(out / "generalization.md", table + "\n")
-        lines += ["## Generalization", "",
-                  "Conditions no training scenario shows (`sinrl eval --suite generalization`, "
-                  f"docs/generalization.md) for {groups} and the references; humans: "
-                  f"{human_settings(sim('circle_crossing'), False)}.", "", table, ""]
+        for name, title, what in REPORT_SUITES:
+            conditions = get_suite(name)
+            rows = aggregate(_evaluate_grid(
+                detailed, [({"eval_scenario": c.scenario, "condition": c.name},
+                            c.sim(sim("circle_crossing"))) for c in conditions],
+                episodes, seed, cache, name, progress, mapper))
+            suites[name] = rows
+            table = suite_markdown(rows, {c.name: c.label for c in conditions})
+            write_csv(rows, out / f"{name}.csv", extra=("condition",))
+            details = suite_details_markdown(rows, {c.name: c.label for c in conditions})
+            write_text(out / f"{name}.md", table + "\n" + details)
+            lines += [f"## {title}", "", f"{what} (`sinrl eval --suite {name}`) for {groups} "
+                      "and the references; humans: "
+                      f"{suite_humans(conditions, sim('circle_crossing'))}.", "", table,
+                      "", f"Every metric: `{name}.md`.", ""]
     lines += _training_section(runs, out)
     claims = check_claims(main, runs)
     write_json(out / "claims.json", claims)
@@ -292,7 +308,8 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
     lines += behaviour
     lines += _energy_section(runs, per_run, sim, energy_episodes, seed, out)
     write_json(out / "rows.json", {"main": main, "robustness": robust, "density": density,
-                                   "generalization": suite})
+                                   **{name: suites.get(name, []) for name, _, _ in
+                                      REPORT_SUITES}})
     write_json(out / "report.json", {
         "humans": caption, "awareness": awareness, "episodes": episodes, "seed": seed,
         "runs": len(runs), "baselines": list(baselines),

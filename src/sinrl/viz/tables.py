@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from sinrl.eval.paper import PAPER_SCENARIOS
+from sinrl.eval.suite import Condition
 from sinrl.files import write_text
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS
@@ -29,6 +30,37 @@ def human_settings(sim: SimConfig, agents: bool = True) -> str:
     name = sim.awareness if isinstance(sim.awareness, str) else "custom"
     text = f"{sim.human_model.upper()} humans, awareness `{name}` ({mix.describe()})"
     return text + (f", {sim.agents} agents" if agents else "")
+
+
+def suite_details_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str]) -> str:
+    """Every metric of a suite, one row per policy and condition: Goal, collisions with
+    humans and with obstacles, TO (%), PV, DR, time to goal (s) and path length (m, over the
+    successful episodes)."""
+    lines = ["| policy | condition | Goal (%) | Col. humans (%) | Col. obstacles (%) | TO (%) "
+             "| PV | DR | time to goal (s) | path (m) |", "|---|---|" + "---:|" * 8]
+    for r in sorted(rows, key=lambda r: (r["train_scenario"].startswith("none"), r["algo"],
+                                         list(labels).index(r["condition"]))):
+        label = r["algo"] if r["train_scenario"] in ("", "circle_crossing") or \
+            r["train_scenario"].startswith("none") else \
+            f"{r['algo']} ({r['train_scenario'].replace('_', ' ')})"
+        lines.append(
+            f"| {label} | {labels[r['condition']]} | {r['goal_mean']:.1f} | "
+            f"{r['collision_human_mean']:.1f} | {r['collision_obstacle_mean']:.1f} | "
+            f"{r['timeout_mean']:.1f} | {r['pv_mean']:.0f} | {r['dr_mean']:.2f} | "
+            f"{r['time_to_goal_s']:.1f} | {r.get('path_length_success', float('nan')):.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def suite_humans(conditions: Sequence[Condition], base: SimConfig) -> str:
+    """How a suite's humans behave, for its captions: ``base``'s, with the human models its
+    conditions set themselves."""
+    models = sorted({c.settings["human_model"] for c in conditions
+                     if "human_model" in c.settings})
+    text = human_settings(base, agents=False)
+    if not models:
+        return text
+    return (text.replace(f"{base.human_model.upper()} humans", "humans")
+            + "; the suite's own human models: " + ", ".join(f"`{m}`" for m in models))
 
 
 def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
