@@ -5,6 +5,10 @@ auto-reset. The pyrvo loop is the CrowdNav way of stepping ORCA: one RVO2 simula
 stepped from Python; it only moves the agents (no observation, reward or collision check),
 so the comparison favours it.
 
+Obstacles: ``room`` (the same 10 agents, four walls and four columns, routes around them,
+the observation with 4 obstacle slots) beside ``random`` at 256 envs, measured alternately
+in the same run; the cost of obstacles is their ratio.
+
     python benchmarks/bench_sim.py [--json] [--seconds S] [--out FILE]
 """
 
@@ -23,8 +27,10 @@ import sinrl
 from sinrl.sim import SimConfig, sample_layout
 
 
-def vec_env_rate(n_envs: int, seconds: float) -> float:
-    env = sinrl.make_vec_env("random", n_envs, seed=0)
+def vec_env_rate(n_envs: int, seconds: float, scenario: str = "random",
+                 max_obstacles: int = 0) -> float:
+    obs = sinrl.envs.ObservationConfig(max_obstacles=max_obstacles)
+    env = sinrl.make_vec_env(scenario, n_envs, seed=0, obs_config=obs)
     env.reset()
     rng = np.random.default_rng(0)
     acts = rng.uniform(-1, 1, (64, n_envs, 2)).astype(np.float32)
@@ -85,14 +91,25 @@ def main(argv: list[str] | None = None) -> dict:
     args = cli.parse_args(argv)
     rates = {str(n): vec_env_rate(n, args.seconds) for n in (1, 16, 256)}
     loop = pyrvo_loop_rate(64, args.seconds)
+    open_floor, walled = [], []
+    for _ in range(3):  # alternated, so that a change of machine speed hits both alike
+        open_floor.append(vec_env_rate(256, args.seconds))
+        walled.append(vec_env_rate(256, args.seconds, "room", 4))
     result = {"sinrl_env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
               "pyrvo_loop_env_steps_per_s": round(loop, 1),
-              "ratio_at_256": round(rates["256"] / loop, 2)}
+              "ratio_at_256": round(rates["256"] / loop, 2),
+              "room_env_steps_per_s_at_256": round(float(np.median(walled)), 1),
+              "random_env_steps_per_s_at_256": round(float(np.median(open_floor)), 1),
+              "obstacle_cost_ratio": round(float(np.median(open_floor) / np.median(walled)), 2)}
     machine = f"{platform.machine()}, {os.cpu_count()} cores, numba {numba.__version__}"
     print("| n_envs | sinrl VecEnv env-steps/s | pyrvo loop env-steps/s | ratio |")
     print("|---:|---:|---:|---:|")
     for n, v in rates.items():
         print(f"| {n} | {v:,.0f} | {loop:,.0f} | {v / loop:.1f}x |")
+    print(f"\nroom (walls, columns, routes, 4 obstacle slots) at 256 envs: "
+          f"{result['room_env_steps_per_s_at_256']:,.0f} env-steps/s against random's "
+          f"{result['random_env_steps_per_s_at_256']:,.0f}: obstacles cost "
+          f"{result['obstacle_cost_ratio']:.2f}x the obstacle-free step")
     return emit(result, args, saved={**result, "machine": machine})
 
 

@@ -5,7 +5,7 @@ import pytest
 
 from sinrl.eval.aggregate import aggregate
 from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
-from sinrl.eval.suite import GENERALIZATION
+from sinrl.eval.suite import GENERALIZATION, REAL, WALLS, get_suite
 from sinrl.pipelines.report import find_runs, report
 from sinrl.train import resolve_config, train_run
 from sinrl.viz.tables import latex, markdown
@@ -79,9 +79,14 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     assert "Generalization" in text and "alone, 180°" in text
     # a second report reuses the cached evaluations: per run 3 scenarios x 3 presets,
     # 3 more crowd sizes (the mixed cells and 8 agents are the cross-validation's) and the
-    # suite's 7 conditions of its own (its unseen scenarios and 16 agents are cells above)
+    # suite's 7 conditions of its own (its unseen scenarios and 16 agents are cells above),
+    # the 3 walled scenes and the 10 recorded-crowd conditions
     cached = list((tmp_path / "runs").rglob("eval_cache/*.json"))
-    assert len(cached) == 3 * 19
+    assert len(cached) == 3 * (19 + len(WALLS) + len(REAL))
+    for name, title in (("walls", "## Walls"), ("real", "## Recorded crowds")):
+        rows = (out / f"{name}.csv").read_text().splitlines()
+        assert len(rows) == 1 + 5 * len(get_suite(name)) and title in text
+    assert "`replay`, `replay_reactive`" in text  # the suite's human models are named
     report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     assert sorted((tmp_path / "runs").rglob("eval_cache/*.json")) == sorted(cached)
     # robustness_on: no run was trained on random, so only the references stay in the

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from sinrl.sim import SCENARIOS, SimConfig, sample_layout
+from sinrl.sim import SCENARIOS, SimConfig, get_scenario, sample_layout
 from sinrl.sim.scenarios import (
     ANGLE_JITTER,
     GOAL_JITTER,
@@ -30,7 +30,9 @@ def check_common(cfg, lay):
     n = cfg.agents
     assert lay.start.shape == lay.goal.shape == (n, 2)
     lo, hi = cfg.v_pref_range
-    assert np.all((lay.v_pref >= lo) & (lay.v_pref <= hi))
+    # a recorded scene's humans walk at their recorded speeds
+    drawn = lay.v_pref[:1] if get_scenario(cfg.scenario).recorded else lay.v_pref
+    assert np.all((drawn >= lo) & (drawn <= hi)) and np.all(lay.v_pref > 0)
     plo, phi = cfg.proxemic_range
     assert lay.proxemic[0] == 0.0
     assert np.all((lay.proxemic[1:] >= plo) & (lay.proxemic[1:] <= phi))

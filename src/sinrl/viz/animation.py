@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from sinrl.eval.rollout import Episodes
-from sinrl.viz.trajectory import ROBOT_COLOR, draw_obstacles
+from sinrl.viz.trajectory import ROBOT_COLOR, draw_obstacles, in_scene
 
 
 def animate_episode(episodes: Episodes, index: int, path: str | Path, title: str = "",
@@ -24,18 +24,21 @@ def animate_episode(episodes: Episodes, index: int, path: str | Path, title: str
     if path.suffix not in (".gif", ".mp4"):
         raise ValueError(f"--video writes .gif or .mp4, got {path.name!r}")
     n = int(episodes.length[index])
-    robot, humans = episodes.robot_pos[index, : n + 1], episodes.human_pos[index, : n + 1]
-    lim = np.nanmax(np.abs(np.concatenate([robot, humans.reshape(-1, 2)]))) + 1.0
+    robot = episodes.robot_pos[index, : n + 1]
+    humans = in_scene(episodes.human_pos[index, : n + 1])
+    both = np.concatenate([robot, humans.reshape(-1, 2)])
+    lo, hi = np.nanmin(both, axis=0) - 1.0, np.nanmax(both, axis=0) + 1.0
     fig, ax = plt.subplots(figsize=(5, 5), layout="constrained")
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
     ax.set_title(title, fontsize=8)
     ax.plot(*episodes.goal[index], "*", color=ROBOT_COLOR, ms=12)
     draw_obstacles(ax, episodes, index)
-    bodies = [Circle(humans[0, i], episodes.human_radius[index, i], color="tab:blue")
+    start = np.nan_to_num(humans[0], nan=0.0)
+    bodies = [Circle(start[i], episodes.human_radius[index, i], color="tab:blue")
               for i in range(humans.shape[1])]
-    zones = [Circle(humans[0, i], episodes.human_radius[index, i]
+    zones = [Circle(start[i], episodes.human_radius[index, i]
                     + episodes.proxemic_radius[index, i], fill=False, ls=":", color="tab:blue")
              for i in range(humans.shape[1])]
     me = Circle(robot[0], episodes.robot_radius[index], color=ROBOT_COLOR)
@@ -46,7 +49,11 @@ def animate_episode(episodes: Episodes, index: int, path: str | Path, title: str
 
     def draw(t: int):
         for i, (b, z) in enumerate(zip(bodies, zones, strict=True)):
-            b.center = z.center = humans[t, i]
+            here = bool(np.isfinite(humans[t, i, 0]))
+            b.set_visible(here)
+            z.set_visible(here)
+            if here:
+                b.center = z.center = humans[t, i]
         me.center = robot[t]
         trail.set_data(robot[: t + 1, 0], robot[: t + 1, 1])
         label.set_text(f"step {t}")

@@ -26,6 +26,15 @@ def _marks(n: int, every: int) -> list[int]:
 
 
 WALL_COLOR = "0.2"
+#: farther from the origin than this a human is parked, out of the scene (absent humans
+#: wait 10 km away, :data:`sinrl.sim.scenarios.PARK`): not drawn
+OFF_SCENE = 1000.0
+
+
+def in_scene(points: np.ndarray) -> np.ndarray:
+    """``points (..., 2)`` with the parked ones (out of the scene) replaced by NaN."""
+    far = np.linalg.norm(points, axis=-1) > OFF_SCENE
+    return np.where(far[..., None], np.nan, points)
 
 
 def draw_obstacles(ax, episodes: Episodes, index: int) -> None:
@@ -55,7 +64,8 @@ def draw_trajectory(ax, episodes: Episodes, index: int, every: int = 10):
     from matplotlib.patches import Circle
 
     n = int(episodes.length[index])
-    robot, humans = episodes.robot_pos[index, : n + 1], episodes.human_pos[index, : n + 1]
+    robot = episodes.robot_pos[index, : n + 1]
+    humans = in_scene(episodes.human_pos[index, : n + 1])
     cmap, norm = plt.get_cmap(AWARENESS_CMAP), Normalize(0.0, 0.5)
     marks = _marks(n, every)
     draw_obstacles(ax, episodes, index)
@@ -65,12 +75,15 @@ def draw_trajectory(ax, episodes: Episodes, index: int, every: int = 10):
         ax.plot(humans[:, i, 0], humans[:, i, 1], color=c, lw=1.0,
                 ls="--" if aware <= 0.0 else "-")
         for t in marks:
+            if not np.isfinite(humans[t, i, 0]):
+                continue
             ax.add_patch(Circle(humans[t, i], episodes.human_radius[index, i], color=c,
                                 alpha=0.15 + 0.6 * t / max(n, 1), lw=0))
             ax.add_patch(Circle(humans[t, i], episodes.human_radius[index, i]
                                 + episodes.proxemic_radius[index, i], fill=False, ls=":",
                                 lw=0.6, color=c))
-        ax.plot(*episodes.human_goal[index, i], "x", color=c, ms=5)
+        if np.isfinite(in_scene(episodes.human_goal[index, i])).all():
+            ax.plot(*episodes.human_goal[index, i], "x", color=c, ms=5)
     ax.plot(robot[:, 0], robot[:, 1], color=ROBOT_COLOR, lw=1.8)
     for t in marks:
         ax.add_patch(Circle(robot[t], episodes.robot_radius[index], color=ROBOT_COLOR,
