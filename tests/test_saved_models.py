@@ -42,3 +42,15 @@ def test_a_saved_model_evaluates_as_recorded(model):
         for key in set(expected) - EXACT:
             assert metrics[key] == pytest.approx(expected[key], rel=CONTINUOUS_REL), (scenario,
                                                                                       key)
+
+
+@pytest.mark.parametrize("model", MODELS, ids=lambda p: p.name)
+def test_a_saved_model_acts_between_walls_and_among_recorded_pedestrians(model):
+    """Every saved model runs in the worlds made after it (blind to the walls: it was trained
+    with ``obs.max_obstacles = 0``, so its observation there is today's open-floor one)."""
+    policy = load_policy(model)
+    for sim in (SimConfig(scenario="doorway"), SimConfig(scenario="zara1", human_model="replay")):
+        metrics, episodes = evaluate(policy, sim, 2, 0, n_envs=2)
+        assert metrics["episodes"] == 2
+        assert metrics["goal_rate"] + metrics["collision_rate"] + metrics["timeout_rate"] == 100
+        assert set(episodes.outcome) <= {"goal", "collision", "collision_obstacle", "timeout"}

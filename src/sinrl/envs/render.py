@@ -10,7 +10,8 @@ from sinrl.sim.state import CrowdState
 def render_frame(state: CrowdState, env: int = 0, size: int = 400,
                  extent: float = 6.0) -> np.ndarray:
     """``(size, size, 3)`` uint8 image of environment ``env``: robot (red), humans with their
-    proxemic zones, goals as crosses."""
+    proxemic zones, goals as crosses, obstacles as dark lines; a scene with obstacles or a
+    recording is framed around them, an open one around the origin."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle
@@ -18,12 +19,23 @@ def render_frame(state: CrowdState, env: int = 0, size: int = 400,
     fig = Figure(figsize=(size / 100, size / 100), dpi=100)
     canvas = FigureCanvasAgg(fig)
     ax = fig.add_axes((0, 0, 1, 1))
-    ax.set_xlim(-extent, extent)
-    ax.set_ylim(-extent, extent)
+    pos, goal, r, prox = state.pos[env], state.goal[env], state.radius[env], state.proxemic[env]
+    here = state.present[env]
+    vertex, nxt = state.obstacle_vertex[env], state.obstacle_next[env]
+    points = np.concatenate([pos[here], goal[:1], vertex[nxt >= 0]])
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre = 0.5 * (lo + hi) if len(vertex) or state.track.shape[2] else np.zeros(2)
+    extent = max(extent, 0.5 * float(np.max(hi - lo)) + 0.5) if len(vertex) else extent
+    ax.set_xlim(centre[0] - extent, centre[0] + extent)
+    ax.set_ylim(centre[1] - extent, centre[1] + extent)
     ax.set_aspect("equal")
     ax.axis("off")
-    pos, goal, r, prox = state.pos[env], state.goal[env], state.radius[env], state.proxemic[env]
+    for v in np.flatnonzero(nxt >= 0):
+        w = nxt[v]
+        ax.plot([vertex[v, 0], vertex[w, 0]], [vertex[v, 1], vertex[w, 1]], color="0.2", lw=2)
     for i in range(1, pos.shape[0]):
+        if not here[i]:
+            continue
         ax.add_patch(Circle(pos[i], r[i] + prox[i], color="tab:blue", alpha=0.12))
         ax.add_patch(Circle(pos[i], r[i], color="tab:blue"))
         ax.plot(*goal[i], "x", color="tab:blue", ms=4)
