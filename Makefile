@@ -38,6 +38,7 @@ bench: $(STAMP)
 
 readme: $(STAMP)
 	$(PY) tools/update_readme.py
+	$(PY) tools/scenes_figure.py
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache
