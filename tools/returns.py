@@ -1,12 +1,14 @@
-"""The return each policy collects under the paper's reward: which behaviour the reward
-prefers (docs/training.md, "Waiting outside the crowd").
+"""The return each policy collects under a reward: which behaviour the reward prefers
+(docs/training.md, "Waiting outside the crowd" and "Through the crowd").
 
-    python tools/returns.py [--episodes 200] [--scenario circle_crossing] MODEL ...
+    python tools/returns.py [--episodes 200] [--scenario circle_crossing]
+        [--reward paper navigation ...] MODEL ...
 
 MODEL is a run folder or a named policy (``orca``, ``goal-seeker``, ...); ``orca-cautious``
 is the imitation's teacher (the ORCA robot taking all of each avoidance). Prints, per policy,
 the mean undiscounted and discounted (gamma 0.99) return over deterministic evaluation
-episodes, the goal rate and the distance ratio.
+episodes, the goal rate and the distance ratio, under each reward preset given
+(``sinrl.envs.reward.REWARD_PRESETS``; the same episodes under each).
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ import argparse
 import numpy as np
 
 from sinrl import seeds
-from sinrl.envs import make_vec_env
+from sinrl.envs import RewardConfig, make_vec_env
+from sinrl.envs.reward import REWARD_PRESETS, reward_preset
 from sinrl.eval.evaluate import observation_config
 from sinrl.eval.rollout import act
 from sinrl.policies import ModelBasedPolicy
@@ -24,8 +27,10 @@ from sinrl.sim import SimConfig
 from sinrl.train import load_policy
 
 
-def returns(policy, sim: SimConfig, episodes: int, gamma: float = 0.99) -> dict[str, float]:
-    env = make_vec_env(sim.scenario, 16, sim_config=sim, obs_config=observation_config(policy))
+def returns(policy, sim: SimConfig, episodes: int, gamma: float = 0.99,
+            reward: RewardConfig | None = None) -> dict[str, float]:
+    env = make_vec_env(sim.scenario, 16, sim_config=sim, obs_config=observation_config(policy),
+                       reward_config=reward)
     started = iter(range(10**9))  # episode k gets evaluation seed 0's episode seed k
     env.episode_seeds = lambda envs: [seeds.episode_seed(0, next(started)) for _ in envs]
     obs = env.reset()
@@ -51,16 +56,19 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=int, default=200)
     p.add_argument("--scenario", default="circle_crossing")
+    p.add_argument("--reward", nargs="+", default=["paper"], choices=list(REWARD_PRESETS))
     p.add_argument("models", nargs="+")
     args = p.parse_args()
     sim = SimConfig(scenario=args.scenario)
-    print("| policy | return | discounted return | goal % | DR |\n|---|---:|---:|---:|---:|")
+    print("| policy | reward | return | discounted return | goal % | DR |\n"
+          "|---|---|---:|---:|---:|---:|")
     for name in args.models:
         policy = ModelBasedPolicy("orca", responsibility=1.0) if name == "orca-cautious" \
             else load_policy(name)
-        r = returns(policy, sim, args.episodes)
-        print(f"| {name} | {r['return']:.2f} | {r['discounted']:.2f} | {r['goal_rate']:.1f} | "
-              f"{r['dr_mean']:.2f} |")
+        for preset in args.reward:
+            r = returns(policy, sim, args.episodes, reward=reward_preset(preset))
+            print(f"| {name} | {preset} | {r['return']:.2f} | {r['discounted']:.2f} | "
+                  f"{r['goal_rate']:.1f} | {r['dr_mean']:.2f} |")
 
 
 if __name__ == "__main__":

@@ -74,3 +74,60 @@ def test_social_terms_also_on_terminal_steps(state_factory):
 def test_negative_constant_rejected():
     with pytest.raises(ValueError, match="reward.goal"):
         RewardConfig(goal=-1.0)
+
+
+def test_the_paper_preset_is_the_default_and_its_new_terms_are_zero(state_factory):
+    from sinrl.envs.reward import reward_preset
+
+    assert reward_preset("paper") == RewardConfig()
+    t = terms(state_factory((0.0, 0.0), [(0.5, 0.0)], goal=(5.0, 0.0)), 5.25, RUNNING)
+    assert t["time"] == 0.0 and t["proxemic_entry"] == 0.0
+
+
+def test_the_time_term_costs_every_step(state_factory):
+    cfg = RewardConfig(time=0.01)
+    for event in (RUNNING, GOAL, COLLISION, TIMEOUT):
+        out = reward_terms(np.array([5.25]), far_state(state_factory), np.array([event], np.int8),
+                           cfg)
+        assert out[0, TERMS.index("time")] == pytest.approx(-0.01)
+
+
+def test_a_proxemic_entry_costs_once(state_factory):
+    cfg = RewardConfig(proxemic=0.0, proxemic_entry=0.25)
+    state = state_factory((0.0, 0.0), [(0.8, 0.0), (0.0, 0.9)], goal=(5.0, 0.0))
+    out = reward_terms(np.array([5.0]), state, np.array([RUNNING], np.int8), cfg,
+                       entries=np.array([2]))
+    t = dict(zip(TERMS, out[0], strict=True))
+    assert t["proxemic_entry"] == pytest.approx(-0.5) and t["social_proxemic"] == 0.0
+    assert sum(t.values()) == pytest.approx(out.sum())
+
+
+def test_a_step_into_a_zone_costs_the_entry_in_the_env():
+    # the env counts the entries of a step from the simulator's PV counter
+    from sinrl.envs import make_vec_env
+    from sinrl.envs.reward import reward_preset
+
+    env = make_vec_env("circle_crossing", 8, seed=0, reward_config=reward_preset("navigation"))
+    env.reset()
+    entries, costs = 0, 0.0
+    for _ in range(60):
+        before = env.core.sim.state.pv_count.copy()
+        result = env.core.step(np.tile([[1.0, 0.0]], (8, 1)).astype(np.float32))
+        after = env.core.sim.state.pv_count
+        entries += int((after - before).sum())
+        costs += float(result.term("proxemic_entry").sum())
+        np.testing.assert_allclose(result.terms.sum(axis=1), result.reward, rtol=1e-6)
+        env.core.reset(np.flatnonzero(result.events != 0))
+    assert entries > 0 and costs == pytest.approx(-0.25 * entries)
+
+
+def test_navigation_preset_resolves_with_overrides():
+    from sinrl.train import resolve_config
+
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 1000, None, "orca",
+                            {"reward": {"preset": "navigation", "time": 0.02}})
+    assert config["reward"]["time"] == 0.02 and config["reward"]["retreat"] == 0.1  # over it
+    assert config["reward"]["proxemic"] == 0.0 and "preset" not in config["reward"]
+    with pytest.raises(ValueError, match="unknown reward preset"):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 1000, None, "orca",
+                       {"reward": {"preset": "fastest"}})

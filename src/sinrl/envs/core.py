@@ -110,7 +110,8 @@ class CrowdNavCore:
         prev_dist = state.goal_distance()
         events = self.sim.step(command)
         self.history = push_frames(self.history, current_frames(self.sim.state))
-        terms = reward_terms(prev_dist, self.sim.state, events, self.reward_config)
+        entries = self.sim.state.pv_count - state.pv_count
+        terms = reward_terms(prev_dist, self.sim.state, events, self.reward_config, entries)
         reward = terms.sum(axis=1).astype(np.float32)
         return StepResult(self.observe(), reward, events, terms)
 

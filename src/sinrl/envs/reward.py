@@ -9,6 +9,12 @@ it got farther. ``R_SA = (1/M) Σ_i λ R_i`` over the ``M`` humans whose centre 
 ``R_i = -R_v ||v_i - v_0|| - R_prox [gap_0i < r_prox_i]`` and ``gap`` edge to edge; it is added
 on every step, terminal steps included. Every term is returned separately; they sum to the
 reward.
+
+Two terms beyond the paper, 0 in its preset (``REWARD_PRESETS["paper"]``, the default, bit
+for bit the paper's reward): ``time`` costs ``R_t`` on every step, and ``proxemic_entry``
+costs ``R_e`` each time the robot enters a human's proxemic zone (an entry, as the metrics'
+PV counts, instead of every step inside). The ``navigation`` preset prices time and makes
+progress path-independent (docs/training.md, "Through the crowd").
 """
 
 from __future__ import annotations
@@ -25,7 +31,7 @@ from sinrl.sim.dynamics import COLLISION, GOAL, OBSTACLE, TIMEOUT
 from sinrl.sim.state import CrowdState
 
 TERMS = ("goal", "collision", "timeout", "progress", "retreat", "social_velocity",
-         "social_proxemic")
+         "social_proxemic", "time", "proxemic_entry")
 
 
 @dataclass(frozen=True)
@@ -41,6 +47,8 @@ class RewardConfig:
     proxemic: float = 1.1
     lam: float = 1.0
     r_si: float = 2.0
+    time: float = 0.0
+    proxemic_entry: float = 0.0
 
     def __post_init__(self) -> None:
         check_types(self, "reward")
@@ -57,7 +65,7 @@ class RewardConfig:
 
 
 @njit(cache=True, parallel=True)
-def _terms(prev_goal_dist, pos, vel, goal, radius, proxemic, events, c, out):
+def _terms(prev_goal_dist, pos, vel, goal, radius, proxemic, events, entries, c, out):
     for e in prange(pos.shape[0]):
         gx, gy = goal[e, 0, 0] - pos[e, 0, 0], goal[e, 0, 1] - pos[e, 0, 1]
         delta = prev_goal_dist[e] - math.sqrt(gx * gx + gy * gy)
@@ -86,20 +94,47 @@ def _terms(prev_goal_dist, pos, vel, goal, radius, proxemic, events, c, out):
         if count > 0:
             out[e, 5] = -c[5] * c[7] * speed_sum / count
             out[e, 6] = -c[6] * c[7] * violations / count
+        out[e, 7] = -c[9]
+        out[e, 8] = -c[10] * entries[e]
 
 
 def reward_terms(prev_goal_dist: np.ndarray, state: CrowdState, events: np.ndarray,
-                 config: RewardConfig) -> np.ndarray:
+                 config: RewardConfig, entries: np.ndarray | None = None) -> np.ndarray:
     """Every term of the reward as ``(E, len(TERMS))`` float64; row sums are ``R_t``.
 
     Args:
         prev_goal_dist: ``(E,)`` robot-goal distance before the step.
         state: the state after the step (velocities are the step's).
         events: ``(E,)`` events of the step (:data:`sinrl.sim.EVENT_NAMES` indices).
+        entries: ``(E,)`` proxemic zones the robot entered in the step (the growth of
+            ``state.pv_count``; ``None``: none).
     """
     c = np.array([config.goal, config.collision, config.timeout, config.progress,
-                  config.retreat, config.velocity, config.proxemic, config.lam, config.r_si])
+                  config.retreat, config.velocity, config.proxemic, config.lam, config.r_si,
+                  config.time, config.proxemic_entry])
     out = np.empty((state.n_envs, len(TERMS)))
+    if entries is None:
+        entries = np.zeros(state.n_envs, np.int64)
     _terms(prev_goal_dist, state.pos, state.vel, state.goal, state.radius, state.proxemic,
-           events, c, out)
+           events, np.asarray(entries, dtype=np.int64), c, out)
     return out
+
+
+#: named rewards: ``paper`` (the default, the paper's Appendix B) and ``navigation``, a
+#: first candidate that prices time (docs/training.md, "Through the crowd"): progress pays
+#: the same per metre either way (a detour earns nothing back), every step costs 0.04 (the
+#: least of those tried under which crossing like the ORCA robot returns more than the
+#: detour, discounted), and a proxemic zone costs once when entered instead of on every step
+#: inside
+REWARD_PRESETS: dict[str, dict[str, float]] = {
+    "paper": {},
+    "navigation": {"retreat": 0.1, "time": 0.04, "proxemic": 0.0, "proxemic_entry": 0.25},
+}
+
+
+def reward_preset(name: str) -> RewardConfig:
+    """The :class:`RewardConfig` of preset ``name`` (:data:`REWARD_PRESETS`)."""
+    if name not in REWARD_PRESETS:
+        raise ValueError(f"unknown reward preset {name!r}; valid choices: "
+                         f"{', '.join(REWARD_PRESETS)}")
+    return RewardConfig(**REWARD_PRESETS[name])

@@ -25,7 +25,7 @@ from safetensors.torch import load_file
 
 from sinrl.configs import check_choice, check_mapping, check_seed
 from sinrl.envs.observation import ObservationConfig
-from sinrl.envs.reward import RewardConfig
+from sinrl.envs.reward import RewardConfig, reward_preset
 from sinrl.plugins import load_entry_points
 from sinrl.policies import ROBOT_MODELS, GoalSeekingPolicy, ModelBasedPolicy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
@@ -120,6 +120,14 @@ def untrained() -> tuple[str, ...]:
     return tuple(n for n, a in APPROACHES.items() if not a.trainable)
 
 
+def resolve_reward(settings: Mapping[str, Any]) -> RewardConfig:
+    """The reward of a run: the preset ``settings["preset"]`` names (default ``paper``) with
+    the other settings over it."""
+    settings = dict(settings)
+    base = reward_preset(settings.pop("preset", "paper")).to_dict()
+    return RewardConfig.from_dict({**base, **settings})
+
+
 def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int | None,
                    human_model: str, overrides: Mapping[str, Any] | None,
                    threads: int | None = None) -> dict[str, Any]:
@@ -149,7 +157,7 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
                                **section("sim", approach.training_sim), "scenario": scenario})
     common = {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
               "threads": thread_budget(threads), "sim": sim.to_dict(),
-              "reward": RewardConfig.from_dict(section("reward")).to_dict(),
+              "reward": resolve_reward(section("reward")).to_dict(),
               "obs": asdict(ObservationConfig.from_dict(section("obs"))),
               "versions": versions()}
     return {**common, **approach.configure(section, n_envs)}
