@@ -21,7 +21,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from sinrl.sim.obstacles import segment_distance
 
@@ -181,13 +181,13 @@ def plan_routes(start, goal, nodes, dist, hop, vertex, nxt, out):
     return lengths
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def advance_routes(pos, route, index, vertex, nxt, radius, lost):
     """Move every agent's route ``index`` ``(E, N)`` on while its next waypoint (of ``route``
     ``(E, N, K, 2)``) is in sight from its position ``(E, N, 2)`` with its body (``radius``
     ``(E, N)``) clear of every obstacle on the way; ``lost (E, N)``: whether an agent's
     waypoint is then behind a wall (pushed off its route: it needs a new one)."""
-    for e in range(pos.shape[0]):
+    for e in prange(pos.shape[0]):
         for i in range(pos.shape[1]):
             while index[e, i] + 1 < route.shape[2]:
                 k = index[e, i] + 1

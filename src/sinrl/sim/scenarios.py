@@ -33,6 +33,7 @@ import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from importlib import resources
 from typing import TYPE_CHECKING
 
@@ -356,7 +357,16 @@ def get_scenario(name: str) -> Scenario:
 
 
 def scenario_obstacles(config: SimConfig) -> tuple[np.ndarray, ...]:
-    """The static obstacles of ``config.scenario`` under ``config`` (``()``: open floor)."""
+    """The static obstacles of ``config.scenario`` under ``config`` (``()``: open floor; made
+    once per config, every reset shares them: they are never written)."""
+    try:
+        return _obstacles_of(config)
+    except TypeError:  # an unhashable config (a custom awareness mix): made anew
+        return _obstacles_of.__wrapped__(config)
+
+
+@lru_cache(maxsize=64)
+def _obstacles_of(config: SimConfig) -> tuple[np.ndarray, ...]:
     scenario = get_scenario(config.scenario)
     if scenario.recorded is not None:
         return load_scene(scenario.recorded).walls

@@ -10,9 +10,25 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from sinrl.sim.awareness import RECIPROCAL
-from sinrl.sim.obstacles import pack
+from sinrl.sim.obstacles import PackedObstacles, pack
 from sinrl.sim.routes import ROUTE_POINTS, plan_routes, route_graph
 from sinrl.sim.scenarios import Layout
+
+_PACKED: dict[tuple[bytes, int], PackedObstacles] = {}
+
+
+def packed_obstacles(polygons: tuple[np.ndarray, ...], capacity: int) -> PackedObstacles:
+    """:func:`~sinrl.sim.obstacles.pack` of ``polygons``, made once per obstacle set (a
+    scenario's obstacles are the same at every reset)."""
+    if not polygons:
+        return pack(polygons, capacity)
+    key = (b"|".join(np.ascontiguousarray(p).tobytes() for p in polygons), capacity)
+    if key not in _PACKED:
+        if len(_PACKED) > 256:
+            _PACKED.clear()
+        _PACKED[key] = pack(polygons, capacity)
+    return _PACKED[key]
+
 
 #: fields that are replaced at reset and never written in place, so :meth:`CrowdState.copy`
 #: shares them (a recorded episode's tracks are megabytes)
@@ -153,7 +169,7 @@ class CrowdState:
         self.reacting[envs] = False
         capacity = self.obstacle_vertex.shape[1]
         for e, lay in zip(np.asarray(envs).tolist(), layouts, strict=True):
-            packed = pack(lay.obstacles, capacity)
+            packed = packed_obstacles(lay.obstacles, capacity)
             for name in ("vertex", "next", "prev", "convex", "direction", "polygon"):
                 getattr(self, f"obstacle_{name}")[e] = getattr(packed, name)
             if len(lay.obstacles) > self.n_polygons:
