@@ -30,8 +30,10 @@ def test_unknown_scenario_names_the_choices(capsys):
 def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
     small = tmp_path / "small.json"
     small.write_text(json.dumps({"imitation": {"episodes": 3, "epochs": 1}}))
-    assert main(["demo", "--out", str(tmp_path), "--steps", "256", "--episodes", "3",
+    out = tmp_path / "demo"  # a folder of its own: tmp_path holds the user's small.json
+    assert main(["demo", "--out", str(out), "--steps", "256", "--episodes", "3",
                  "--config", str(small), "--no-progress"]) == 0
+    tmp_path = out
     assert (tmp_path / "model/imitation.csv").exists()
     for name in ("results.md", "trajectory.png", "energy.json", "energy.png",
                  "eval/metrics.json", "model/policy.json"):

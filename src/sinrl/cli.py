@@ -28,6 +28,9 @@ from sinrl.sim.config import with_overrides
 from sinrl.train import get_approach, parse_seeds, trainable, untrained
 from sinrl.train.threads import set_threads, thread_budget
 
+#: what --force does for the commands that write into an output folder (docs/runs.md)
+FORCE_HELP = ("replace the files another sinrl command wrote in --out (never a file sinrl "
+              "did not write)")
 
 def parse_assignments(items: list[str] | None) -> dict[str, object]:
     """``["n_agents=16", "human_model=sfm"]`` -> ``{"n_agents": 16, "human_model": "sfm"}``:
@@ -119,7 +122,7 @@ def _eval(args: argparse.Namespace) -> int:
             raise ValueError("--suite sets the scenarios itself; leave --scenario out")
         results = evaluate_suite_model(args.model, args.suite, sim_config(args, "circle_crossing"),
                                        args.episodes, args.seed, args.out, args.n_envs,
-                                       progress=not args.no_progress)
+                                       progress=not args.no_progress, force=args.force)
         for name, cells in results.items():
             print(f"{name}: " + ", ".join(f"{c} {m['goal_rate']:.1f} %"
                                           for c, m in cells.items()))
@@ -129,7 +132,8 @@ def _eval(args: argparse.Namespace) -> int:
         raise ValueError(f"eval needs --scenario ({', '.join(SCENARIOS)}) or --suite "
                          f"({', '.join(SUITES)})")
     metrics = evaluate_model(args.model, sim_config(args, args.scenario), args.episodes,
-                             args.seed, args.out, args.n_envs, progress=not args.no_progress)
+                             args.seed, args.out, args.n_envs, progress=not args.no_progress,
+                             force=args.force)
     print(json.dumps({k: metrics[k] for k in ("goal_rate", "collision_rate", "timeout_rate",
                                               "pv", "dr_mean", "dr_std")}))
     return 0
@@ -137,7 +141,8 @@ def _eval(args: argparse.Namespace) -> int:
 
 def _energy(args: argparse.Namespace) -> int:
     report = energy_of_model(args.model, sim_config(args, args.scenario), args.episodes,
-                             args.seed, args.out, args.n_envs, progress=not args.no_progress)
+                             args.seed, args.out, args.n_envs, progress=not args.no_progress,
+                             force=args.force)
     for name, d in report["devices"].items():
         print(f"{name:>11}: {d['energy_uj_mean']:10.3f} ± {d['energy_uj_std']:.3f} µJ")
     return 0
@@ -145,7 +150,7 @@ def _energy(args: argparse.Namespace) -> int:
 
 def _render(args: argparse.Namespace) -> int:
     path = render_model(args.model, sim_config(args, args.scenario), args.seed, args.out,
-                        args.video)
+                        args.video, args.force)
     print(f"wrote {path}")
     return 0
 
@@ -294,11 +299,13 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--suite", choices=list(SUITES),
                     help="conditions no training scenario shows (docs/generalization.md), "
                          "beside the goal-seeker and the ORCA robot; instead of --scenario")
+    ev.add_argument("--force", action="store_true", help=FORCE_HELP)
     ev.set_defaults(func=_eval)
 
     en = _add_episode_args(command(
         "energy", help="energy per inference of a trained policy on every device of "
                    "devices.json (the paper's six, and any added there)"))
+    en.add_argument("--force", action="store_true", help=FORCE_HELP)
     en.set_defaults(func=_energy)
 
     re_ = command("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
@@ -307,6 +314,7 @@ def build_parser() -> argparse.ArgumentParser:
     re_.add_argument("--seed", type=_seed, default=0)
     re_.add_argument("--out", required=True, help="file: .png/.pdf, or .gif/.mp4 with --video")
     re_.add_argument("--video", action="store_true")
+    re_.add_argument("--force", action="store_true", help="replace an existing file")
     _add_human_args(re_)
     re_.set_defaults(func=_render)
 

@@ -18,7 +18,8 @@ from sinrl.envs import make_vec_env
 from sinrl.eval import collect_episodes
 from sinrl.eval.aggregate import aggregate
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy, write_results
-from sinrl.files import make_folder, write_json, write_text
+from sinrl.files import write_json, write_text
+from sinrl.outputs import output_folder
 from sinrl.pipelines.report import UNTRAINED
 from sinrl.policies import GoalSeekingPolicy
 from sinrl.sim import SimConfig
@@ -39,7 +40,7 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
          threads: int | None = None, progress: bool = True) -> dict[str, Any]:
     """The whole demo under ``out`` (see the module docstring); returns the SD policy's
     metrics and its energy report."""
-    out = make_folder(out)
+    out = output_folder(out, "demo", None)
     overrides = overrides or {}
     # trained on the approach's training distribution, evaluated on the plain scenario
     variation = overrides.get("sim", {}).get(
@@ -101,7 +102,7 @@ def _training_line(curve: dict[str, np.ndarray]) -> str:
 def scripted_demo(out: str | Path, sim: SimConfig, seed: int = 0) -> Path:
     """One episode of the goal-seeking robot: ``trajectory.png``, ``episodes.npz``,
     ``metrics.json`` and ``config.json`` under ``out``; returns the figure's path."""
-    out = make_folder(out)
+    out = output_folder(out, "demo", None)
     env = make_vec_env(sim.scenario, 1, seed=seed, sim_config=sim)
     episodes = collect_episodes(env, GoalSeekingPolicy(), 1)
     figure = plot_episode(episodes, 0, out / "trajectory.png",

@@ -13,7 +13,8 @@ from sinrl.eval.aggregate import aggregate
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy, write_results
 from sinrl.eval.suite import get_suite
 from sinrl.export import FORMATS, export_netx, export_nir
-from sinrl.files import make_folder, write_json, write_text
+from sinrl.files import write_json, write_text
+from sinrl.outputs import output_file, output_folder
 from sinrl.pipelines.executors import Job, execute
 from sinrl.sim import SimConfig
 from sinrl.train import load_policy, resolve_config, train_run
@@ -22,13 +23,19 @@ from sinrl.viz.animation import animate_episode
 from sinrl.viz.energy import plot_energy
 from sinrl.viz.tables import suite_details_markdown, suite_humans, suite_markdown
 
+EVAL_FILES = ("metrics.json", "config.json", "episodes.npz")
+SUITE_FILES = ("suite.json", "suite.md", "config.json")
+ENERGY_FILES = ("energy.json", "energy.png")
+
 
 def evaluate_model(model: str | Path, sim: SimConfig, episodes: int, seed: int, out: str | Path,
-                   n_envs: int = 16, progress: bool = True) -> dict[str, Any]:
+                   n_envs: int = 16, progress: bool = True, force: bool = False
+                   ) -> dict[str, Any]:
     """``metrics.json``, ``episodes.npz`` and ``config.json`` (the policy's spec and the
-    simulator settings) under ``out``; returns the metrics."""
+    simulator settings) under ``out`` (:func:`sinrl.outputs.output_folder`); returns the
+    metrics."""
     policy = load_policy(model)
-    make_folder(out)  # a folder that cannot be made fails before the episodes run
+    output_folder(out, "eval", EVAL_FILES, force)  # refused before the episodes run
     metrics, trajectories = evaluate(policy, sim, episodes, seed, n_envs, progress=progress)
     config = {"command": "eval", "model": str(model), "scenario": sim.scenario,
               "episodes": episodes, "seed": seed, "sim": sim.to_dict(), "policy": policy.spec}
@@ -42,14 +49,14 @@ REFERENCE_ROWS = "none (model-based)"
 
 
 def evaluate_suite_model(model: str | Path, suite: str, base: SimConfig, episodes: int,
-                         seed: int, out: str | Path, n_envs: int = 16, progress: bool = True
-                         ) -> dict[str, dict[str, Any]]:
+                         seed: int, out: str | Path, n_envs: int = 16, progress: bool = True,
+                         force: bool = False) -> dict[str, dict[str, Any]]:
     """Every condition of ``suite`` (:mod:`sinrl.eval.suite`) for ``model`` and, beside it,
     the blind goal-seeker and the ORCA robot; ``base`` gives the humans. Writes
     ``suite.json`` (every metric), ``suite.md`` (the table) and ``config.json`` under
     ``out``; returns ``{policy: {condition: metrics}}``."""
     conditions = get_suite(suite)
-    out = make_folder(out)
+    out = output_folder(out, "eval", SUITE_FILES, force)
     results: dict[str, dict[str, Any]] = {}
     rows: list[dict[str, Any]] = []
     names = [str(model)] + [r for r in SUITE_REFERENCES if r != str(model)]
@@ -80,15 +87,16 @@ def evaluate_suite_model(model: str | Path, suite: str, base: SimConfig, episode
 
 
 def energy_of_model(model: str | Path, sim: SimConfig, episodes: int, seed: int,
-                    out: str | Path, n_envs: int = 16, progress: bool = True) -> dict[str, Any]:
+                    out: str | Path, n_envs: int = 16, progress: bool = True,
+                    force: bool = False) -> dict[str, Any]:
     """``energy.json`` and ``energy.png`` under ``out`` for the inferences of ``episodes``
     evaluation episodes; returns the energy report."""
     policy = load_policy(model)
-    make_folder(out)
+    output_folder(out, "energy", ENERGY_FILES, force)
     _, _, report = evaluate_with_energy(policy, sim, episodes, seed, n_envs, progress=progress)
     report.update(model=str(model), scenario=sim.scenario, episodes=episodes, seed=seed,
                   sim=sim.to_dict())
-    out = make_folder(out)
+    out = Path(out)
     write_json(out / "energy.json", report)
     plot_energy({sim.scenario: report}, out / "energy.png",
                 title=f"{policy.spec['algo']} on {sim.scenario}")
@@ -96,11 +104,11 @@ def energy_of_model(model: str | Path, sim: SimConfig, episodes: int, seed: int,
 
 
 def render_model(model: str | Path, sim: SimConfig, seed: int, out: str | Path,
-                 video: bool = False) -> Path:
-    """One evaluation episode drawn to ``out`` (PNG/PDF), or animated (GIF/MP4)."""
+                 video: bool = False, force: bool = False) -> Path:
+    """One evaluation episode drawn to ``out`` (PNG/PDF), or animated (GIF/MP4); an existing
+    ``out`` needs ``force``."""
     policy = load_policy(model)
-    out = Path(out)
-    make_folder(out.parent)
+    out = output_file(out, force)
     _, episodes = evaluate(policy, sim, 1, seed, 1)
     humans = sim.awareness if isinstance(sim.awareness, str) else "custom"
     title = (f"{policy.spec['algo']} on {sim.scenario} (seed {seed}, {humans} humans): "

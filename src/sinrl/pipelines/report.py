@@ -39,6 +39,7 @@ from sinrl.eval.evaluate import evaluate, evaluate_with_energy
 from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.eval.suite import get_suite
 from sinrl.files import make_folder, write_json, write_text
+from sinrl.outputs import output_folder
 from sinrl.pipelines.behaviour import behaviour_figure
 from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS, resolve_awareness
@@ -233,7 +234,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
     if not runs:
         raise FileNotFoundError(f"no readable trained runs (policy.json) under {str(root)!r}"
                                 + (f"; skipped {len(skipped)}" if skipped else ""))
-    out = make_folder(out)
+    out = output_folder(out, "report", None)
     baselines = untrained() if baselines is None else tuple(baselines)
     everyone = runs + [named_run(name) for name in baselines]
     detailed = [r for r in everyone if robustness_on is None or r.path is None

@@ -49,7 +49,8 @@ from sqlalchemy.exc import SQLAlchemyError
 from sinrl import seeds
 from sinrl.configs import check_mapping
 from sinrl.eval.evaluate import evaluate
-from sinrl.files import make_folder, write_json, write_text
+from sinrl.files import write_json, write_text
+from sinrl.outputs import output_folder
 from sinrl.sim import SimConfig
 from sinrl.sim.config import VariationConfig
 from sinrl.snn.config import PAPER_PARAMS
@@ -191,7 +192,7 @@ def tune(algo: str, scenario: str, trials: int, study_name: str, out: str | Path
     if not approach.trainable:
         raise ValueError(f"{algo} has nothing to tune (no training); tune one of the "
                          f"trainable approaches")
-    out = make_folder(out, "tune folder")
+    out = output_folder(out, "tune", None)
     parameters = applicable(load_space(space), algo)
     if not parameters:
         raise ValueError(f"the search space {space or '(default)'} has no parameter for {algo} "

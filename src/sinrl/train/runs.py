@@ -21,6 +21,7 @@ import torch
 from sinrl._version import __version__
 from sinrl.configs import MAX_SEED
 from sinrl.files import make_folder, write_json
+from sinrl.outputs import refuse_special
 
 
 def versions() -> dict[str, str]:
@@ -122,11 +123,7 @@ def _remove(path: Path) -> None:
 
 
 def _refuse_special(out: Path) -> None:
-    target = out.expanduser().resolve()
-    special = {Path(target.anchor), Path.home().resolve()}
-    if target in special:
-        raise ValueError(f"refusing to use {out} as a run folder (a home folder or a "
-                         "filesystem root); give a folder of its own, e.g. runs/NAME")
+    refuse_special(out, "run folder")
 
 
 @contextmanager
