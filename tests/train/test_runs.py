@@ -59,7 +59,7 @@ def test_force_removes_a_symlink_without_following_it(tmp_path):
 
 @pytest.mark.parametrize("where", ["~", "/"])
 def test_home_and_root_are_refused(where):
-    with pytest.raises(ValueError, match="home folder or a filesystem root"):
+    with pytest.raises(ValueError, match="a filesystem root or a home folder"):
         with run_folder(Path(where).expanduser(), force=True):
             pass
 
