@@ -86,7 +86,7 @@ def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     for name, title in (("walls", "## Walls"), ("real", "## Recorded crowds")):
         rows = (out / f"{name}.csv").read_text().splitlines()
         assert len(rows) == 1 + 5 * len(get_suite(name)) and title in text
-    assert "`replay`, `replay_reactive`" in text  # the suite's human models are named
+    assert "models, `replay`, `replay_reactive`" in text  # the suite's human models named
     report(tmp_path / "runs", out, episodes=3, energy_episodes=2, progress=False)
     assert sorted((tmp_path / "runs").rglob("eval_cache/*.json")) == sorted(cached)
     # robustness_on: no run was trained on random, so only the references stay in the

@@ -59,8 +59,10 @@ def suite_humans(conditions: Sequence[Condition], base: SimConfig) -> str:
     text = human_settings(base, agents=False)
     if not models:
         return text
-    return (text.replace(f"{base.human_model.upper()} humans", "humans")
-            + "; the suite's own human models: " + ", ".join(f"`{m}`" for m in models))
+    mix = base.awareness_mix
+    name = base.awareness if isinstance(base.awareness, str) else "custom"
+    return ("the suite's own human models, " + ", ".join(f"`{m}`" for m in models)
+            + f"; awareness `{name}` ({mix.describe()}) where they react")
 
 
 def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
