@@ -34,3 +34,24 @@ def load_entry_points(group: str, loaded: set[str], kind: type,
         loaded.add(entry.name)
         names.append(entry.name)
     return names
+
+
+def add_entry(registry: dict, entry: object, kind: type, what: str,
+              replace_entry: bool = False) -> object:
+    """Add ``entry`` (an instance of ``kind`` with a ``name``) to ``registry``; a wrong type
+    is a ``TypeError``, a name already there a ``ValueError`` unless ``replace_entry``."""
+    if not isinstance(entry, kind):
+        raise TypeError(f"register takes a {kind.__name__}, got {type(entry).__name__}")
+    if entry.name in registry and not replace_entry:
+        raise ValueError(f"{what} {entry.name!r} is already registered")
+    registry[entry.name] = entry
+    return entry
+
+
+def get_entry(registry: dict, name: str, what: str) -> object:
+    """``registry[name]``; an unknown name is a ``ValueError`` listing the valid ones."""
+    try:
+        return registry[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown {what} {name!r}; valid choices: "
+                         f"{', '.join(registry)}") from None

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sinrl.plugins import add_entry, get_entry
 from sinrl.sim.orca import orca_velocities
 from sinrl.sim.sfm import sfm_velocities
 
@@ -58,21 +59,12 @@ MOTION_MODELS: dict[str, MotionModel] = {}
 
 def register(model: MotionModel, replace_entry: bool = False) -> MotionModel:
     """Add ``model`` to :data:`MOTION_MODELS` (``replace_entry`` one of the same name)."""
-    if not isinstance(model, MotionModel):
-        raise TypeError(f"register takes a MotionModel, got {type(model).__name__}")
-    if model.name in MOTION_MODELS and not replace_entry:
-        raise ValueError(f"motion model {model.name!r} is already registered")
-    MOTION_MODELS[model.name] = model
-    return model
+    return add_entry(MOTION_MODELS, model, MotionModel, "motion model", replace_entry)
 
 
 def get_model(name: str) -> MotionModel:
     """The entry of ``name``; an unknown name is a ``ValueError`` listing them."""
-    try:
-        return MOTION_MODELS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown human model {name!r}; valid choices: "
-                         f"{', '.join(MOTION_MODELS)}") from None
+    return get_entry(MOTION_MODELS, name, "human model")
 
 
 def _obstacles(state: CrowdState) -> tuple[np.ndarray, ...]:

@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from sinrl.plugins import load_entry_points
+from sinrl.plugins import add_entry, get_entry, load_entry_points
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.obstacles import as_polygon, vertex_count
 from sinrl.sim.recorded import (
@@ -334,12 +334,7 @@ PLUGIN_GROUP = "sinrl.scenarios"
 
 def register(scenario: Scenario, replace_entry: bool = False) -> Scenario:
     """Add ``scenario`` to :data:`SCENARIOS` (``replace_entry`` one of the same name)."""
-    if not isinstance(scenario, Scenario):
-        raise TypeError(f"register takes a Scenario, got {type(scenario).__name__}")
-    if scenario.name in SCENARIOS and not replace_entry:
-        raise ValueError(f"scenario {scenario.name!r} is already registered")
-    SCENARIOS[scenario.name] = scenario
-    return scenario
+    return add_entry(SCENARIOS, scenario, Scenario, "scenario", replace_entry)
 
 
 def unregister(name: str) -> None:
@@ -349,11 +344,7 @@ def unregister(name: str) -> None:
 
 def get_scenario(name: str) -> Scenario:
     """The registry entry of ``name``; an unknown name is a ``ValueError`` listing them."""
-    try:
-        return SCENARIOS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown scenario {name!r}; valid choices: "
-                         f"{', '.join(SCENARIOS)}") from None
+    return get_entry(SCENARIOS, name, "scenario")
 
 
 def scenario_obstacles(config: SimConfig) -> tuple[np.ndarray, ...]:

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from sinrl.eval.rollout import Episodes
+from sinrl.sim.routes import polygons_of
 from sinrl.viz.figures import pyplot, save_figure
 
 ROBOT_COLOR = "#d62728"
@@ -45,16 +46,9 @@ def draw_obstacles(ax, episodes: Episodes, index: int) -> None:
         w = nxt[v]
         ax.plot([vertex[v, 0], vertex[w, 0]], [vertex[v, 1], vertex[w, 1]], color=WALL_COLOR,
                 lw=2.5, solid_capstyle="butt", zorder=1)
-    seen: set[int] = set()
-    for v in np.flatnonzero(nxt >= 0).tolist():
-        if v in seen:
-            continue
-        ring = [v]
-        while nxt[ring[-1]] != v:
-            ring.append(int(nxt[ring[-1]]))
-        seen.update(ring)
-        if len(ring) > 2:
-            ax.fill(vertex[ring, 0], vertex[ring, 1], color="0.75", zorder=1)
+    for polygon in polygons_of(vertex, nxt):
+        if len(polygon) > 2:
+            ax.fill(polygon[:, 0], polygon[:, 1], color="0.75", zorder=1)
 
 
 def draw_trajectory(ax, episodes: Episodes, index: int, every: int = 10):
