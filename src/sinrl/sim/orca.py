@@ -124,6 +124,18 @@ def _lp3(px, py, dx, dy, m, n_obst, begin, radius, rx, ry, qpx, qpy, qdx, qdy):
     return rx, ry
 
 
+@njit(cache=True, inline="always")
+def _insert(keys, values, k, key, value):
+    """Insert ``(key, value)`` at slot ``k`` of the sorted ``keys`` (RVO2's insertion: ties
+    keep their order), shifting the larger ones up."""
+    while k > 0 and key < keys[k - 1]:
+        keys[k] = keys[k - 1]
+        values[k] = values[k - 1]
+        k -= 1
+    keys[k] = key
+    values[k] = value
+
+
 @njit(cache=True)
 def _nearest(pos, i, neighbor_dist, nb_d, nb_j, skip_robot):
     """RVO2's sorted insertion of the nearest neighbours of agent ``i``; returns the count.
@@ -141,13 +153,7 @@ def _nearest(pos, i, neighbor_dist, nb_d, nb_j, skip_robot):
         if dsq < range_sq:
             if count < cap:
                 count += 1
-            k = count - 1
-            while k > 0 and dsq < nb_d[k - 1]:
-                nb_d[k] = nb_d[k - 1]
-                nb_j[k] = nb_j[k - 1]
-                k -= 1
-            nb_d[k] = dsq
-            nb_j[k] = j
+            _insert(nb_d, nb_j, count - 1, dsq, j)
             if count == cap:
                 range_sq = nb_d[count - 1]
     return count
@@ -203,14 +209,8 @@ def _obstacle_neighbors(vertex, nxt, ax, ay, range_sq, nb_d, nb_v):
         dsq = dist_sq_point_segment(vertex[v, 0], vertex[v, 1], vertex[w, 0], vertex[w, 1],
                                     ax, ay)
         if dsq < range_sq:
-            k = count
+            _insert(nb_d, nb_v, count, dsq, v)
             count += 1
-            while k > 0 and dsq < nb_d[k - 1]:
-                nb_d[k] = nb_d[k - 1]
-                nb_v[k] = nb_v[k - 1]
-                k -= 1
-            nb_d[k] = dsq
-            nb_v[k] = v
     return count
 
 
@@ -221,6 +221,15 @@ def _leg(rx, ry, dist_sq, radius, left):
     if left:
         return (rx * leg - ry * radius) / dist_sq, (rx * radius + ry * leg) / dist_sq
     return (rx * leg + ry * radius) / dist_sq, (-rx * radius + ry * leg) / dist_sq
+
+
+@njit(cache=True, inline="always")
+def _cutoff_line(vx, vy, cx, cy, reach):
+    """The line on a cut-off circle (centre ``c``, radius ``reach``) facing velocity ``v``."""
+    wx, wy = vx - cx, vy - cy
+    norm = math.sqrt(wx * wx + wy * wy)
+    ux, uy = wx / norm, wy / norm
+    return cx + reach * ux, cy + reach * uy, uy, -ux
 
 
 @njit(cache=True)
@@ -303,20 +312,10 @@ def _obstacle_lines(vertex, nxt, prv, convex, direction, ax, ay, vx, vy, radius,
         t = 0.5 if same else ((vx - lcx) * cvx + (vy - lcy) * cvy) / (cvx * cvx + cvy * cvy)
         t_left = (vx - lcx) * llx + (vy - lcy) * lly
         t_right = (vx - rcx) * rlx + (vy - rcy) * rly
-        if (t < 0.0 and t_left < 0.0) or (same and t_left < 0.0 and t_right < 0.0):
-            wx, wy = vx - lcx, vy - lcy
-            norm = math.sqrt(wx * wx + wy * wy)
-            ux, uy = wx / norm, wy / norm
-            px[n], py[n] = lcx + radius * inv_th * ux, lcy + radius * inv_th * uy
-            dx[n], dy[n] = uy, -ux
-            n += 1
-            continue
-        if t > 1.0 and t_right < 0.0:
-            wx, wy = vx - rcx, vy - rcy
-            norm = math.sqrt(wx * wx + wy * wy)
-            ux, uy = wx / norm, wy / norm
-            px[n], py[n] = rcx + radius * inv_th * ux, rcy + radius * inv_th * uy
-            dx[n], dy[n] = uy, -ux
+        left_circle = (t < 0.0 and t_left < 0.0) or (same and t_left < 0.0 and t_right < 0.0)
+        if left_circle or (t > 1.0 and t_right < 0.0):  # project on a cut-off circle
+            cx, cy = (lcx, lcy) if left_circle else (rcx, rcy)
+            px[n], py[n], dx[n], dy[n] = _cutoff_line(vx, vy, cx, cy, radius * inv_th)
             n += 1
             continue
         d_cut = math.inf if (t < 0.0 or t > 1.0 or same) else \
