@@ -58,6 +58,19 @@ def test_outcome_rates():
     assert m["episodes"] == 4
 
 
+def test_turning_side_counts_off_goal_steps_by_side():
+    from sinrl.eval.metrics import turning_sides
+
+    # heading +x at 1 m/s; the goal at (0, 5): 90 degrees to the left at every step
+    ep = hand_made([0.0, 0.25, 0.5, 0.75], goal=(0.0, 5.0))
+    ep.robot_vel[0, 1:4] = [1.0, 0.0]
+    assert turning_sides(ep, 0) == (3, 0)
+    ep.goal[0] = (0.0, -5.0)
+    assert turning_sides(ep, 0) == (0, 3)
+    ep.goal[0] = (5.0, 0.0)  # straight ahead: no off-goal step
+    assert turning_sides(ep, 0) == (0, 0)
+
+
 def test_obstacle_collisions_count_as_collisions_and_apart():
     outcomes = ("goal", "collision", "collision_obstacle", "collision_obstacle", "timeout")
     m = summarize(merge([hand_made([0.0, 1.0], outcome=o) for o in outcomes]))

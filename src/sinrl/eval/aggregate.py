@@ -34,7 +34,7 @@ def aggregate(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
                               dtype=float)
             row[f"{name}_mean"] = float(values.mean())
         for metric in ("speed_near_humans", "speed_away", "pass_behind_rate", "time_to_goal_s",
-                       "path_length_success"):
+                       "path_length_success", "goal_left_share"):
             values = np.array([m.get(metric, np.nan) for m in ms], dtype=float)
             row[metric] = float(np.nanmean(values)) if np.isfinite(values).any() else math.nan
         n = np.array([m["episodes"] for m in ms], dtype=float)

@@ -51,6 +51,26 @@ def jerk(ep: Episodes, k: int, dt: float) -> float:
     return float(np.linalg.norm(np.diff(v, n=2, axis=0), axis=1).mean() / dt**2)
 
 
+#: how far off its heading the goal must be for a step to count in the turning side (rad)
+OFF_GOAL = np.pi / 4
+#: the slowest a robot may move for its heading to be read from its velocity (m/s)
+MOVING = 0.05
+
+
+def turning_sides(ep: Episodes, k: int) -> tuple[int, int]:
+    """Episode ``k``'s moving steps with the goal more than :data:`OFF_GOAL` off the
+    robot's heading (its velocity's direction): how many with the goal on its left, how many
+    on its right. A policy that always loops one way shows as one side only."""
+    n = int(ep.length[k])
+    vel = ep.robot_vel[k, 1:n + 1]
+    to_goal = ep.goal[k] - ep.robot_pos[k, 1:n + 1]
+    moving = np.linalg.norm(vel, axis=1) > MOVING
+    angle = np.arctan2(to_goal[:, 1], to_goal[:, 0]) - np.arctan2(vel[:, 1], vel[:, 0])
+    angle = (angle + np.pi) % (2 * np.pi) - np.pi
+    off = moving & (np.abs(angle) > OFF_GOAL)
+    return int(np.sum(off & (angle > 0))), int(np.sum(off & (angle < 0)))
+
+
 #: body-edge gap (m) under which a human and the robot count as an encounter
 ENCOUNTER_GAP = 1.0
 #: a human slower than this (m/s) at the closest approach has no front or back
@@ -99,6 +119,13 @@ def behaviour(ep: Episodes, near: float = 2.0) -> dict[str, float | int]:
             "pass_behind_rate": 100.0 * behind / met if met else float("nan")}
 
 
+def _left_share(sides: list[tuple[int, int]]) -> float:
+    """% of all off-goal steps with the goal on the left (NaN without any)."""
+    left = sum(s[0] for s in sides)
+    total = left + sum(s[1] for s in sides)
+    return 100.0 * left / total if total else float("nan")
+
+
 def _mean(values) -> float:
     arr = np.asarray(values, dtype=float)
     arr = arr[np.isfinite(arr)]
@@ -133,5 +160,6 @@ def summarize(ep: Episodes, goal_tolerance: float = 0.3, dt: float = 0.25,
         "min_distance_mean": _mean(gaps),
         "human_speed_deviation_mean": _mean(dev),
         "jerk_mean": float(np.mean([jerk(ep, k, dt) for k in range(n)])),
+        "goal_left_share": _left_share([turning_sides(ep, k) for k in range(n)]),
         **behaviour(ep, near),
     }

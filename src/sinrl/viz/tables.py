@@ -34,10 +34,12 @@ def human_settings(sim: SimConfig, agents: bool = True) -> str:
 
 def suite_details_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str]) -> str:
     """Every metric of a suite, one row per policy and condition: Goal, collisions with
-    humans and with obstacles, TO (%), PV, DR, time to goal (s) and path length (m, over the
-    successful episodes)."""
+    humans and with obstacles, TO (%), PV, DR, time to goal (s), path length (m, over the
+    successful episodes) and the turning side (% of the off-goal steps with the goal on the
+    robot's left: a one-sided orbit is near 0 or 100)."""
     lines = ["| policy | condition | Goal (%) | Col. humans (%) | Col. obstacles (%) | TO (%) "
-             "| PV | DR | time to goal (s) | path (m) |", "|---|---|" + "---:|" * 8]
+             "| PV | DR | time to goal (s) | path (m) | goal on the left (%) |",
+             "|---|---|" + "---:|" * 9]
     for r in sorted(rows, key=lambda r: (r["train_scenario"].startswith("none"), r["algo"],
                                          list(labels).index(r["condition"]))):
         label = r["algo"] if r["train_scenario"] in ("", "circle_crossing") or \
@@ -47,7 +49,8 @@ def suite_details_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str
             f"| {label} | {labels[r['condition']]} | {r['goal_mean']:.1f} | "
             f"{r['collision_human_mean']:.1f} | {r['collision_obstacle_mean']:.1f} | "
             f"{r['timeout_mean']:.1f} | {r['pv_mean']:.0f} | {r['dr_mean']:.2f} | "
-            f"{r['time_to_goal_s']:.1f} | {r.get('path_length_success', float('nan')):.1f} |")
+            f"{r['time_to_goal_s']:.1f} | {r.get('path_length_success', float('nan')):.1f} | "
+            f"{r.get('goal_left_share', float('nan')):.0f} |")
     return "\n".join(lines) + "\n"
 
 
