@@ -10,6 +10,7 @@ from pathlib import Path
 from sinrl.configs import MAX_SEED, check_mapping, check_seed
 from sinrl.eval.suite import SUITES
 from sinrl.export import FORMATS
+from sinrl.files import read_json
 from sinrl.pipelines import demo, report, reproduce, scripted_demo
 from sinrl.pipelines.demo import DEMO_STEPS
 from sinrl.pipelines.executors import EXECUTORS
@@ -91,10 +92,7 @@ def read_config(path: str | None) -> dict:
         return {}
     if not Path(path).exists():
         raise FileNotFoundError(f"config file {path} does not exist")
-    try:
-        data = json.loads(Path(path).read_text())
-    except json.JSONDecodeError as err:
-        raise ValueError(f"config file {path} is not valid JSON: {err}") from err
+    data = read_json(path, f"config file {path}")
     return dict(check_mapping(data, "config"))
 
 

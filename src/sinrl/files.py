@@ -76,3 +76,57 @@ def append_line(path: str | Path, text: str) -> None:
 def write_json(path: str | Path, data: Any) -> Path:
     """Write ``data`` as indented JSON to ``path`` atomically."""
     return write_text(path, json.dumps(data, indent=1))
+
+
+#: the largest JSON file sinrl reads (bytes) and its deepest nesting: far beyond any file
+#: sinrl writes (a run config nests 4 deep), near enough that no file can make a reader
+#: recurse out of the stack or take minutes
+MAX_JSON_BYTES = 64 * 2**20
+MAX_JSON_DEPTH = 64
+
+
+def parse_json(text: str, what: str) -> Any:
+    """``text`` parsed as JSON, or a ``ValueError`` naming ``what``: invalid JSON, longer
+    than :data:`MAX_JSON_BYTES` or nested deeper than :data:`MAX_JSON_DEPTH`."""
+    if len(text) > MAX_JSON_BYTES:
+        raise ValueError(f"{what} is larger than {MAX_JSON_BYTES // 2**20} MiB; not a file "
+                         "sinrl wrote")
+    depth = deepest = 0
+    in_string = escaped = False
+    for char in text:  # nesting counted before parsing: json's parser recurses
+        if in_string:
+            if escaped:
+                escaped = False
+            elif char == "\\":
+                escaped = True
+            elif char == '"':
+                in_string = False
+        elif char == '"':
+            in_string = True
+        elif char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+            if deepest > MAX_JSON_DEPTH:
+                raise ValueError(f"{what} nests deeper than {MAX_JSON_DEPTH} levels; not a "
+                                 "file sinrl wrote")
+        elif char in "]}":
+            depth -= 1
+    try:
+        return json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as err:
+        raise ValueError(f"{what} is not valid JSON: {err}") from err
+
+
+def read_json(path: str | Path, what: str | None = None) -> Any:
+    """The JSON in ``path`` through :func:`parse_json`; an unreadable file is a
+    ``ValueError`` too (one error path for every reader of sinrl's files)."""
+    path = Path(path)
+    what = what or str(path)
+    try:
+        if path.stat().st_size > MAX_JSON_BYTES:
+            raise ValueError(f"{what} is larger than {MAX_JSON_BYTES // 2**20} MiB; not a "
+                             "file sinrl wrote")
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as err:
+        raise ValueError(f"{what} is unreadable: {err}") from err
+    return parse_json(text, what)

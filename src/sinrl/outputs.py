@@ -11,11 +11,10 @@ the files each wrote.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from pathlib import Path
 
-from sinrl.files import make_folder, write_json
+from sinrl.files import make_folder, read_json, write_json
 
 OUTPUT_MANIFEST = "sinrl-output.json"
 #: the marker of a training run's folder (:data:`sinrl.train.runs.MANIFEST`)
@@ -46,8 +45,8 @@ def refuse_special(path: str | Path, what: str = "output folder") -> Path:
 def read_output_manifest(folder: Path) -> dict[str, list[str]]:
     """``{command: files}`` of a folder's manifest (empty without a readable one)."""
     try:
-        data = json.loads((folder / OUTPUT_MANIFEST).read_text())
-    except (OSError, ValueError):
+        data = read_json(folder / OUTPUT_MANIFEST)
+    except ValueError:
         return {}
     written = data.get("written") if isinstance(data, dict) else None
     if not isinstance(written, dict):
@@ -120,8 +119,8 @@ def _written_before_manifests(folder: Path, command: str) -> bool:
     if key is None:
         return True
     try:
-        data = json.loads((folder / name).read_text())
-    except (OSError, ValueError):
+        data = read_json(folder / name)
+    except ValueError:
         return False
     if not isinstance(data, dict) or key not in data:
         return False

@@ -38,7 +38,7 @@ from sinrl.eval.claims import check_claims, claims_markdown
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy
 from sinrl.eval.paper import PAPER_SCENARIOS
 from sinrl.eval.suite import get_suite
-from sinrl.files import make_folder, write_json, write_text
+from sinrl.files import make_folder, read_json, write_json, write_text
 from sinrl.outputs import output_folder
 from sinrl.pipelines.behaviour import behaviour_figure
 from sinrl.sim import SCENARIOS, SimConfig
@@ -140,8 +140,8 @@ def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
     folder = run.path / "eval_cache" if run.path is not None else cache / run.algo
     path = folder / f"{sim.scenario}_{key.hexdigest()[:16]}.json"
     try:
-        return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):  # missing, or torn: evaluate again
+        return read_json(path)
+    except ValueError:  # missing, or torn: evaluate again
         pass
     policy = load_policy(run.path if run.path is not None else run.algo)
     metrics, _ = evaluate(policy, sim, episodes, seed)

@@ -49,7 +49,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from sinrl import seeds
 from sinrl.configs import check_mapping
 from sinrl.eval.evaluate import evaluate
-from sinrl.files import write_json, write_text
+from sinrl.files import parse_json, write_json, write_text
 from sinrl.outputs import output_folder
 from sinrl.sim import SimConfig
 from sinrl.sim.config import VariationConfig
@@ -72,10 +72,7 @@ def load_space(path: str | Path | None = None) -> dict[str, dict[str, Any]]:
         if not Path(path).exists():
             raise FileNotFoundError(f"search space file {path} does not exist")
         text, where = Path(path).read_text(), str(path)
-    try:
-        space = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{where} is not valid JSON: {err}") from err
+    space = parse_json(text, where)
     space = {k: v for k, v in check_mapping(space, where).items() if not k.startswith("_")}
     for name, spec in space.items():
         check_mapping(spec, f"{where}: {name}")

@@ -33,7 +33,7 @@ import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
-from sinrl.files import write_json
+from sinrl.files import read_json, write_json
 
 KEEP = 3
 #: the default interval between checkpoints: whichever comes first
@@ -238,10 +238,10 @@ def load_checkpoint(path: str | Path, modules: dict[str, torch.nn.Module],
     """
     path = Path(path)
     try:
-        meta = json.loads((path / "state.json").read_text())
+        meta = read_json(path / "state.json")
         tensors = {p.name.removesuffix(".safetensors"): load_file(str(p))
                    for p in path.glob("*.safetensors")}
-    except (OSError, json.JSONDecodeError, SafetensorError) as err:
+    except (OSError, ValueError, SafetensorError) as err:
         raise ValueError(f"checkpoint {path} is unreadable: {err}") from err
     if not belongs(meta, config):
         raise ValueError(f"checkpoint {path} belongs to other settings than this run's "
@@ -309,9 +309,11 @@ def check_settings(out: Path, config: dict[str, Any], trained: int = 0) -> None:
     the saved ``config.json`` then records the new target, so it always agrees with the
     policy the run saves."""
     try:
-        saved = json.loads((out / "config.json").read_text())
-    except (OSError, json.JSONDecodeError) as err:
-        raise ValueError(f"--resume: {out / 'config.json'} is unreadable: {err}") from err
+        saved = read_json(out / "config.json")
+    except ValueError as err:
+        raise ValueError(f"--resume: {err}") from err
+    if not isinstance(saved, dict):
+        raise ValueError(f"--resume: {out / 'config.json'} must hold a JSON object")
     changed = config_differences(without_added(saved), without_added(config))
     if changed:
         raise ValueError(f"--resume: the settings differ from the run in {out}: "

@@ -8,14 +8,13 @@ is its approach's business: :func:`sinrl.train.approaches.load_policy`.
 from __future__ import annotations
 
 import hashlib
-import json
 from pathlib import Path
 from typing import Any
 
 import torch
 from safetensors.torch import save_file
 
-from sinrl.files import replacing, write_json
+from sinrl.files import read_json, replacing, write_json
 
 FORMAT = "sinrl-policy-v1"
 WEIGHTS, SPEC = "model.safetensors", "policy.json"
@@ -37,10 +36,7 @@ def read_spec(path: Path, known: tuple[str, ...]) -> dict[str, Any]:
     """A ``policy.json``, checked: a JSON object of this format with the weights' SHA-256,
     an ``algo`` among ``known`` and an ``obs_config`` object where it has one; else a
     ``ValueError`` naming the file."""
-    try:
-        spec = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
-        raise ValueError(f"{path} is not valid JSON: {err}") from err
+    spec = read_json(path)
     if not isinstance(spec, dict):
         raise ValueError(f"{path} must hold a JSON object, got {type(spec).__name__}")
     if spec.get("format") != FORMAT:

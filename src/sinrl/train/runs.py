@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import fcntl
-import json
 import os
 import platform
 import re
@@ -20,7 +19,7 @@ import torch
 
 from sinrl._version import __version__
 from sinrl.configs import MAX_SEED
-from sinrl.files import make_folder, write_json
+from sinrl.files import make_folder, read_json, write_json
 from sinrl.outputs import refuse_special
 
 
@@ -103,8 +102,8 @@ def run_folder(out: str | Path, resume: bool = False, force: bool = False) -> It
 def read_manifest(out: Path) -> list[str]:
     """The run files the manifest of ``out`` lists (none without a readable manifest)."""
     try:
-        data = json.loads((out / MANIFEST).read_text())
-    except (OSError, ValueError):
+        data = read_json(out / MANIFEST)
+    except ValueError:
         return []
     files = data.get("files") if isinstance(data, dict) else None
     return [f for f in files if f in RUN_FILES] if isinstance(files, list) else []
