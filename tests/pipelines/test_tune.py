@@ -160,3 +160,36 @@ def test_a_bad_storage_is_a_one_line_error(tmp_path, storage, message):
     (tmp_path / "file").write_text("")
     with pytest.raises(ValueError, match=message):
         make_storage(storage.format(file=tmp_path / "file"), tmp_path)
+
+
+def test_a_users_own_log_is_never_appended_to(tmp_path):
+    from sinrl.pipelines.tune import make_storage
+
+    mine = tmp_path / "notes.log"
+    mine.write_text("2026-12-24 my own log line\n")
+    with pytest.raises(ValueError, match="not an Optuna journal"):
+        make_storage(str(mine), tmp_path)
+    assert mine.read_text() == "2026-12-24 my own log line\n"
+    journal = tmp_path / "study.log"  # a journal sinrl made is joined again
+    optuna.create_study(study_name="j", storage=make_storage(str(journal), tmp_path))
+    again = optuna.load_study(study_name="j", storage=make_storage(str(journal), tmp_path))
+    assert again.study_name == "j"
+
+
+def test_empty_storage_and_study_names_and_missing_drivers_are_refused(tmp_path):
+    from sinrl.pipelines.tune import make_storage
+
+    with pytest.raises(ValueError, match="--storage is empty"):
+        make_storage("  ", tmp_path)
+    with pytest.raises(ValueError, match="needs the Python package"):
+        make_storage("postgresql://user@localhost:1/none", tmp_path)
+
+
+def test_an_empty_study_name_is_refused(tmp_path, capsys):
+    from sinrl.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["tune", "--algo", "spiking-ppo-sd", "--scenario", "circle_crossing", "--trials",
+              "1", "--study", " ", "--out", str(tmp_path / "t"), "--no-progress"])
+    assert exit_.value.code == 2 and "--study is empty" in capsys.readouterr().err
+    assert not (tmp_path / "t").exists()

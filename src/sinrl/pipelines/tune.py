@@ -140,9 +140,12 @@ def suggest(trial: optuna.Trial, space: dict[str, dict[str, Any]]) -> dict[str, 
 
 def make_storage(url: str | None, out: Path, heartbeat: int = 60):
     """The study's storage (see the module docstring)."""
+    if url is not None and not url.strip():
+        raise ValueError("--storage is empty; give a database URL or a journal file (*.log)")
     url = url or f"sqlite:///{(out / 'study.db').resolve()}"
     if url.startswith("journal:") or url.endswith(".log"):
         path = url.removeprefix("journal:")
+        check_journal(Path(path))
         try:
             return JournalStorage(JournalFileBackend(path))
         except OSError as err:
@@ -154,11 +157,35 @@ def make_storage(url: str | None, out: Path, heartbeat: int = 60):
     for attempt in range(10):  # workers started together race to create the tables
         try:
             return RDBStorage(url, heartbeat_interval=heartbeat, grace_period=2 * heartbeat)
+        except ImportError as err:  # the database's driver is not installed
+            missing = getattr(err.__cause__, "name", None) or err.name or "its driver"
+            raise ValueError(f"--storage {url!r} needs the Python package {missing!r} "
+                             f"(pip install {missing})") from err
         except SQLAlchemyError as err:
             if attempt == 9 or "parse" in str(err).lower() or "dialect" in str(err).lower():
                 raise ValueError(f"--storage {url!r}: {str(err).splitlines()[0]}") from err
             time.sleep(0.2 + 0.3 * attempt)
     raise AssertionError("unreachable")
+
+
+def check_journal(path: Path) -> None:
+    """A journal file must be new, empty, or already an Optuna journal (one JSON object a
+    line): a user's own ``.log`` is never appended to."""
+    if not path.exists():
+        return
+    if not path.is_file():
+        raise ValueError(f"--storage {path} is not a file")
+    with path.open("rb") as f:
+        first = f.readline(65536)
+    if not first.strip():
+        return
+    try:
+        record = json.loads(first)
+    except ValueError:
+        record = None
+    if not (isinstance(record, dict) and "op_code" in record):
+        raise ValueError(f"--storage {path} exists and is not an Optuna journal; refusing to "
+                         "append to it (give a new file)")
 
 
 def make_pruner(name: str, budget: int) -> optuna.pruners.BasePruner:
@@ -185,6 +212,8 @@ def tune(algo: str, scenario: str, trials: int, study_name: str, out: str | Path
          threads: int | None = None, progress: bool = True) -> Path:
     """Join (or start) study ``study_name`` and run trials until it holds ``trials``
     finished ones; write the outputs under ``out``; returns ``best.json``'s path."""
+    if not study_name or not study_name.strip():
+        raise ValueError("--study is empty; give the study a name")
     approach = get_approach(algo)
     if not approach.trainable:
         raise ValueError(f"{algo} has nothing to tune (no training); tune one of the "
