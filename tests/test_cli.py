@@ -104,3 +104,15 @@ def test_an_out_below_a_file_is_a_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert exc.value.code == 2 and "cannot create the output folder" in err
     assert str(tmp_path / "file" / "eval") in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--awareness", "mixed", "--sim", "awareness=invisible"], "both set the awareness"),
+    (["--human-model", "sfm", "--sim", "human_model=orca"], "both set the human model"),
+    (["--seed", "1", "--seeds", "0-2"], "both choose the seeds")])
+def test_conflicting_flags_are_refused_with_both_named(tmp_path, capsys, extra, message):
+    with pytest.raises(SystemExit) as exit_:
+        main(["train", "--algo", "spiking-ppo-sd", "--scenario", "circle_crossing", "--steps",
+              "8", "--out", str(tmp_path / "run"), "--no-progress", *extra])
+    assert exit_.value.code == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()

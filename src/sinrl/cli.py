@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from safetensors import SafetensorError
+
 from sinrl.configs import MAX_SEED, check_mapping, check_seed
 from sinrl.eval.suite import SUITES
 from sinrl.export import FORMATS
@@ -59,6 +61,11 @@ def sim_config(args: argparse.Namespace, scenario: str,
     if "scenario" in overrides:
         raise ValueError("--sim cannot set the scenario; use --scenario")
     flags = {"human_model": args.human_model, "awareness": getattr(args, "awareness", None)}
+    for key, value in flags.items():
+        if value is not None and key in overrides:
+            flag = "--" + key.replace("_", "-")
+            raise ValueError(f"{flag} {value} and --sim {key}={overrides[key]} both set the "
+                             f"{key.replace('_', ' ')}; give it once")
     base = check_mapping(base or {}, "sim")
     if base.get("scenario", scenario) != scenario:
         raise ValueError(f"the config's sim.scenario {base['scenario']!r} differs from "
@@ -105,7 +112,10 @@ def training_sim(args: argparse.Namespace, algo: str, overrides: dict) -> SimCon
 
 def _train(args: argparse.Namespace) -> int:
     overrides = read_config(args.config)
-    seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
+    if args.seeds and args.seed is not None:
+        raise ValueError(f"--seed {args.seed} and --seeds {args.seeds} both choose the seeds; "
+                         "give one of them")
+    seeds = parse_seeds(args.seeds) if args.seeds else [args.seed or 0]
     train_seeds(args.algo, args.scenario, seeds, args.steps, args.out,
                 training_sim(args, args.algo, overrides), overrides, args.n_envs,
                 args.threads, one_folder=not args.seeds, resume=args.resume, force=args.force,
@@ -273,7 +283,7 @@ def build_parser() -> argparse.ArgumentParser:
     train = command("train", help="train a policy (PPO algorithms or SARL)")
     train.add_argument("--algo", required=True, choices=list(trainable()))
     train.add_argument("--scenario", required=True, choices=SCENARIOS)
-    train.add_argument("--seed", type=_seed, default=0)
+    train.add_argument("--seed", type=_seed, help="the seed (default 0; or --seeds)")
     train.add_argument("--seeds", help="several seeds one after another, e.g. 0-9 or 1,3")
     train.add_argument("--steps", type=_positive_int, required=True)
     train.add_argument("--out", required=True)
@@ -400,7 +410,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.exit(2, f"sinrl {args.command}: error: {_message(err)}\n")
     except FloatingPointError as err:  # a run that diverged: not bad input, no traceback
         parser.exit(1, f"sinrl {args.command}: error: {err}\n")
-    except OSError as err:  # permissions, a file where a folder should be, a full disk
+    except (OSError, SafetensorError) as err:  # permissions, a file for a folder, a full disk
         parser.exit(1, f"sinrl {args.command}: error: {_message(err)}\n")
     except MemoryError as err:
         parser.exit(1, f"sinrl {args.command}: error: not enough memory ({err}); ask for "

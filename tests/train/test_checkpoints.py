@@ -205,3 +205,12 @@ def test_a_grid_run_saved_before_obstacles_resumes(tmp_path):
     with pytest.raises(ValueError, match=r"obs.max_obstacles \(None -> 4\)"):
         checkpoints.check_settings(tmp_path, {**today, "obs": {**today["obs"],
                                                                "max_obstacles": 4}}, 0)
+
+
+def test_a_run_killed_before_its_config_resumes_from_step_0(tmp_path):
+    # killed after the lock and the manifest were written, before config.json: every later
+    # --resume used to be refused, which stopped the grid scripts there
+    (tmp_path / "sinrl-run.json").write_text(json.dumps({"files": ["config.json"]}))
+    assert checkpoints.check_resume(tmp_path, {"steps": 8}) is None
+    with pytest.raises(FileNotFoundError, match="no run's config.json"):
+        checkpoints.check_resume(tmp_path / "elsewhere", {"steps": 8})

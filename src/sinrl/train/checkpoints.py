@@ -297,6 +297,8 @@ def check_resume(out: Path, config: dict[str, Any]) -> Path | None:
         if (out / "config.json").is_file():
             check_settings(out, config)
             return None
+        if (out / "sinrl-run.json").is_file():  # killed before its config.json: from step 0
+            return None
         raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'} and no "
                                 f"run's config.json in {out}")
     check_settings(out, config, int(PATTERN.fullmatch(found.name).group(1)))
