@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sinrl.eval.paper import PAPER_SCENARIOS
+from sinrl.outputs import refuse_special
 from sinrl.pipelines.executors import Job, execute
 from sinrl.pipelines.report import report
 
@@ -74,6 +75,7 @@ def reproduce(budget: str, out: str | Path, progress: bool = True, executor: str
     """Train the grid under ``out/runs`` (finished runs are kept, interrupted ones resume)
     with ``executor`` (:mod:`sinrl.pipelines.executors`), then report to ``out/report``;
     returns the report's path."""
+    refuse_special(out, "reproduce folder")
     jobs = grid(budget, out)
     execute(jobs, executor, address, cpus_per_run, progress)
     b = BUDGETS[budget]
