@@ -83,3 +83,23 @@ def test_a_single_env_refuses_to_step_past_its_episode():
         env.step(np.array([1.0, 0.0], np.float32))
     env.reset(seed=4)
     env.step(np.array([1.0, 0.0], np.float32))  # a new episode steps again
+
+
+@pytest.mark.parametrize("seed", [2**64, -1, True, 1.5])
+def test_reset_refuses_seeds_gymnasium_refuses(seed):
+    import gymnasium as gym
+
+    env = gym.make("sinrl/CircleCrossing-v0")
+    with pytest.raises(ValueError, match="reset"):
+        env.reset(seed=seed)
+
+
+def test_a_single_env_takes_one_action_of_its_space_shape():
+    import gymnasium as gym
+    import numpy as np
+
+    env = gym.make("sinrl/CircleCrossing-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(2,\)"):
+        env.step(np.zeros((1, 2)))
+    env.step(np.zeros(2))

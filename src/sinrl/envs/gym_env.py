@@ -12,6 +12,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sinrl.configs import check_seed
 from sinrl.envs.core import CrowdNavCore, plain_info
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.render import render_frame
@@ -55,6 +56,8 @@ class CrowdNavEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        if seed is not None:  # Gymnasium's rule: a non-negative integer (not a bool)
+            check_seed(seed, "reset(seed=...)")
         super().reset(seed=seed)
         self.core.sim.rngs = [self.np_random]
         self.core.reset()
@@ -65,7 +68,11 @@ class CrowdNavEnv(gym.Env):
         if self._ended is not None:
             raise RuntimeError(f"CrowdNavEnv.step(): the episode has {self._ended}; call "
                                "reset() first")
-        result = self.core.step(np.asarray(action).reshape(1, 2))
+        action = np.asarray(action)
+        if action.shape != (2,):
+            raise ValueError(f"action must have shape (2,) (the action space's), got "
+                             f"{action.shape}")
+        result = self.core.step(action.reshape(1, 2))
         event = int(result.events[0])
         info = plain_info(self.core.infos(result)[0])
         if event != RUNNING:
