@@ -193,3 +193,18 @@ def test_an_empty_study_name_is_refused(tmp_path, capsys):
               "1", "--study", " ", "--out", str(tmp_path / "t"), "--no-progress"])
     assert exit_.value.code == 2 and "--study is empty" in capsys.readouterr().err
     assert not (tmp_path / "t").exists()
+
+
+@pytest.mark.parametrize("spec, message", [
+    ({"type": "float", "low": 1.0, "high": 0.5}, "must be below high"),
+    ({"type": "float", "low": 0.5, "high": 0.5}, "must be below high"),
+    ({"type": "int", "low": 1.5, "high": 4}, "must be int numbers"),
+    ({"type": "float", "low": 0.0, "high": 1.0, "log": True}, "log range needs low > 0"),
+    ({"type": "categorical", "choices": []}, "non-empty list"),
+    ({"type": "float", "low": 0.1, "high": 1.0, "step": 0.1}, "unknown key"),
+])
+def test_a_bad_space_is_refused_before_any_trial(tmp_path, spec, message):
+    path = tmp_path / "space.json"
+    path.write_text(json.dumps({"ppo.gamma": spec}))
+    with pytest.raises(ValueError, match=message):
+        load_space(path)

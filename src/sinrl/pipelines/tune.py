@@ -82,7 +82,40 @@ def load_space(path: str | Path | None = None) -> dict[str, dict[str, Any]]:
         need = ("choices",) if spec["type"] == "categorical" else ("low", "high")
         if any(k not in spec for k in need):
             raise ValueError(f"{where}: {name} ({spec['type']}) needs {' and '.join(need)}")
+        check_parameter(spec, f"{where}: {name}")
     return space
+
+
+#: the keys a parameter of a search space may have
+PARAMETER_KEYS = {"type", "low", "high", "log", "choices", "only"}
+
+
+def check_parameter(spec: dict[str, Any], where: str) -> None:
+    """One parameter's range, checked before any trial runs (Optuna would fail inside the
+    first trial): known keys, ``low < high`` of numbers (positive for ``log``), integers for
+    ``int``, non-empty ``choices``, ``only`` a list of names."""
+    unknown = sorted(set(spec) - PARAMETER_KEYS)
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)}; valid: "
+                         f"{', '.join(sorted(PARAMETER_KEYS))}")
+    if spec["type"] == "categorical":
+        choices = spec["choices"]
+        if not isinstance(choices, list) or not choices:
+            raise ValueError(f"{where}: choices must be a non-empty list, got {choices!r}")
+    else:
+        low, high = spec["low"], spec["high"]
+        kind = int if spec["type"] == "int" else (int, float)
+        for value in (low, high):
+            if isinstance(value, bool) or not isinstance(value, kind):
+                raise ValueError(f"{where}: low and high must be {spec['type']} numbers, got "
+                                 f"{value!r}")
+        if not low < high:
+            raise ValueError(f"{where}: low ({low}) must be below high ({high})")
+        if spec.get("log") and low <= 0:
+            raise ValueError(f"{where}: a log range needs low > 0, got {low}")
+    only = spec.get("only", [])
+    if not isinstance(only, list) or not all(isinstance(a, str) for a in only):
+        raise ValueError(f"{where}: only must be a list of approach names, got {only!r}")
 
 
 def base_overrides(algo: str, overrides: dict[str, Any]) -> dict[str, Any]:
