@@ -116,3 +116,13 @@ def test_conflicting_flags_are_refused_with_both_named(tmp_path, capsys, extra, 
               "8", "--out", str(tmp_path / "run"), "--no-progress", *extra])
     assert exit_.value.code == 2 and message in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--address", "auto"], "needs --executor ray"),
+    (["--threads", "100000"], "more than any machine has")])
+def test_flags_that_do_nothing_or_cannot_be_are_refused(tmp_path, capsys, extra, message):
+    with pytest.raises(SystemExit) as exit_:
+        main(["train", "--algo", "spiking-ppo-sd", "--scenario", "circle_crossing", "--steps",
+              "8", "--out", str(tmp_path / "run"), "--no-progress", *extra])
+    assert exit_.value.code == 2 and message in capsys.readouterr().err

@@ -112,6 +112,9 @@ def training_sim(args: argparse.Namespace, algo: str, overrides: dict) -> SimCon
 
 def _train(args: argparse.Namespace) -> int:
     overrides = read_config(args.config)
+    if args.address and args.executor == "local":
+        raise ValueError(f"--address {args.address} joins a Ray cluster; it needs --executor "
+                         "ray (the local executor trains here)")
     if args.seeds and args.seed is not None:
         raise ValueError(f"--seed {args.seed} and --seeds {args.seeds} both choose the seeds; "
                          "give one of them")

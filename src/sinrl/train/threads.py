@@ -70,12 +70,18 @@ def thread_budget(requested: int | None = None) -> int:
     if requested is not None:
         if isinstance(requested, bool) or not isinstance(requested, int) or requested < 1:
             raise ValueError(f"threads must be a positive integer, got {requested!r}")
+        if requested > MAX_THREADS:
+            raise ValueError(f"--threads {requested:,} is more than any machine has (at most "
+                             f"{MAX_THREADS}); this one has {available_cpus()} CPUs for it")
         return min(requested, available_cpus())
     for name in ("SINRL_THREADS", "OMP_NUM_THREADS"):
         if os.environ.get(name, "").strip():
             return min(_positive(name, os.environ[name]), available_cpus())
     return min(DEFAULT_THREADS, available_cpus())
 
+
+#: the most threads one may ask for (a larger number is a typo, not a machine)
+MAX_THREADS = 4096
 
 _budget: int | None = None
 
