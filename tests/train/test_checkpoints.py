@@ -210,7 +210,13 @@ def test_a_grid_run_saved_before_obstacles_resumes(tmp_path):
 def test_a_run_killed_before_its_config_resumes_from_step_0(tmp_path):
     # killed after the lock and the manifest were written, before config.json: every later
     # --resume used to be refused, which stopped the grid scripts there
-    (tmp_path / "sinrl-run.json").write_text(json.dumps({"files": ["config.json"]}))
+    # the manifest of a start that was killed, rewritten by the resume's own start
+    (tmp_path / "sinrl-run.json").write_text(json.dumps({"files": ["config.json"],
+                                                        "starts": 2}))
     assert checkpoints.check_resume(tmp_path, {"steps": 8}) is None
+    # a folder whose only start is this --resume never held a run: refused as before
+    (tmp_path / "sinrl-run.json").write_text(json.dumps({"files": [], "starts": 1}))
+    with pytest.raises(FileNotFoundError, match="no run's config.json"):
+        checkpoints.check_resume(tmp_path, {"steps": 8})
     with pytest.raises(FileNotFoundError, match="no run's config.json"):
         checkpoints.check_resume(tmp_path / "elsewhere", {"steps": 8})

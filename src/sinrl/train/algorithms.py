@@ -86,6 +86,10 @@ class PPOConfig:
         if self.n_steps * self.n_envs > MAX_ROLLOUT:
             raise ValueError(f"ppo.n_steps x ppo.n_envs = {self.n_steps * self.n_envs:,} "
                              f"steps per rollout; at most {MAX_ROLLOUT:,} fit in memory")
+        if not 2 <= self.batch_size <= self.n_steps * self.n_envs:
+            raise ValueError(f"ppo.batch_size {self.batch_size:,} must be from 2 (advantages are "
+                             "normalized over a minibatch) to the rollout's "
+                             f"ppo.n_steps x ppo.n_envs = {self.n_steps * self.n_envs:,} steps")
         check_range("ppo.gamma", self.gamma, 0.0, 1.0)
         check_range("ppo.gae_lambda", self.gae_lambda, 0.0, 1.0)
         check_range("ppo.clip_range", self.clip_range, 0.0, low_open=True)

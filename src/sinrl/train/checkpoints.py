@@ -34,6 +34,7 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from sinrl.files import read_json, write_json
+from sinrl.train.runs import starts
 
 KEEP = 3
 #: the default interval between checkpoints: whichever comes first
@@ -297,7 +298,7 @@ def check_resume(out: Path, config: dict[str, Any]) -> Path | None:
         if (out / "config.json").is_file():
             check_settings(out, config)
             return None
-        if (out / "sinrl-run.json").is_file():  # killed before its config.json: from step 0
+        if starts(out) >= 2:  # an earlier start was killed before its config.json: step 0
             return None
         raise FileNotFoundError(f"--resume: no checkpoint in {out / 'checkpoints'} and no "
                                 f"run's config.json in {out}")

@@ -95,8 +95,20 @@ def run_folder(out: str | Path, resume: bool = False, force: bool = False) -> It
             found = []
         _clean_temporary(out)
         claimed = sorted(set(owned) | (set(RUN_FILES) - set(found)))
-        write_json(out / MANIFEST, {"sinrl": __version__, "files": claimed})
+        write_json(out / MANIFEST, {"sinrl": __version__, "files": claimed,
+                                    "starts": starts(out) + 1})
         yield out
+
+
+def starts(out: Path) -> int:
+    """How often a training started in ``out`` (its manifest's count; a manifest from
+    before the count: 1; none: 0)."""
+    try:
+        data = read_json(out / MANIFEST)
+    except ValueError:
+        return 0
+    count = data.get("starts", 1) if isinstance(data, dict) else 1
+    return count if isinstance(count, int) and not isinstance(count, bool) else 1
 
 
 def read_manifest(out: Path) -> list[str]:
