@@ -115,3 +115,8 @@ def test_an_eval_folder_written_before_manifests_is_adopted(tmp_path):
     (users / "config.json").write_text(json.dumps({"mine": True}))
     with pytest.raises(ValueError, match="did not write"):
         output_folder(users, "eval", ["config.json"])
+
+
+def test_reproduce_refuses_a_root_folder(capsys):
+    err = fails(["reproduce", "--budget", "smoke", "--out", "/"], capsys)
+    assert "filesystem root" in err

@@ -303,3 +303,10 @@ def test_cli_resume_with_other_settings_lists_them(tmp_path, capsys):
         main([*base, "--scenario", "random"])  # neither --resume nor --force
     assert "already holds a run" in capsys.readouterr().err
     assert (tmp_path / "run/policy.json").read_text() == spec  # nothing lost
+
+
+@pytest.mark.parametrize("ppo, message", [({"batch_size": 1}, "from 2"),
+                                          ({"batch_size": 1_000_000}, "to the rollout")])
+def test_a_batch_size_sb3_would_only_warn_about_is_refused(ppo, message):
+    with pytest.raises(ValueError, match=message):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", {"ppo": ppo})
