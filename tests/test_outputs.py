@@ -120,3 +120,29 @@ def test_an_eval_folder_written_before_manifests_is_adopted(tmp_path):
 def test_reproduce_refuses_a_root_folder(capsys):
     err = fails(["reproduce", "--budget", "smoke", "--out", "/"], capsys)
     assert "filesystem root" in err
+
+
+def test_a_full_disk_is_a_one_line_error_and_leaves_no_torn_files(tmp_path):
+    """``ulimit -f``: the checkpoint cannot be written; the CLI says so in one line."""
+    import resource
+    import subprocess
+    import sys
+
+    config = tmp_path / "small.json"
+    config.write_text(json.dumps({"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
+                                  "imitation": {"episodes": 0}}))
+    out = tmp_path / "run"
+
+    def small_files() -> None:  # 300 KB per file: less than one checkpoint of the SD
+        resource.setrlimit(resource.RLIMIT_FSIZE, (300_000, 300_000))
+
+    done = subprocess.run(
+        [sys.executable, "-m", "sinrl.cli", "train", "--algo", "spiking-ppo-sd", "--scenario",
+         "circle_crossing", "--steps", "256", "--out", str(out), "--config", str(config),
+         "--no-progress", "--threads", "1"],
+        capture_output=True, text=True, preexec_fn=small_files, timeout=600, check=False)
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert "sinrl train: error:" in done.stderr and "Traceback" not in done.stderr
+    leftovers = [p for p in out.rglob("*") if p.name.endswith(".tmp")
+                 or p.name.startswith(".tmp_ckpt_")]
+    assert leftovers == []
