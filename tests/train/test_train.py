@@ -310,3 +310,24 @@ def test_cli_resume_with_other_settings_lists_them(tmp_path, capsys):
 def test_a_batch_size_sb3_would_only_warn_about_is_refused(ppo, message):
     with pytest.raises(ValueError, match=message):
         resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", {"ppo": ppo})
+
+
+def test_a_resumed_run_agrees_up_to_its_checkpoint_then_meets_other_episodes(tmp_path):
+    """What docs/runs.md says a resume keeps: up to the checkpoint the run is the
+    uninterrupted one (the same weights there); after it the environments start fresh
+    episodes, so the final weights differ."""
+    from safetensors.torch import load_file
+
+    whole = small_run(tmp_path, "spiking-ppo-sd", steps=1024, out=tmp_path / "whole")
+    half = small_run(tmp_path, "spiking-ppo-sd", steps=512, out=tmp_path / "resumed")
+    small_run(tmp_path, "spiking-ppo-sd", steps=1024, out=half, resume=True)
+
+    def weights(path):
+        return load_file(str(path))
+
+    at = "checkpoints/ckpt_512_steps/policy.safetensors"
+    same, later = weights(whole / at), weights(half / at)
+    assert same.keys() == later.keys()
+    assert all(torch.equal(same[k], later[k]) for k in same)
+    end_a, end_b = weights(whole / "model.safetensors"), weights(half / "model.safetensors")
+    assert any(not torch.equal(end_a[k], end_b[k]) for k in end_a)
