@@ -146,3 +146,16 @@ def test_a_full_disk_is_a_one_line_error_and_leaves_no_torn_files(tmp_path):
     leftovers = [p for p in out.rglob("*") if p.name.endswith(".tmp")
                  or p.name.startswith(".tmp_ckpt_")]
     assert leftovers == []
+
+
+def test_export_and_render_never_write_into_a_training_run(trained_run, capsys):
+    from pathlib import Path
+
+    sd = str(Path(__file__).resolve().parents[1] / "docs" / "results" / "spiking-ppo-sd")
+    err = fails(["export", "--model", sd, "--format", "netx", "--out",
+                 str(trained_run / "config.json"), "--force"], capsys)
+    assert "training run's folder" in err
+    assert json.loads((trained_run / "config.json").read_text())["algo"] == "spiking-ppo-sd"
+    err = fails(["render", "--model", "goal-seeker", "--scenario", "circle_crossing", "--out",
+                 str(trained_run / "fig.png")], capsys)
+    assert "training run's folder" in err and not (trained_run / "fig.png").exists()

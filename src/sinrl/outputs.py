@@ -134,6 +134,10 @@ def output_file(path: str | Path, force: bool = False) -> Path:
     refuse_special(path.parent, "output file's folder")
     if path.is_dir():
         raise ValueError(f"{path} is a folder; give a file name")
+    if (path.parent / RUN_MANIFEST).exists() or (path.parent / "policy.json").exists():
+        raise ValueError(f"{path.parent} is a training run's folder; its files are the run's "
+                         f"own. Write {path.name} to a folder of its own, e.g. "
+                         f"{path.parent / 'export' / path.name}")
     if (path.exists() or path.is_symlink()) and not force:
         raise ValueError(f"{path} exists; pass --force to replace it")
     make_folder(path.parent)

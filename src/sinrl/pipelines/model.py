@@ -123,9 +123,10 @@ def export_model(model: str | Path, fmt: str, out: str | Path, force: bool = Fal
     if fmt not in FORMATS:
         raise ValueError(f"unknown export format {fmt!r}; valid: {', '.join(FORMATS)}")
     policy = load_policy(model)
+    output_file(out, force)
     if fmt == "nir":
-        return export_nir(policy, out, force)
-    return export_netx(policy, out, force)
+        return export_nir(policy, out, True)  # output_file checked the existing file
+    return export_netx(policy, out, True)
 
 
 def train_seeds(algo: str, scenario: str, seeds: list[int], steps: int, out: str | Path,
