@@ -20,13 +20,13 @@ write there.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from sinrl.files import sha256_of as sha256
 from sinrl.sim.recorded import Scene, read_sgan, read_tracks
 
 #: the five test scenes of the ETH/UCY benchmark and the recordings each is made of
@@ -54,10 +54,6 @@ def convert(rows_per_recording: list[np.ndarray]) -> dict[str, np.ndarray]:
     return {"recording": data[:, 0].astype(np.int16),
             "time": (data[:, 1] * SECONDS_PER_FRAME).astype(np.float32),
             "ped": data[:, 2].astype(np.int32), "xy": data[:, 3:5].astype(np.float32)}
-
-
-def sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def main(argv: list[str] | None = None) -> int:

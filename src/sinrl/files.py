@@ -8,6 +8,7 @@ the old file or the new one, never a torn one.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import os
@@ -130,3 +131,8 @@ def read_json(path: str | Path, what: str | None = None) -> Any:
     except (OSError, UnicodeDecodeError) as err:
         raise ValueError(f"{what} is unreadable: {err}") from err
     return parse_json(text, what)
+
+
+def sha256_of(path: str | Path) -> str:
+    """The SHA-256 of a file, hex."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

@@ -126,3 +126,17 @@ def test_the_open_scenarios_have_no_obstacles():
         sim = CrowdSim(SimConfig(scenario=name), 2)
         assert sim.state.obstacle_vertex.shape == (2, 0, 2)
         assert sim.state.n_polygons == 0
+
+
+def test_a_state_handed_out_before_a_reset_keeps_its_obstacles():
+    # the obstacle arrays are shared between the step's copies and replaced at reset
+    sim = CrowdSim(SimConfig(scenario="room"), 2)
+    sim.seed([0, 1])
+    sim.reset()
+    before = sim.state
+    sim.step(np.zeros((2, 2)))
+    assert sim.state.obstacle_vertex is before.obstacle_vertex  # not copied by the step
+    kept = before.obstacle_vertex.copy()
+    sim.reset([1])
+    assert sim.state.obstacle_vertex is not before.obstacle_vertex
+    np.testing.assert_array_equal(before.obstacle_vertex, kept)

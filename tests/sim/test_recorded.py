@@ -102,7 +102,10 @@ def test_reactive_pedestrians_leave_their_track_near_the_robot():
     keep = ~s.reacting & np.isfinite(now[..., 0])
     keep[:, 0] = False
     np.testing.assert_allclose(s.pos[keep], now[keep], atol=1e-9)
-    off = np.linalg.norm(s.pos[s.reacting] - np.nan_to_num(now[s.reacting], nan=1e9), axis=-1)
+    # reacting pedestrians whose recording is still in the scene: off their recorded place
+    off_track = s.reacting & np.isfinite(now[..., 0])
+    assert off_track.any()
+    off = np.linalg.norm(s.pos[off_track] - now[off_track], axis=-1)
     assert np.median(off) > 0.05
 
 

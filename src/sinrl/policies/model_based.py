@@ -21,9 +21,11 @@ from sinrl.configs import check_choice, check_range
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.config import SimConfig
 from sinrl.sim.dynamics import model_velocities, wrap_angle
+from sinrl.sim.motion import MOTION_MODELS
 from sinrl.sim.state import CrowdState
 
-ROBOT_MODELS = ("orca", "sfm")
+#: the motion models a robot may plan with (their entries' ``plans``)
+ROBOT_MODELS = tuple(name for name, model in MOTION_MODELS.items() if model.plans)
 
 
 def unicycle_action(velocity: np.ndarray, heading: np.ndarray, v_pref: np.ndarray,
@@ -48,10 +50,9 @@ def observed_state(state: CrowdState, safety_space: float,
     awareness replaced by 0.5), the robot taking ``responsibility`` of each avoidance."""
     seen = state.copy()
     seen.proxemic[:] = 0.0
-    seen.proxemic[:, 0] = safety_space
-    if state.obstacle_vertex.shape[1]:  # the margin kept from walls as well: a wider body
-        seen.radius[:, 0] += safety_space
-        seen.proxemic[:, 0] = 0.0
+    # the margin as a wider body: kept from humans (r_0 + s + r_j, as a proxemic radius s
+    # would) and from walls alike
+    seen.radius[:, 0] += safety_space
     seen.awareness[:] = RECIPROCAL
     seen.awareness[:, 0] = responsibility
     return seen

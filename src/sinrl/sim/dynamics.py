@@ -29,8 +29,7 @@ from sinrl.sim.state import CrowdState
 
 RUNNING, GOAL, COLLISION, TIMEOUT, OBSTACLE = 0, 1, 2, 3, 4
 EVENT_NAMES = ("running", "goal", "collision", "timeout", "collision_obstacle")
-#: the events that end an episode in a collision, and their outcome names
-COLLISIONS = (COLLISION, OBSTACLE)
+#: the outcome names of the events that end an episode in a collision
 COLLISION_OUTCOMES = ("collision", "collision_obstacle")
 
 

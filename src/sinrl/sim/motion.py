@@ -27,6 +27,7 @@ import numpy as np
 
 from sinrl.plugins import add_entry, get_entry
 from sinrl.sim.orca import orca_velocities
+from sinrl.sim.scenarios import PARK, PARK_SPACING
 from sinrl.sim.sfm import sfm_velocities
 
 if TYPE_CHECKING:
@@ -120,8 +121,6 @@ def _replay_reactive(state: CrowdState, config: SimConfig, pref: np.ndarray, fir
 def _enter_and_leave(state: CrowdState, config: SimConfig) -> None:
     """After a step: humans whose pedestrian appears now enter at its position, those whose
     pedestrian is gone leave (parked); reacting humans stay."""
-    from sinrl.sim.scenarios import PARK, PARK_SPACING
-
     t = np.minimum(state.steps, state.track.shape[2] - 1)
     now = state.track[np.arange(state.n_envs), :, t]
     seen = np.isfinite(now[..., 0])

@@ -31,8 +31,10 @@ def packed_obstacles(polygons: tuple[np.ndarray, ...], capacity: int) -> PackedO
 
 
 #: fields that are replaced at reset and never written in place, so :meth:`CrowdState.copy`
-#: shares them (a recorded episode's tracks are megabytes)
-SHARED = ("track",)
+#: shares them (a recorded episode's tracks are megabytes; the obstacles are static):
+#: the simulator step copies only what it writes
+SHARED = ("track", "obstacle_vertex", "obstacle_next", "obstacle_prev", "obstacle_convex",
+          "obstacle_direction", "obstacle_polygon", "obstacle_used")
 
 
 @dataclass
@@ -142,7 +144,8 @@ class CrowdState:
         return self.obstacle_used.shape[1]
 
     def copy(self) -> CrowdState:
-        """A deep copy (every array copied)."""
+        """A copy whose arrays are the state's own (every array copied but the
+        :data:`SHARED` ones, which no one writes in place)."""
         return CrowdState(**{f.name: getattr(self, f.name) if f.name in SHARED
                              else getattr(self, f.name).copy() for f in fields(self)})
 
@@ -162,25 +165,36 @@ class CrowdState:
         self.heading[envs] = [lay.heading for lay in layouts]
         self.start_dist[envs] = np.maximum(np.hypot(to_goal[:, 0], to_goal[:, 1]), 1e-9)
         self.min_gap[envs] = np.inf
-        if self.track.shape[2]:  # replaced, not written: copies made before keep theirs
-            self.track = self.track.copy()
-            for e, lay in zip(np.asarray(envs).tolist(), layouts, strict=True):
-                self.track[e] = lay.track
         self.reacting[envs] = False
-        capacity = self.obstacle_vertex.shape[1]
-        for e, lay in zip(np.asarray(envs).tolist(), layouts, strict=True):
-            packed = packed_obstacles(lay.obstacles, capacity)
-            for name in ("vertex", "next", "prev", "convex", "direction", "polygon"):
-                getattr(self, f"obstacle_{name}")[e] = getattr(packed, name)
-            if len(lay.obstacles) > self.n_polygons:
-                raise ValueError(f"{len(lay.obstacles)} obstacles do not fit the state's "
-                                 f"{self.n_polygons}")
-            self.obstacle_used[e] = np.arange(self.n_polygons) < len(lay.obstacles)
-            if self.route.shape[2]:
-                self.start_dist[e] = max(self.plan(e, np.arange(self.n_agents))[0], 1e-9)
+        if self.track.shape[2]:
+            self._replace_rows("track", envs, [lay.track for lay in layouts])
+        if self.obstacle_vertex.shape[1]:
+            self._place_obstacles(envs, layouts)
         for arr in (self.steps, self.path_length, self.pv_count, self.inside,
                     self.speed_dev_sum, self.speed_dev_n, self.human_overlaps):
             arr[envs] = 0
+
+    def _replace_rows(self, name: str, envs: np.ndarray, rows: list[np.ndarray]) -> None:
+        """Rows ``envs`` of the :data:`SHARED` field ``name`` set in a new array (copies of
+        the state made before keep theirs)."""
+        arr = getattr(self, name).copy()
+        arr[envs] = np.stack(rows)
+        setattr(self, name, arr)
+
+    def _place_obstacles(self, envs: np.ndarray, layouts: list[Layout]) -> None:
+        """The layouts' obstacles and every agent's route around them."""
+        capacity = self.obstacle_vertex.shape[1]
+        for lay in layouts:
+            if len(lay.obstacles) > self.n_polygons:
+                raise ValueError(f"{len(lay.obstacles)} obstacles do not fit the state's "
+                                 f"{self.n_polygons}")
+        packed = [packed_obstacles(lay.obstacles, capacity) for lay in layouts]
+        for name in ("vertex", "next", "prev", "convex", "direction", "polygon"):
+            self._replace_rows(f"obstacle_{name}", envs, [getattr(p, name) for p in packed])
+        self._replace_rows("obstacle_used", envs, [np.arange(self.n_polygons) <
+                                                   len(lay.obstacles) for lay in layouts])
+        for e in np.asarray(envs).tolist():
+            self.start_dist[e] = max(self.plan(e, np.arange(self.n_agents))[0], 1e-9)
 
     def plan(self, e: int, agents: np.ndarray) -> np.ndarray:
         """New routes of ``agents`` of env ``e`` from where they stand to their goals around

@@ -7,22 +7,16 @@ is its approach's business: :func:`sinrl.train.approaches.load_policy`.
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 from typing import Any
 
 import torch
 from safetensors.torch import save_file
 
-from sinrl.files import read_json, replacing, write_json
+from sinrl.files import read_json, replacing, sha256_of, write_json
 
 FORMAT = "sinrl-policy-v1"
 WEIGHTS, SPEC = "model.safetensors", "policy.json"
-
-
-def sha256_of(path: Path) -> str:
-    """The SHA-256 of a file, hex."""
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 #: every key a ``policy.json`` may hold (the PPO approaches' and SARL's)
