@@ -331,3 +331,43 @@ def test_a_resumed_run_agrees_up_to_its_checkpoint_then_meets_other_episodes(tmp
     assert all(torch.equal(same[k], later[k]) for k in same)
     end_a, end_b = weights(whole / "model.safetensors"), weights(half / "model.safetensors")
     assert any(not torch.equal(end_a[k], end_b[k]) for k in end_a)
+
+
+MIXED = {**SMALL, "obs": {"max_obstacles": 2},
+         "mix": {"parts": [{"share": 0.25, "sim": {"scenario": "room"}},
+                           {"share": 0.25, "sim": {"scenario": "univ",
+                                                   "human_model": "replay_reactive"}}]}}
+
+
+def test_a_mixed_run_trains_on_every_part_and_resumes(tmp_path):
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", MIXED)
+    assert config["mix"]["parts"][1]["sim"]["scenario"] == "univ"
+    run = train_run(config, tmp_path / "mixed", progress=False, checkpoint_every=128)
+    assert json.loads((run / "config.json").read_text())["mix"] == config["mix"]
+    longer = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 384, None, "orca", MIXED)
+    train_run(longer, run, resume=True, progress=False)
+    assert json.loads((run / "policy.json").read_text())["timesteps"] == 384
+    other = json.loads(json.dumps(longer))
+    other["mix"]["parts"][0]["share"] = 0.5
+    with pytest.raises(ValueError, match="settings differ"):
+        train_run(other, run, resume=True, progress=False)
+
+
+def test_a_run_saved_before_mixes_existed_resumes(tmp_path):
+    run = small_run(tmp_path, "spiking-ppo-sd", steps=256)
+    saved = json.loads((run / "config.json").read_text())
+    del saved["mix"]  # what a config.json from before the mix holds
+    (run / "config.json").write_text(json.dumps(saved))
+    small_run(tmp_path, "spiking-ppo-sd", steps=384, resume=True, out=run)
+    assert json.loads((run / "policy.json").read_text())["timesteps"] == 384
+
+
+@pytest.mark.parametrize(("overrides", "message"), [
+    ({"mix": MIXED["mix"], "curriculum": {"fraction": 0.5}}, "cannot be combined"),
+    ({"mix": {"parts": [{"share": 0.5, "sim": {"scenario": "nowhere"}}]}},
+     "unknown scenario 'nowhere'"),
+    ({"mix": MIXED["mix"], "ppo": {"n_envs": 2, "batch_size": 64}}, "need more than"),
+])
+def test_bad_mixes_are_refused_before_training(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", overrides)

@@ -281,7 +281,7 @@ def _build_sarl(spec: dict[str, Any]) -> SarlPolicy:
 for _algo in ALGORITHMS.values():
     register(Approach(
         _algo.name, _algo.summary, "observation", runner.build_ppo_policy,
-        sections=("ppo", "policy", "imitation", "curriculum"),
+        sections=("ppo", "policy", "imitation", "curriculum", "mix"),
         configure=runner.ppo_sections(_algo), train=runner.train_ppo,
         module=lambda policy: policy, energy="spiking" if _algo.spiking else "dense",
         training_sim={"variation": NAVIGATION}))

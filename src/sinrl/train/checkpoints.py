@@ -82,7 +82,7 @@ ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("sim", "orca", "time_horizon_obst"), 5.0), (("sim", "sfm", "wall_strength"), 10.0),
     (("sim", "sfm", "wall_range"), 0.2), (("sim", "react_distance"), 1.5),
     (("obs", "max_obstacles"), 0), (("reward", "time"), 0.0),
-    (("reward", "proxemic_entry"), 0.0))
+    (("reward", "proxemic_entry"), 0.0), (("mix",), {"parts": []}))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:

@@ -37,6 +37,7 @@ from stable_baselines3.common.vec_env import VecMonitor
 
 from sinrl import seeds
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
+from sinrl.envs.mixture import MixConfig, make_training_env
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
 from sinrl.files import write_json
 from sinrl.sim import SimConfig
@@ -107,9 +108,9 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     sim = SimConfig.from_dict(config["sim"])
     obs = ObservationConfig.from_dict(config["obs"])
     reward = RewardConfig.from_dict(config["reward"])
-    env = VecMonitor(make_vec_env(sim.scenario, ppo.n_envs,
-                                  seed=seeds.train_seed(config["seed"]), sim_config=sim,
-                                  obs_config=obs, reward_config=reward))
+    mix = MixConfig.from_dict(config.get("mix", {}))
+    env = VecMonitor(make_training_env(sim, ppo.n_envs, seeds.train_seed(config["seed"]), obs,
+                                       reward, mix))
     # a run killed during its imitation has no checkpoint yet: it continues the imitation
     in_imitation = resume and not checkpoints.checkpoints(out / "checkpoints") and (
         out / IMITATION_FOLDER).is_dir()
@@ -204,7 +205,7 @@ def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
 
 def ppo_sections(algo: Algorithm):
     """The ``configure`` of a PPO approach's registry entry: its ``ppo``, ``policy``,
-    ``imitation`` and ``curriculum`` sections, defaults filled in and validated."""
+    ``imitation``, ``curriculum`` and ``mix`` sections, defaults filled in and validated."""
 
     def configure(section, n_envs: int | None) -> dict[str, Any]:
         ppo_values = section("ppo")
@@ -213,11 +214,16 @@ def ppo_sections(algo: Algorithm):
         ppo = with_overrides(algo.ppo, ppo_values)
         policy = section("policy", algo.policy_kwargs)
         check_policy_kwargs(algo, policy)
+        curriculum = CurriculumConfig.from_dict(section("curriculum", algo.curriculum))
+        mix = MixConfig.from_dict(section("mix"))
+        if mix.parts and curriculum.fraction > 0.0:
+            raise ValueError("a mix and a curriculum cannot be combined (the curriculum "
+                             "changes the run's own scene only); give one of them")
+        mix.configs(SimConfig(), ppo.n_envs)  # enough environments for the parts
         return {"ppo": asdict(ppo), "policy": policy,
                 "imitation": ImitationConfig.from_dict(
                     section("imitation", algo.imitation)).to_dict(),
-                "curriculum": CurriculumConfig.from_dict(
-                    section("curriculum", algo.curriculum)).to_dict()}
+                "curriculum": curriculum.to_dict(), "mix": mix.to_dict()}
 
     return configure
 
