@@ -25,9 +25,10 @@ from sinrl.pipelines.model import (
     train_seeds,
 )
 from sinrl.pipelines.tune import PRUNERS, tune
-from sinrl.sim import HUMAN_MODELS, SCENARIOS, SimConfig
+from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import AWARENESS_PRESETS
 from sinrl.sim.config import with_overrides
+from sinrl.sim.motion import MOTION_MODELS
 from sinrl.train import get_approach, parse_seeds, trainable, untrained
 from sinrl.train.threads import set_threads, thread_budget
 
@@ -221,7 +222,7 @@ MODEL_HELP = f"a run folder written by 'sinrl train', or one of {', '.join(untra
 def _add_human_args(parser: argparse.ArgumentParser, sim: bool = True
                     ) -> argparse.ArgumentParser:
     """How the humans behave: motion model, awareness preset, any simulator setting."""
-    parser.add_argument("--human-model", choices=HUMAN_MODELS,
+    parser.add_argument("--human-model", choices=tuple(MOTION_MODELS),
                         help="the humans' motion model (default: orca)")
     parser.add_argument("--awareness", choices=list(AWARENESS_PRESETS),
                         help="how much the humans yield to the robot (default: mixed)")

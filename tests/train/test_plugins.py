@@ -7,6 +7,7 @@ import types
 import pytest
 
 from sinrl.cli import build_parser
+from sinrl.plugins import PluginWarning
 from sinrl.train import approaches
 from sinrl.train.approaches import Approach, load_plugins, unregister
 
@@ -53,8 +54,12 @@ def test_a_plugin_registers_and_the_cli_offers_it(monkeypatch):
         approaches._PLUGINS.discard("plugin-robot")
 
 
-def test_a_broken_plugin_names_itself(monkeypatch):
+def test_a_broken_plugin_is_a_warning_naming_it_and_is_skipped(monkeypatch):
     monkeypatch.setattr(importlib.metadata, "entry_points", fake_entry_points(
         [FakeEntry("broken", "nowhere:make", ImportError("no module named nowhere"))]))
-    with pytest.raises(RuntimeError, match="plug-in 'broken' .* no module named nowhere"):
-        load_plugins()
+    try:
+        with pytest.warns(PluginWarning, match="plug-in 'broken' .* no module named nowhere"):
+            assert load_plugins() == []
+        assert load_plugins() == []  # tried once per process
+    finally:
+        approaches._PLUGINS.discard("broken")

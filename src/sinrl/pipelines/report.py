@@ -345,7 +345,9 @@ def _training_section(runs: list[Run], out: Path) -> list[str]:
             curves[run.train_scenario][run.algo].append(run.path / "training_curve.csv")
     if not curves:  # approaches that keep no training curve
         return []
-    order = [sc for sc in PAPER_SCENARIOS if sc in curves]  # the paper's column order
+    # the paper's column order, then any other training scene (a plug-in's, a walled one)
+    order = [sc for sc in PAPER_SCENARIOS if sc in curves] + sorted(
+        sc for sc in curves if sc not in PAPER_SCENARIOS)
     plot_training_curves({sc: curves[sc] for sc in order}, out / "training_rewards.png")
     return ["## Training rewards", "",
             "Mean episode reward and goal rate of the last 100 training episodes, mean and "

@@ -4,7 +4,7 @@ Arrays are ``(E, N, ...)``: ``E`` environments, ``N`` agents, the robot at index
 """
 
 from sinrl.sim.awareness import AWARENESS_PRESETS, AwarenessMix
-from sinrl.sim.config import HUMAN_MODELS, OrcaConfig, SfmConfig, SimConfig
+from sinrl.sim.config import OrcaConfig, SfmConfig, SimConfig
 from sinrl.sim.dynamics import (
     COLLISION,
     EVENT_NAMES,
@@ -21,7 +21,7 @@ from sinrl.sim.simulator import CrowdSim
 from sinrl.sim.state import CrowdState
 
 __all__ = [
-    "AWARENESS_PRESETS", "COLLISION", "EVENT_NAMES", "GOAL", "HUMAN_MODELS", "OBSTACLE", "RUNNING",
+    "AWARENESS_PRESETS", "COLLISION", "EVENT_NAMES", "GOAL", "OBSTACLE", "RUNNING",
     "SCENARIOS", "TIMEOUT", "AwarenessMix", "CrowdSim", "CrowdState", "Layout", "OrcaConfig",
     "Scenario", "SfmConfig", "SimConfig", "get_scenario", "register_scenario", "sample_layout",
     "outcome_class", "step",

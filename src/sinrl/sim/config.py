@@ -23,9 +23,6 @@ from sinrl.sim.awareness import AwarenessMix, resolve_awareness
 from sinrl.sim.motion import MOTION_MODELS
 from sinrl.sim.scenarios import SCENARIOS
 
-#: the built-in human motion models (the registry, :data:`sinrl.sim.motion.MOTION_MODELS`,
-#: is what configs are checked against)
-HUMAN_MODELS = tuple(MOTION_MODELS)
 #: the most agents one environment may hold, and the fastest preferred speed (m/s)
 MAX_AGENTS = 1000
 MAX_SPEED = 10.0

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sinrl.plugins import add_entry, get_entry
+from sinrl.plugins import add_entry, declare, get_entry
 from sinrl.sim.orca import orca_velocities
 from sinrl.sim.scenarios import PARK, PARK_SPACING
 from sinrl.sim.sfm import sfm_velocities
@@ -155,3 +155,8 @@ register(MotionModel("replay", "recorded pedestrians on their recorded paths, ne
                      "reacting", _replay, plans=False, update=_enter_and_leave))
 register(MotionModel("replay_reactive", "recorded pedestrians who switch to ORCA once the "
                      "robot comes near", _replay_reactive, plans=False, update=_react))
+
+#: the entry-point group of third-party motion models (a callable returning a
+#: :class:`MotionModel`, or a module whose import calls :func:`register`)
+PLUGIN_GROUP = "sinrl.motion_models"
+declare(PLUGIN_GROUP, MotionModel, register)

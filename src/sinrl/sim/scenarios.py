@@ -40,7 +40,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from sinrl.plugins import add_entry, get_entry, load_entry_points
+from sinrl.plugins import add_entry, declare, get_entry
+from sinrl.plugins import load as plugin_load
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.obstacles import as_polygon, vertex_count
 from sinrl.sim.recorded import (
@@ -545,12 +546,9 @@ for _name, _slots in _recorded_slots().items():
 
 
 def load_plugins() -> list[str]:
-    """Register the scenarios of every installed plug-in of :data:`PLUGIN_GROUP` (an entry
-    point names a callable returning a :class:`Scenario`, or a module whose import calls
-    :func:`register`); once per process, at import. A plug-in that fails is a
-    ``RuntimeError`` naming it."""
-    return load_entry_points(PLUGIN_GROUP, _PLUGINS, Scenario, register)
+    """Register the scenarios of every installed plug-in of :data:`PLUGIN_GROUP` not loaded
+    yet (``import sinrl`` does it once, :func:`sinrl.plugins.load`)."""
+    return plugin_load(PLUGIN_GROUP)
 
 
-_PLUGINS: set[str] = set()
-load_plugins()
+_PLUGINS = declare(PLUGIN_GROUP, Scenario, register).loaded

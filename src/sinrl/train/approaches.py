@@ -26,7 +26,8 @@ from safetensors.torch import load_file
 from sinrl.configs import check_choice, check_mapping, check_seed
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.reward import RewardConfig, reward_preset
-from sinrl.plugins import load_entry_points
+from sinrl.plugins import declare
+from sinrl.plugins import load as plugin_load
 from sinrl.policies import ROBOT_MODELS, GoalSeekingPolicy, ModelBasedPolicy
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
 from sinrl.sim import SimConfig
@@ -304,10 +305,9 @@ PLUGIN_GROUP = "sinrl.approaches"
 
 
 def load_plugins() -> list[str]:
-    """Import every installed plug-in of :data:`PLUGIN_GROUP` (once per process, before the
-    CLI builds its choices); returns the names of the entry points loaded. A plug-in that
-    fails to load is a ``RuntimeError`` naming it."""
-    return load_entry_points(PLUGIN_GROUP, _PLUGINS, Approach, _register_new)
+    """Import every installed plug-in of :data:`PLUGIN_GROUP` not loaded yet (``import
+    sinrl`` does it once, :func:`sinrl.plugins.load`); returns the names loaded now."""
+    return plugin_load(PLUGIN_GROUP)
 
 
 def _register_new(approach: Approach) -> None:
@@ -315,5 +315,4 @@ def _register_new(approach: Approach) -> None:
         register(approach)
 
 
-_PLUGINS: set[str] = set()
-load_plugins()
+_PLUGINS = declare(PLUGIN_GROUP, Approach, _register_new).loaded
