@@ -11,7 +11,6 @@ from safetensors import SafetensorError
 
 from sinrl.configs import MAX_SEED, check_mapping, check_seed
 from sinrl.eval.suite import SUITES
-from sinrl.export import FORMATS
 from sinrl.files import read_json
 from sinrl.pipelines import demo, report, reproduce, scripted_demo
 from sinrl.pipelines.demo import DEMO_STEPS
@@ -30,6 +29,7 @@ from sinrl.sim.awareness import AWARENESS_PRESETS
 from sinrl.sim.config import with_overrides
 from sinrl.sim.motion import MOTION_MODELS
 from sinrl.train import get_approach, parse_seeds, trainable, untrained
+from sinrl.train.approaches import export_formats
 from sinrl.train.threads import set_threads, thread_budget
 
 #: what --force does for the commands that write into an output folder (docs/runs.md)
@@ -359,7 +359,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 "netx HDF5 (SD, CUBA) or NIR (CUBA)")
     ex.add_argument("--model", required=True, help="a run folder of spiking-ppo-sd or "
                                                    "spiking-ppo-cuba")
-    ex.add_argument("--format", required=True, choices=list(FORMATS))
+    ex.add_argument("--format", required=True, choices=export_formats())
     ex.add_argument("--out", required=True, help="the file to write (.net / .nir)")
     ex.add_argument("--force", action="store_true", help="overwrite an existing file")
     ex.set_defaults(func=_export)

@@ -13,9 +13,10 @@ import torch
 
 from sinrl import load_policy
 from sinrl.cli import main
-from sinrl.eval.energy import ObservationRecorder, spiking_counts
+from sinrl.eval.energy import ObservationRecorder
 from sinrl.eval.evaluate import evaluate
 from sinrl.export import export_netx, load_netx, run_netx
+from sinrl.policies.counting import spiking_counts
 from sinrl.sim import SimConfig
 from sinrl.snn.blocks import frozen_weights
 
@@ -109,8 +110,8 @@ def test_bad_models_formats_and_existing_files_are_one_line_errors(tmp_path, cap
         with pytest.raises(SystemExit) as exit_:
             main(["export", "--model", model, "--format", "netx", "--out", str(out)])
         assert exit_.value.code == 2
-        assert "needs a spiking policy (spiking-ppo-sd, spiking-ppo-cuba)" in (
-            capsys.readouterr().err)
+        err = capsys.readouterr().err
+        assert "has no netx export" in err and "spiking-ppo-sd, spiking-ppo-cuba" in err
     with pytest.raises(SystemExit) as exit_:
         main(["export", "--model", str(RESULTS / "spiking-ppo-sd"), "--format", "onnx",
               "--out", str(out)])
@@ -137,3 +138,9 @@ def test_a_file_that_is_not_netx_is_refused(tmp_path):
         f.create_dataset("sinrl", data=meta)
     with pytest.raises(ValueError, match="'sinrl-netx-v1' file; this sinrl reads"):
         load_netx(old)
+
+
+def test_export_netx_refuses_a_policy_without_a_spiking_path_saying_why(tmp_path):
+    with pytest.raises(ValueError, match="needs a policy with a spiking path"):
+        export_netx(load_policy(RESULTS / "si-ppo"), tmp_path / "x.net")
+    assert not (tmp_path / "x.net").exists()

@@ -28,7 +28,7 @@ from sinrl.train import (
     unregister,
     untrained,
 )
-from sinrl.train.algorithms import get_algorithm
+from sinrl.train.algorithms import ALGORITHMS, get_algorithm
 
 
 def test_the_built_in_approaches_are_registered_with_what_they_can_do():
@@ -37,9 +37,10 @@ def test_the_built_in_approaches_are_registered_with_what_they_can_do():
     assert {"orca", "sfm", "goal-seeker"} <= set(untrained())
     assert {"sarl", "orca", "sfm"} <= {n for n, a in APPROACHES.items() if a.acts_on == "state"}
     assert {"spiking-ppo-sd", "spiking-ppo-cuba"} <= {
-        n for n, a in APPROACHES.items() if a.energy == "spiking"}
+        n for n, a in APPROACHES.items() if set(a.exporters) == {"netx", "nir"}}
     assert not set(trainable()) & set(untrained())
-    assert get_approach("si-ppo").energy == "dense"
+    assert all(get_approach(n).count_ops is not None for n in ALGORITHMS)
+    assert get_approach("sarl").count_ops is None and not get_approach("si-ppo").exporters
 
 
 @pytest.mark.parametrize("name", ["orca", "sfm", "goal-seeker"])

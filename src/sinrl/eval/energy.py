@@ -14,14 +14,9 @@ from functools import cache
 from importlib import resources
 
 import numpy as np
-import torch
-import torch.nn.functional as F
 
 from sinrl.configs import check_choice, check_mapping, check_range, check_types, from_mapping
-from sinrl.envs.observation import ObservationConfig, split_observation
-from sinrl.policies.spiking import SpikingActorCriticPolicy
-from sinrl.snn.counting import EventCounts, count_events
-from sinrl.snn.networks import spiking_path
+from sinrl.snn.counting import EventCounts, OpCounts
 
 DEVICE_KINDS = ("conventional", "neuromorphic")
 
@@ -73,13 +68,16 @@ def energy_joules(synops_neuromorphic: np.ndarray, synops_conventional: np.ndarr
     return np.asarray(synops) * device.synop + np.asarray(neuron_updates) * device.neuron
 
 
-def energy_report(counts: EventCounts) -> dict[str, dict[str, float]]:
-    """Mean and std of the energy (µJ) and synaptic operations per device over the batch."""
-    nm = counts.synops_neuromorphic.double().numpy()
-    conv = counts.synops_conventional.double().numpy()
-    upd = counts.neuron_updates.double().numpy()
+def energy_report(counts: OpCounts | EventCounts,
+                  chosen: dict[str, Device] | None = None) -> dict[str, dict[str, float]]:
+    """Mean and std of the energy (µJ) and synaptic operations per device over the batch
+    (every device of :func:`devices`, or those ``chosen``)."""
+    if isinstance(counts, EventCounts):
+        counts = counts.op_counts()
+    conv, upd = np.asarray(counts.synops_conventional), np.asarray(counts.neuron_updates)
+    nm = conv if counts.synops_neuromorphic is None else np.asarray(counts.synops_neuromorphic)
     out = {}
-    for name, dev in devices().items():
+    for name, dev in (devices() if chosen is None else chosen).items():
         e = energy_joules(nm, conv, upd, dev) * 1e6
         syn = nm if dev.kind == "neuromorphic" else conv
         out[name] = {"energy_uj_mean": float(e.mean()), "energy_uj_std": float(e.std()),
@@ -102,61 +100,11 @@ class ObservationRecorder:
         return np.concatenate(self.batches)
 
 
-def spiking_counts(policy, obs: np.ndarray, batch: int = 1024) -> EventCounts:
-    """Event counts of the deployed spiking path SFE -> SAN on every row of ``obs``."""
-    extractor, heads = policy.features_extractor, policy.mlp_extractor
-    path = spiking_path(extractor.sfe, heads.san)
-    parts = []
-    for lo in range(0, len(obs), batch):
-        x = torch.as_tensor(obs[lo:lo + batch])
-        _, mask = extractor(x)
-        bins = mask.sum(1).clamp(min=1).long() + heads.config.delay
-        parts.append(count_events(path, lambda x=x: heads.san(extractor(x)[0]), bins))
-    return _concat(parts)
-
-
-def _concat(parts: list[EventCounts]) -> EventCounts:
-    steps = max(p.events.shape[-1] for p in parts)
-    events = torch.cat([F.pad(p.events, (0, steps - p.events.shape[-1])) for p in parts])
-    first = parts[0]
-    return EventCounts(first.names, events, first.fan_out, first.neurons,
-                       torch.cat([p.bins for p in parts]),
-                       torch.cat([p.synops_neuromorphic for p in parts]),
-                       torch.cat([p.synops_conventional for p in parts]),
-                       torch.cat([p.neuron_updates for p in parts]))
-
-
-def dense_counts(policy, obs: np.ndarray) -> dict[str, np.ndarray]:
-    """Conventional cost of a non-spiking policy (SI-PPO): MACs of its LSTM and MLPs as
-    synaptic operations, hidden units × steps as neuron updates, per inference."""
-    ext = policy.features_extractor
-    cfg: ObservationConfig = ext.obs_config
-    _, _, mask = split_observation(obs, cfg)
-    steps = np.maximum(mask.sum(1), 1)
-    lstm = ext.lstm
-    h, inp = lstm.hidden_size, lstm.input_size
-    lstm_macs = 4 * h * (inp + h)
-    linears = [m for m in policy.mlp_extractor.policy_net if hasattr(m, "weight")]
-    mlp_macs = sum(m.weight.numel() for m in linears) + policy.action_net.weight.numel()
-    mlp_units = sum(m.weight.shape[0] for m in linears) + policy.action_net.weight.shape[0]
-    synops = steps * lstm_macs + mlp_macs
-    updates = steps * 4 * h + mlp_units
-    return {"synops_conventional": synops.astype(float), "neuron_updates": updates.astype(float)}
-
-
-def energy_of_policy(policy, obs: np.ndarray) -> dict:
-    """``energy.json`` content for ``policy`` acting on every row of ``obs``."""
-    if isinstance(policy, SpikingActorCriticPolicy):
-        counts = spiking_counts(policy, obs)
-        return {"devices": energy_report(counts), "layers": counts.event_rates(),
-                "inferences": int(len(obs)), "kind": "spiking"}
-    dense = dense_counts(policy, obs)
-    out = {}
-    for name, dev in devices().items():
-        if dev.kind != "conventional":
-            continue
-        e = energy_joules(0, dense["synops_conventional"], dense["neuron_updates"], dev) * 1e6
-        out[name] = {"energy_uj_mean": float(e.mean()), "energy_uj_std": float(e.std()),
-                     "synops_mean": float(dense["synops_conventional"].mean()),
-                     "neuron_updates": float(dense["neuron_updates"].mean())}
-    return {"devices": out, "layers": [], "inferences": int(len(obs)), "kind": "dense"}
+def energy_of_counts(counts: OpCounts, inferences: int) -> dict:
+    """``energy.json`` content of ``inferences`` inferences counted as ``counts`` (an
+    approach's ``count_ops``): every device for a spiking path, the conventional ones for a
+    dense network (it has no events for an event-driven device to skip)."""
+    chosen = {name: dev for name, dev in devices().items()
+              if counts.synops_neuromorphic is not None or dev.kind == "conventional"}
+    return {"devices": energy_report(counts, chosen), "layers": counts.layers,
+            "inferences": int(inferences), "kind": counts.kind}

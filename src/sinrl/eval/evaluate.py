@@ -9,7 +9,7 @@ from typing import Any
 from sinrl import seeds
 from sinrl.configs import check_seed
 from sinrl.envs import ObservationConfig, make_vec_env
-from sinrl.eval.energy import ObservationRecorder, energy_of_policy
+from sinrl.eval.energy import ObservationRecorder, energy_of_counts
 from sinrl.eval.metrics import summarize
 from sinrl.eval.rollout import Episodes, Policy, StatePolicy, collect_episodes
 from sinrl.files import make_folder, write_json
@@ -60,14 +60,15 @@ def evaluate_with_energy(policy: Any, sim: SimConfig, episodes: int, seed: int =
         ValueError: the policy's approach has no energy estimate (SARL, ORCA, ...).
     """
     approach = getattr(policy, "approach", None)
-    if approach is None or approach.energy is None:
+    if approach is None or approach.count_ops is None:
         name = approach.name if approach is not None else type(policy).__name__
         raise ValueError(f"{name} has no energy estimate; the PPO approaches have one "
                          "(spiking: events of the spiking path; si-ppo: MACs)")
     recorder = ObservationRecorder(policy)
     metrics, ep = evaluate(recorder, sim, episodes, seed, n_envs, observation_config(policy),
                            progress)
-    return metrics, ep, energy_of_policy(policy, recorder.observations())
+    obs = recorder.observations()
+    return metrics, ep, energy_of_counts(approach.count_ops(policy, obs), len(obs))
 
 
 def write_results(out: str | Path, metrics: dict[str, Any], ep: Episodes,

@@ -56,7 +56,6 @@ from sinrl.snn.neurons import time_first
 from sinrl.snn.quantize import STATE_SCALE, THRESHOLD_SCALE, WEIGHT_SCALE
 
 FORMAT = "sinrl-netx-v2"
-SPIKING = ("spiking-ppo-sd", "spiking-ppo-cuba")
 
 
 @dataclass(frozen=True)
@@ -93,10 +92,11 @@ class NetxNetwork:
 
 
 def _blocks(policy) -> tuple[list, list]:
-    algo = policy.spec["algo"] if hasattr(policy, "spec") else None
-    if algo not in SPIKING:
-        raise ValueError(f"netx export needs a spiking policy ({', '.join(SPIKING)}), got "
-                         f"{algo or type(policy).__name__}")
+    sfe = getattr(getattr(policy, "features_extractor", None), "sfe", None)
+    san = getattr(getattr(policy, "mlp_extractor", None), "san", None)
+    if sfe is None or san is None:
+        raise ValueError(f"netx export needs a policy with a spiking path (a spiking feature "
+                         f"extractor and actor), got {type(policy).__name__}")
     return list(policy.features_extractor.sfe.blocks), list(policy.mlp_extractor.san.blocks)
 
 

@@ -69,12 +69,13 @@ def _cuba(n: int, i_decay: int, v_decay: int, threshold: float) -> nir.CubaLIF:
 def to_nir(policy) -> nir.NIRGraph:
     """The CUBA policy's spiking layers as a NIR graph (``input`` ... ``output``), the
     readout in its metadata."""
-    algo = getattr(policy, "spec", {}).get("algo", type(policy).__name__)
-    if algo == "spiking-ppo-sd":
-        raise ValueError("NIR has no sigma-delta primitive: export spiking-ppo-sd with "
-                         "--format netx")
-    if algo != "spiking-ppo-cuba":
-        raise ValueError(f"NIR export needs a spiking-ppo-cuba policy, got {algo}")
+    config = getattr(getattr(policy, "features_extractor", None), "snn_config", None)
+    if config is None:
+        raise ValueError(f"NIR export needs a spiking policy with CUBA neurons, got "
+                         f"{type(policy).__name__}")
+    if config.neuron == "sd":
+        raise ValueError("NIR has no sigma-delta primitive: export this sigma-delta policy "
+                         "with --format netx")
     *hidden, out = [*policy.features_extractor.sfe.blocks, *policy.mlp_extractor.san.blocks]
     if any(block.neuron.graded_spike for block in hidden):
         raise ValueError("NIR's CubaLIF emits binary spikes; this policy's CUBA neurons emit "
@@ -97,7 +98,7 @@ def to_nir(policy) -> nir.NIRGraph:
     bias = out.bias.detach().numpy().astype(np.float64) if out.bias is not None \
         else np.zeros(out.synapse.out_features)
     return nir.NIRGraph(nodes=nodes, edges=edges, metadata={
-        "dt": DT, "source": "sinrl", "algo": "spiking-ppo-cuba",
+        "dt": DT, "source": "sinrl", "algo": getattr(policy, "spec", {}).get("algo", ""),
         "obs_config": _json_safe(vars(obs)), "policy_sha256": policy.spec.get("sha256", ""),
         "readout_weight": _weight(out.synapse), "readout_bias": bias,
         "readout_current_decay": int(out.current_decay),

@@ -12,12 +12,12 @@ from tqdm.auto import tqdm
 from sinrl.eval.aggregate import aggregate
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy, write_results
 from sinrl.eval.suite import get_suite
-from sinrl.export import FORMATS, export_netx, export_nir
 from sinrl.files import write_json, write_text
 from sinrl.outputs import output_file, output_folder
 from sinrl.pipelines.executors import Job, execute
 from sinrl.sim import SimConfig
 from sinrl.train import load_policy, resolve_config, train_run
+from sinrl.train.approaches import APPROACHES, export_formats
 from sinrl.viz import plot_episode
 from sinrl.viz.animation import animate_episode
 from sinrl.viz.energy import plot_energy
@@ -120,13 +120,16 @@ def render_model(model: str | Path, sim: SimConfig, seed: int, out: str | Path,
 def export_model(model: str | Path, fmt: str, out: str | Path, force: bool = False) -> Path:
     """The deployed spiking path of a trained model as a ``netx`` HDF5 file or a ``nir``
     graph (:mod:`sinrl.export`); an existing ``out`` needs ``force``."""
-    if fmt not in FORMATS:
-        raise ValueError(f"unknown export format {fmt!r}; valid: {', '.join(FORMATS)}")
+    if fmt not in export_formats():
+        raise ValueError(f"unknown export format {fmt!r}; valid: {', '.join(export_formats())}")
     policy = load_policy(model)
+    exporters = policy.approach.exporters
+    if fmt not in exporters:
+        able = ", ".join(n for n, a in APPROACHES.items() if fmt in a.exporters)
+        raise ValueError(f"{policy.approach.name} has no {fmt} export; the approaches that "
+                         f"have one: {able}")
     output_file(out, force)
-    if fmt == "nir":
-        return export_nir(policy, out, True)  # output_file checked the existing file
-    return export_netx(policy, out, True)
+    return exporters[fmt](policy, out, True)  # output_file checked the existing file
 
 
 def train_seeds(algo: str, scenario: str, seeds: list[int], steps: int, out: str | Path,

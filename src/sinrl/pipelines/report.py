@@ -388,7 +388,7 @@ def _energy_section(runs: list[Run], per_run: list[dict[str, Any]], sim,
              "For the best seed of each training group (goal rate on its training scenario).",
              ""]
     for (algo, train), run in sorted(best_of_groups(runs, per_run).items()):
-        if not get_approach(algo).energy:
+        if get_approach(algo).count_ops is None:
             continue
         policy = load_policy(run.path)
         per_scenario = {scenario: evaluate_with_energy(policy, sim(scenario), energy_episodes,

@@ -15,12 +15,36 @@ sample ``b``:
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Literal
 
+import numpy as np
 import torch
 from torch import nn
 
 from sinrl.snn.blocks import SDInput
+
+
+@dataclass(frozen=True)
+class OpCounts:
+    """What the energy estimate needs of ``B`` inferences, whatever the network: an
+    approach's ``count_ops(policy, obs)`` returns it (its registry entry).
+
+    Attributes:
+        kind: ``"spiking"`` (events of a spiking path) or ``"dense"`` (an ANN's MACs).
+        synops_conventional: ``(B,)`` synaptic operations of a device that computes every
+            connection in every time step.
+        neuron_updates: ``(B,)`` neuron (unit) updates.
+        synops_neuromorphic: ``(B,)`` synaptic operations of an event-driven device (events
+            × fan-out); ``None``: the network does not run on one (a dense ANN).
+        layers: per layer, what a report shows of it (``event_rates`` of a spiking path).
+    """
+
+    kind: Literal["spiking", "dense"]
+    synops_conventional: np.ndarray
+    neuron_updates: np.ndarray
+    synops_neuromorphic: np.ndarray | None = None
+    layers: list[dict[str, float]] = field(default_factory=list)
 
 
 @dataclass
@@ -44,6 +68,12 @@ class EventCounts:
     synops_neuromorphic: torch.Tensor
     synops_conventional: torch.Tensor
     neuron_updates: torch.Tensor
+
+    def op_counts(self) -> OpCounts:
+        """These counts as the energy estimate takes them."""
+        return OpCounts("spiking", self.synops_conventional.double().numpy(),
+                        self.neuron_updates.double().numpy(),
+                        self.synops_neuromorphic.double().numpy(), self.event_rates())
 
     def event_rates(self) -> list[dict[str, float]]:
         """Per layer: mean events per bin and the fraction of neurons active per bin."""

@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file
@@ -26,12 +27,15 @@ from safetensors.torch import load_file
 from sinrl.configs import check_choice, check_mapping, check_seed
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.reward import RewardConfig, reward_preset
+from sinrl.export import export_netx, export_nir
 from sinrl.plugins import declare
 from sinrl.plugins import load as plugin_load
 from sinrl.policies import ROBOT_MODELS, GoalSeekingPolicy, ModelBasedPolicy
+from sinrl.policies.counting import dense_ops, spiking_ops
 from sinrl.policies.sarl import SarlConfig, SarlPolicy, ValueNetwork
 from sinrl.sim import SimConfig
 from sinrl.sim.scenarios import SCENARIOS
+from sinrl.snn.counting import OpCounts
 from sinrl.train import checkpoints, runner, sarl
 from sinrl.train.algorithms import ALGORITHMS, NAVIGATION
 from sinrl.train.callbacks import Report
@@ -62,8 +66,12 @@ class Approach:
             wants the training's progress now and then (goal % - collision %; a tuner prunes
             with it) and may raise to stop the run.
         module: ``policy -> torch module`` holding the saved weights (``None``: no weights).
-        energy: how ``sinrl energy`` estimates its cost per inference: ``"spiking"`` (events
-            of its spiking path), ``"dense"`` (MACs of an ANN) or ``None`` (no estimate).
+        count_ops: ``(policy, obs (B, D)) -> OpCounts``: its operations per inference, from
+            which ``sinrl energy`` and the report estimate its energy on every device
+            (:mod:`sinrl.policies.counting`); ``None``: no estimate.
+        exporters: ``format -> (policy, path, force) -> path``: the files ``sinrl export
+            --format`` writes of it (:mod:`sinrl.export`); an exporter refuses a policy it
+            cannot write with its reason.
         training_sim: defaults of the ``sim`` section of its training runs, under the
             user's (the training distribution, e.g. a ``variation``; evaluation never
             sees them).
@@ -77,7 +85,8 @@ class Approach:
     configure: Callable[[Section, int | None], dict[str, Any]] | None = None
     train: Callable[..., Path] | None = None
     module: Callable[[Any], torch.nn.Module] | None = None
-    energy: Literal["spiking", "dense"] | None = None
+    count_ops: Callable[[Any, np.ndarray], OpCounts] | None = None
+    exporters: Mapping[str, Callable[[Any, Path, bool], Path]] = field(default_factory=dict)
     training_sim: Mapping[str, Any] = field(default_factory=dict)
 
     @property
@@ -119,6 +128,11 @@ def trainable() -> tuple[str, ...]:
 def untrained() -> tuple[str, ...]:
     """Names of the approaches that are policies by name (no training, no files)."""
     return tuple(n for n, a in APPROACHES.items() if not a.trainable)
+
+
+def export_formats() -> tuple[str, ...]:
+    """Every format some registered approach exports (``sinrl export --format``)."""
+    return tuple(sorted({fmt for a in APPROACHES.values() for fmt in a.exporters}))
 
 
 def resolve_reward(settings: Mapping[str, Any]) -> RewardConfig:
@@ -284,7 +298,8 @@ for _algo in ALGORITHMS.values():
         _algo.name, _algo.summary, "observation", runner.build_ppo_policy,
         sections=("ppo", "policy", "imitation", "curriculum", "mix"),
         configure=runner.ppo_sections(_algo), train=runner.train_ppo,
-        module=lambda policy: policy, energy="spiking" if _algo.spiking else "dense",
+        module=lambda policy: policy, count_ops=spiking_ops if _algo.spiking else dense_ops,
+        exporters={"netx": export_netx, "nir": export_nir} if _algo.spiking else {},
         training_sim={"variation": NAVIGATION}))
 register(Approach("sarl", "SARL: attention value network, ORCA imitation, one-step lookahead",
                   "state", _build_sarl, sections=("sarl", "sarl_train"),
