@@ -9,3 +9,5 @@ from __future__ import annotations
 
 #: the paper's three scenarios, in its column order
 PAPER_SCENARIOS: tuple[str, ...] = ("circle_interaction", "circle_crossing", "random")
+#: the approaches of the paper's grid (``sinrl reproduce``), in its table's order
+PAPER_APPROACHES: tuple[str, ...] = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl")

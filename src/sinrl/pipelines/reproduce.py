@@ -10,48 +10,59 @@ density sweep and the generalization suite, which ``tests/pipelines/test_report.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from sinrl.eval.paper import PAPER_SCENARIOS
+from sinrl.eval.paper import PAPER_APPROACHES, PAPER_SCENARIOS
 from sinrl.outputs import refuse_special
 from sinrl.pipelines.executors import Job, execute
 from sinrl.pipelines.report import report
 
-APPROACHES = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl")
+
+@dataclass(frozen=True)
+class Plan:
+    """How one approach trains in a budget: steps per scenario, seeds, config overrides."""
+
+    steps: Mapping[str, int]
+    seeds: int
+    overrides: dict | None = None
 
 
 @dataclass(frozen=True)
 class Budget:
-    """Steps per scenario, seeds and config overrides of the PPO approaches; SARL's own."""
+    """The plan of each of the paper's approaches, the evaluation episodes, and whether the
+    report runs its robustness table."""
 
-    steps: dict[str, int]
-    seeds: int
+    plans: Mapping[str, Plan]
     episodes: int
-    overrides: dict | None = None
-    sarl_steps: int = 1_000_000
-    sarl_seeds: int = 5
-    sarl_overrides: dict | None = None
     robustness: bool = True
 
-    def plan(self, algo: str, scenario: str) -> tuple[int, int, dict | None]:
-        """``(steps, seeds, overrides)`` of one approach on one scenario."""
-        if algo == "sarl":
-            return self.sarl_steps, self.sarl_seeds, self.sarl_overrides
-        return self.steps[scenario], self.seeds, self.overrides
+    def __post_init__(self) -> None:
+        missing = [a for a in PAPER_APPROACHES if a not in self.plans]
+        if missing:
+            raise ValueError(f"a budget needs a plan for every approach of the paper's grid; "
+                             f"missing: {', '.join(missing)}")
 
+
+def _ppo_and_sarl(ppo: Plan, sarl: Plan) -> dict[str, Plan]:
+    """The paper's grid: the three PPO approaches on one plan, SARL (imitation + value RL)
+    on its own."""
+    return {"spiking-ppo-sd": ppo, "spiking-ppo-cuba": ppo, "si-ppo": ppo, "sarl": sarl}
 
 BUDGETS = {
-    "full": Budget({"circle_interaction": 6_000_000, "circle_crossing": 6_000_000,
-                    "random": 10_000_000}, seeds=10, episodes=200),
-    "smoke": Budget(dict.fromkeys(PAPER_SCENARIOS, 256), seeds=1, episodes=4,
-                    overrides={"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-                               "imitation": {"episodes": 4, "epochs": 1}},
-                    sarl_steps=64, sarl_seeds=1,
-                    sarl_overrides={"sarl_train": {"il_episodes": 4, "il_epochs": 1,
-                                                   "n_envs": 4, "batch_size": 32,
-                                                   "val_episodes": 4}},
-                    robustness=False),
+    "full": Budget(_ppo_and_sarl(
+        Plan({"circle_interaction": 6_000_000, "circle_crossing": 6_000_000,
+              "random": 10_000_000}, seeds=10),
+        Plan(dict.fromkeys(PAPER_SCENARIOS, 1_000_000), seeds=5)), episodes=200),
+    "smoke": Budget(_ppo_and_sarl(
+        Plan(dict.fromkeys(PAPER_SCENARIOS, 256), seeds=1,
+             overrides={"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
+                        "imitation": {"episodes": 4, "epochs": 1}}),
+        Plan(dict.fromkeys(PAPER_SCENARIOS, 64), seeds=1,
+             overrides={"sarl_train": {"il_episodes": 4, "il_epochs": 1, "n_envs": 4,
+                                       "batch_size": 32, "val_episodes": 4}})),
+        episodes=4, robustness=False),
 }
 
 
@@ -61,12 +72,12 @@ def grid(budget: str, out: str | Path) -> list[Job]:
         raise ValueError(f"unknown budget {budget!r}; valid: {', '.join(BUDGETS)}")
     b = BUDGETS[budget]
     jobs = []
-    for algo in APPROACHES:
+    for algo, plan in b.plans.items():
         for scenario in PAPER_SCENARIOS:
-            steps, seeds, overrides = b.plan(algo, scenario)
-            jobs += [Job(algo, scenario, seed, steps,
-                         Path(out) / "runs" / algo / scenario / f"seed_{seed}", overrides or {})
-                     for seed in range(seeds)]
+            jobs += [Job(algo, scenario, seed, plan.steps[scenario],
+                         Path(out) / "runs" / algo / scenario / f"seed_{seed}",
+                         plan.overrides or {})
+                     for seed in range(plan.seeds)]
     return jobs
 
 
