@@ -74,3 +74,11 @@ def test_every_group_is_judged_passing_behind_on_circle_crossing():
     rows[[r["eval_scenario"] for r in rows].index(TRAINED_ON)].update(head_on)
     claim = check_claims(rows, [])[3]
     assert claim["holds"] is False and "11 % faster" in claim["ours"]
+
+
+def test_one_label_rule_names_every_run():
+    from sinrl.eval.paper import run_label
+    assert run_label("spiking-ppo-sd", "circle_crossing") == "spiking-ppo-sd"
+    assert run_label("spiking-ppo-sd", "random") == "spiking-ppo-sd (random)"
+    assert run_label("orca", "none (model-based)") == "orca" == run_label("orca", "")
+    assert run_label("si-ppo", "circle_interaction") == "si-ppo (circle interaction)"

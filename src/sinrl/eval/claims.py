@@ -29,13 +29,13 @@ from typing import Any
 
 import numpy as np
 
-from sinrl.eval.paper import PAPER_SCENARIOS
+from sinrl.eval.paper import MAIN_SCENARIO, PAPER_SCENARIOS
 from sinrl.train.callbacks import read_curve
 
 SD, CUBA, SIPPO, SARL = "spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl"
 SOCIALLY_INTEGRATED = (SD, CUBA, SIPPO)
 OTHERS = (SARL, "orca", "sfm")
-TRAINED_ON = "circle_crossing"
+TRAINED_ON = MAIN_SCENARIO
 UNTRAINED = "none (model-based)"
 
 

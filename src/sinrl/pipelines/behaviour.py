@@ -17,6 +17,7 @@ from typing import Any
 
 from sinrl.eval.evaluate import evaluate
 from sinrl.eval.metrics import encounter_list
+from sinrl.eval.paper import MAIN_SCENARIO
 from sinrl.eval.rollout import Episodes
 from sinrl.sim import SimConfig
 from sinrl.train import load_policy
@@ -46,7 +47,7 @@ def behaviour_figure(runs: Sequence[Any], sim: SimConfig, episodes: int, seed: i
     :data:`POLICIES`; returns the caption, or ``None`` when one of them is missing."""
     chosen = {}
     for algo in POLICIES:
-        mine = [r for r in runs if r.algo == algo and r.train_scenario == "circle_crossing"]
+        mine = [r for r in runs if r.algo == algo and r.train_scenario == MAIN_SCENARIO]
         if not mine:
             return None
         chosen[algo] = min(mine, key=lambda r: r.seed)
@@ -60,5 +61,5 @@ def behaviour_figure(runs: Sequence[Any], sim: SimConfig, episodes: int, seed: i
                f"{int(ep.length[k])} steps", ep, k) for algo, ep in recorded.items()]
     plot_episodes(panels, path, suptitle=f"circle crossing, evaluation episode {k} (seed "
                                          f"{seed}): {rule}")
-    return (f"Evaluation episode {k} of {episodes} on circle_crossing, {rule}; humans coloured "
+    return (f"Evaluation episode {k} of {episodes} on {MAIN_SCENARIO}, {rule}; humans coloured "
             "by their awareness of the robot (dashed: the robot is invisible to them).")

@@ -36,7 +36,7 @@ from tqdm.auto import tqdm
 from sinrl.eval.aggregate import aggregate
 from sinrl.eval.claims import check_claims, claims_markdown
 from sinrl.eval.evaluate import evaluate, evaluate_with_energy
-from sinrl.eval.paper import PAPER_SCENARIOS
+from sinrl.eval.paper import MAIN_SCENARIO, PAPER_SCENARIOS, run_label
 from sinrl.eval.suite import get_suite
 from sinrl.files import make_folder, read_json, write_json, write_text
 from sinrl.outputs import output_folder
@@ -88,8 +88,7 @@ class Run:
 
     @property
     def label(self) -> str:
-        return self.algo if self.train_scenario in ("circle_crossing", UNTRAINED) else (
-            f"{self.algo} ({self.train_scenario.replace('_', ' ')})")
+        return run_label(self.algo, self.train_scenario)
 
 
 def find_runs(root: str | Path, skipped: list[tuple[Path, str]] | None = None) -> list[Run]:
@@ -252,7 +251,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
     write_csv(main, out / "results.csv")
     write_text(out / "results.md", markdown(main) + "\n")
     write_text(out / "results.tex", latex(main) + "\n")
-    caption = human_settings(sim("circle_crossing"), agents=False) + \
+    caption = human_settings(sim(MAIN_SCENARIO), agents=False) + \
         "; the scenarios' crowds: " + ", ".join(
             f"{sc.replace('_', ' ')} {sim(sc).agents} agents" for sc in PAPER_SCENARIOS)
     lines = ["# SINRL report", "", f"Runs under `{root}`: {len(runs)}; {episodes} evaluation "
@@ -273,8 +272,8 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
                        for p in ROBUSTNESS_PRESETS for sc in PAPER_SCENARIOS],
             episodes, seed, cache, "robustness", progress, mapper))
         density = aggregate(_evaluate_grid(
-            detailed, [({"eval_scenario": "circle_crossing", "n_agents": n},
-                        fitted_arena(sim("circle_crossing", n_agents=n))) for n in DENSITIES],
+            detailed, [({"eval_scenario": MAIN_SCENARIO, "n_agents": n},
+                        fitted_arena(sim(MAIN_SCENARIO, n_agents=n))) for n in DENSITIES],
             episodes, seed, cache, "density", progress, mapper))
         write_csv(robust, out / "robustness.csv", extra=("awareness",))
         write_csv(density, out / "density.csv", extra=("n_agents",))
@@ -290,7 +289,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
             conditions = get_suite(name)
             rows = aggregate(_evaluate_grid(
                 detailed, [({"eval_scenario": c.scenario, "condition": c.name},
-                            c.sim(sim("circle_crossing"))) for c in conditions],
+                            c.sim(sim(MAIN_SCENARIO))) for c in conditions],
                 episodes, seed, cache, name, progress, mapper))
             suites[name] = rows
             table = suite_markdown(rows, {c.name: c.label for c in conditions})
@@ -299,13 +298,13 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
             write_text(out / f"{name}.md", table + "\n" + details)
             lines += [f"## {title}", "", f"{what} (`sinrl eval --suite {name}`) for {groups} "
                       "and the references; humans: "
-                      f"{suite_humans(conditions, sim('circle_crossing'))}.", "", table,
+                      f"{suite_humans(conditions, sim(MAIN_SCENARIO))}.", "", table,
                       "", f"Every metric: `{name}.md`.", ""]
     lines += _training_section(runs, out)
     claims = check_claims(main, runs)
     write_json(out / "claims.json", claims)
     lines += ["## The paper's claims, checked", "", claims_markdown(claims), ""]
-    behaviour = _behaviour_section(runs, sim("circle_crossing"), episodes, seed, out)
+    behaviour = _behaviour_section(runs, sim(MAIN_SCENARIO), episodes, seed, out)
     lines += behaviour
     lines += _energy_section(runs, per_run, sim, energy_episodes, seed, out)
     write_json(out / "rows.json", {"main": main, "robustness": robust, "density": density,
@@ -325,7 +324,7 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
 def _robustness_section(robust, density, sim, out: Path, groups: str) -> list[str]:
     write_text(out / "robustness.md", robustness_markdown(robust) + "\n")
     plot_density(density, out / "density.png")
-    radius = {n: fitted_arena(sim("circle_crossing", n_agents=n)).circle_radius
+    radius = {n: fitted_arena(sim(MAIN_SCENARIO, n_agents=n)).circle_radius
               for n in DENSITIES}
     sizes = ", ".join(f"{n} agents: circle radius {r:.1f} m" for n, r in radius.items())
     return ["## Robustness: how much the humans yield", "",
@@ -334,7 +333,7 @@ def _robustness_section(robust, density, sim, out: Path, groups: str) -> list[st
             + "; ".join(f"`{p}`: {resolve_awareness(p).describe()}" for p in ROBUSTNESS_PRESETS)
             + ").", "", robustness_markdown(robust), "",
             "## Density sweep", "",
-            f"circle_crossing under {human_settings(sim('circle_crossing'), agents=False)}; "
+            f"{MAIN_SCENARIO} under {human_settings(sim(MAIN_SCENARIO), agents=False)}; "
             f"{sizes}.", "", "![goal rate vs crowd size](density.png)", ""]
 
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sinrl.eval.paper import run_label
 from sinrl.train.callbacks import read_curve
 from sinrl.viz.figures import pyplot, save_figure
 
@@ -80,8 +81,7 @@ def plot_density(rows: Sequence[Mapping], path: str | Path) -> Path:
             kv[0][0].startswith("none"), kv[0])):
         points = sorted(points, key=lambda r: r["n_agents"])
         x = [r["n_agents"] for r in points]
-        label = algo if train in ("circle_crossing",) or train.startswith("none") else (
-            f"{algo} ({train.replace('_', ' ')})")
+        label = run_label(algo, train)
         style = "--" if train.startswith("none") else "-"
         ax.errorbar(x, [r["goal_mean"] for r in points], yerr=[r["goal_std"] for r in points],
                     ls=style, marker="o", ms=4, capsize=3, label=label)
@@ -113,8 +113,7 @@ def plot_efficiency(rows: Sequence[Mapping], path: str | Path) -> Path:
             if not found:
                 continue
             r = found[0]
-            label = algo if train in ("circle_crossing",) or train.startswith("none") else (
-                f"{algo} ({train.replace('_', ' ')})")
+            label = run_label(algo, train)
             style = {"marker": markers[k % len(markers)], "ms": 6, "capsize": 3,
                      "ls": "none", "mfc": "none" if train.startswith("none") else None}
             axes[i, 0].errorbar(r["dr_mean"], r["goal_mean"], yerr=r["goal_std"],

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from sinrl.eval.paper import PAPER_SCENARIOS
+from sinrl.eval.paper import PAPER_SCENARIOS, run_label
 from sinrl.eval.suite import Condition
 from sinrl.files import write_text
 from sinrl.sim import SCENARIOS, SimConfig
@@ -42,9 +42,7 @@ def suite_details_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str
              "|---|---|" + "---:|" * 9]
     for r in sorted(rows, key=lambda r: (r["train_scenario"].startswith("none"), r["algo"],
                                          list(labels).index(r["condition"]))):
-        label = r["algo"] if r["train_scenario"] in ("", "circle_crossing") or \
-            r["train_scenario"].startswith("none") else \
-            f"{r['algo']} ({r['train_scenario'].replace('_', ' ')})"
+        label = run_label(r["algo"], r["train_scenario"])
         lines.append(
             f"| {label} | {labels[r['condition']]} | {r['goal_mean']:.1f} | "
             f"{r['collision_human_mean']:.1f} | {r['collision_obstacle_mean']:.1f} | "
@@ -214,7 +212,6 @@ def suite_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str],
             spread = f" ± {r['goal_std']:.1f}" if r["seeds"] > 1 else ""
             row.append(f"{r['goal_mean']:.1f}{spread} / {r['collision_mean']:.1f} / "
                        f"{r['timeout_mean']:.1f}")
-        label = algo if train in ("", "circle_crossing") or train.startswith("none") else (
-            f"{algo} ({train.replace('_', ' ')})")
+        label = run_label(algo, train)
         lines.append(f"| {label} | " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"
