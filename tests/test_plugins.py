@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -17,6 +18,7 @@ PLUGIN = textwrap.dedent('''
 
     from numba import njit
 
+    from sinrl.eval.energy import Device
     from sinrl.policies import GoalSeekingPolicy
     from sinrl.sim import Scenario, register_scenario
     from sinrl.sim.motion import MotionModel
@@ -40,6 +42,10 @@ PLUGIN = textwrap.dedent('''
                         lambda spec: GoalSeekingPolicy())
 
 
+    def make_device():
+        return Device("toy_chip", 1e-12, 2e-12, "neuromorphic")
+
+
     def standing(state, config, pref, first, out):
         out[:, first:] = 0.0  # every human stands where it is
 
@@ -58,6 +64,9 @@ ENTRY_POINTS = textwrap.dedent('''
     toy-robot = toy_sinrl_plugin:make_approach
     toy-module = toy_sinrl_plugin
     broken = no_such_module_anywhere:make
+
+    [sinrl.devices]
+    toy_chip = toy_sinrl_plugin:make_device
 ''')
 
 
@@ -116,3 +125,20 @@ def test_import_sinrl_survives_a_broken_plugin(installed, tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "True"
     assert "PluginWarning" in done.stderr and "no_such_module_anywhere" in done.stderr
+
+
+def test_an_installed_device_and_a_user_file_reach_the_energy_estimate(installed, tmp_path):
+    mine = tmp_path / "mine.json"
+    mine.write_text(json.dumps({"devices": {"my_fpga": {"kind": "conventional",
+                                                        "synop": 5e-12, "neuron": 1e-12}}}))
+    model = Path(__file__).parents[1] / "docs" / "results" / "spiking-ppo-sd"
+    done = sinrl(installed, "energy", "--model", str(model), "--scenario", "circle_crossing",
+                 "--episodes", "1", "--out", str(tmp_path / "energy"), "--devices", str(mine),
+                 "--no-progress", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    found = json.loads((tmp_path / "energy" / "energy.json").read_text())["devices"]
+    assert {"loihi", "toy_chip", "my_fpga"} <= set(found)
+    done = sinrl(installed, "energy", "--model", str(model), "--scenario", "circle_crossing",
+                 "--episodes", "1", "--out", str(tmp_path / "again"), "--devices",
+                 str(mine), str(mine), "--no-progress", cwd=tmp_path)
+    assert done.returncode == 2 and "my_fpga are registered already" in done.stderr

@@ -10,6 +10,7 @@ from pathlib import Path
 from safetensors import SafetensorError
 
 from sinrl.configs import MAX_SEED, check_mapping, check_seed
+from sinrl.eval.energy import add_devices_file
 from sinrl.eval.suite import SUITES
 from sinrl.files import read_json
 from sinrl.pipelines import demo, report, reproduce, scripted_demo
@@ -32,6 +33,8 @@ from sinrl.train import get_approach, parse_seeds, trainable, untrained
 from sinrl.train.approaches import export_formats
 from sinrl.train.threads import set_threads, thread_budget
 
+DEVICES_HELP = ("JSON files of more devices for the energy estimate, in devices.json's "
+                "format ({\"devices\": {name: {kind, synop, neuron}}}; docs/extending.md)")
 #: what --force does for the commands that write into an output folder (docs/runs.md)
 FORCE_HELP = ("replace the files another sinrl command wrote in --out (never a file sinrl "
               "did not write)")
@@ -151,7 +154,13 @@ def _eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_devices(files: list[str] | None) -> None:
+    for path in files or ():
+        add_devices_file(path)
+
+
 def _energy(args: argparse.Namespace) -> int:
+    _add_devices(args.devices)
     report = energy_of_model(args.model, sim_config(args, args.scenario), args.episodes,
                              args.seed, args.out, args.n_envs, progress=not args.no_progress,
                              force=args.force)
@@ -183,6 +192,7 @@ def _export(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
+    _add_devices(args.devices)
     path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress,
                   baselines=args.baselines, awareness=args.awareness,
                   robustness=not args.no_robustness, robustness_on=args.robustness_on,
@@ -318,6 +328,7 @@ def build_parser() -> argparse.ArgumentParser:
         "energy", help="energy per inference of a trained policy on every device of "
                    "devices.json (the paper's six, and any added there)"))
     en.add_argument("--force", action="store_true", help=FORCE_HELP)
+    en.add_argument("--devices", nargs="+", metavar="FILE", help=DEVICES_HELP)
     en.set_defaults(func=_energy)
 
     re_ = command("render", help="trajectory figure (PNG/PDF) or animation (GIF/MP4)")
@@ -384,6 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--jobs", type=_positive_int, default=1,
                     help="worker processes evaluating the cells, one thread each (the "
                          "numbers do not depend on it; default 1)")
+    rp.add_argument("--devices", nargs="+", metavar="FILE", help=DEVICES_HELP)
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)
 

@@ -41,11 +41,16 @@ def declare(group: str, kind: type, register: Callable[[object], object]) -> Gro
 def load(group: str | None = None) -> list[str]:
     """Load the entry points of every declared group (or of ``group``) not loaded yet;
     returns the names loaded now. Each failure is a :class:`PluginWarning`."""
-    names = []
-    for name, spec in GROUPS.items():
-        if group is None or name == group:
+    names: list[str] = []
+    done: set[str] = set()
+    while True:  # a plug-in may import a module that declares another group
+        pending = [g for g in GROUPS if g not in done and group in (None, g)]
+        if not pending:
+            return names
+        for name in pending:
+            done.add(name)
+            spec = GROUPS[name]
             names += load_entry_points(name, spec.loaded, spec.kind, spec.register)
-    return names
 
 
 def load_entry_points(group: str, loaded: set[str], kind: type,

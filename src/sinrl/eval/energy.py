@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from functools import cache
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
 from sinrl.configs import check_choice, check_mapping, check_range, check_types, from_mapping
+from sinrl.files import read_json
+from sinrl.plugins import add_entry, declare
+from sinrl.plugins import load as plugin_load
 from sinrl.snn.counting import EventCounts, OpCounts
 
 DEVICE_KINDS = ("conventional", "neuromorphic")
@@ -54,11 +57,37 @@ def read_devices(data: dict) -> dict[str, Device]:
     return out
 
 
-@cache
+#: the device registry: the built-in table of ``devices.json`` (the paper's six, ``cpu_x86 ...
+#: loihi``, first), then the devices of plug-ins (:data:`PLUGIN_GROUP`) and of user files
+#: (:func:`add_devices_file`, ``--devices``)
+DEVICES: dict[str, Device] = {}
+#: the entry-point group of third-party devices (a callable returning a :class:`Device`)
+PLUGIN_GROUP = "sinrl.devices"
+
+
+def register_device(device: Device, replace_entry: bool = False) -> Device:
+    """Add ``device`` to :data:`DEVICES` (``replace_entry`` one of the same name)."""
+    return add_entry(DEVICES, device, Device, "device", replace_entry)
+
+
 def devices() -> dict[str, Device]:
-    """The devices of ``devices.json`` in order: the paper's six (``cpu_x86 ... loihi``) first."""
-    data = json.loads(resources.files("sinrl.eval").joinpath("devices.json").read_text())
-    return read_devices(data)
+    """Every registered device, in order (the plug-ins' loaded on first use)."""
+    plugin_load(PLUGIN_GROUP)
+    return DEVICES
+
+
+def add_devices_file(path: str | Path) -> list[str]:
+    """Register the devices of a user's JSON file (``devices.json``'s format); returns their
+    names. A name already registered, a missing or unknown field, a bad value or an
+    unreadable file is a ``ValueError`` naming it."""
+    found = read_devices(read_json(path))
+    taken = [name for name in found if name in devices()]
+    if taken:
+        raise ValueError(f"{path}: device(s) {', '.join(taken)} are registered already; "
+                         "give a device of your own another name")
+    for device in found.values():
+        register_device(device)
+    return list(found)
 
 
 def energy_joules(synops_neuromorphic: np.ndarray, synops_conventional: np.ndarray,
@@ -108,3 +137,9 @@ def energy_of_counts(counts: OpCounts, inferences: int) -> dict:
               if counts.synops_neuromorphic is not None or dev.kind == "conventional"}
     return {"devices": energy_report(counts, chosen), "layers": counts.layers,
             "inferences": int(inferences), "kind": counts.kind}
+
+
+for _device in read_devices(json.loads(
+        resources.files("sinrl.eval").joinpath("devices.json").read_text())).values():
+    register_device(_device)
+declare(PLUGIN_GROUP, Device, register_device)
