@@ -15,7 +15,8 @@ import json
 from pathlib import Path
 
 from sinrl.eval.evaluate import evaluate
-from sinrl.sim import AWARENESS_PRESETS, SCENARIOS, AwarenessMix, SimConfig
+from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
+from sinrl.sim import AWARENESS_PRESETS, AwarenessMix, SimConfig
 from sinrl.train import load_policy
 
 #: candidate mixes beside the presets: (blind probability, low, high)

@@ -90,6 +90,56 @@ def table(folder: Path) -> list[str]:
     return lines
 
 
+def headline(folder: Path, paper: dict) -> list[str]:
+    """The README's headline: per approach, its circle-crossing seeds' mean goal rate, path
+    efficiency and time to goal, and the goal rate on ``random`` (a scenario it never trained
+    on), beside the paper's numbers (``paper``: ``paper_results.json``) and the blind
+    goal-seeker and the ORCA robot under the same humans."""
+    rows: dict[str, list[tuple[dict, dict]]] = {}
+    humans = set()
+    for run in sorted(folder.glob("*/circle_crossing/seed_*")):
+        ev = run / "eval"
+        if not (ev / "suite.json").exists():
+            continue
+        mixed, _, sim_m, _ = _circle_crossing(ev)
+        humans.add(human_settings(sim_m))
+        suite = json.loads((ev / "suite.json").read_text())
+        own = next(v for k, v in suite.items() if k not in ("goal-seeker", "orca"))
+        rows.setdefault(run.parent.parent.name, []).append((mixed, own["random"]))
+        reference = suite
+    if len(humans) != 1:
+        raise SystemExit(f"{folder}: evaluations under different humans: {sorted(humans)}")
+    lines = [f"Humans: {humans.pop()}; 200 circle-crossing episodes per seed, 100 on "
+             "`random` (deterministic, evaluation seed 0); mean ± std over seeds.", "",
+             "| approach | seeds | circle crossing: goal % | DR (successes) | time to goal (s) "
+             "| random (unseen): goal % | paper: circle crossing / random goal % |",
+             "|---|---:|---:|---:|---:|---:|---|"]
+
+    def spread(values: list[float], digits: int = 1) -> str:
+        tail = f" ± {np.std(values):.{digits}f}" if len(values) > 1 else ""
+        return f"{np.mean(values):.{digits}f}{tail}"
+
+    for algo in ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo", "sarl"):
+        if algo not in rows:
+            continue
+        cc, rnd = zip(*rows[algo], strict=True)
+        ours = paper["circle_crossing"].get(algo)
+        theirs = f"{ours['circle_crossing'][0]:.2f} / {ours['random'][0]:.2f}" if ours else ""
+        lines.append(f"| {algo} | {len(cc)} | {spread([m['goal_rate'] for m in cc])} | "
+                     f"{spread([m['dr_success_mean'] for m in cc], 2)} | "
+                     f"{spread([m['time_to_goal_s'] for m in cc])} | "
+                     f"{spread([m['goal_rate'] for m in rnd])} | {theirs} |")
+    for name in ("goal-seeker", "orca"):
+        ev = REFERENCES / name / "eval"
+        if not (ev / "cc_mixed.json").exists():
+            continue
+        mixed, _, sim_m, _ = _circle_crossing(ev)
+        lines.append(f"| {name} (reference) | | {mixed['goal_rate']:.1f} | "
+                     f"{mixed['dr_success_mean']:.2f} | {mixed['time_to_goal_s']:.1f} | "
+                     f"{reference[name]['random']['goal_rate']:.1f} | |")
+    return lines
+
+
 if __name__ == "__main__":
     for arg in sys.argv[1:]:
         print(f"{arg}:\n")

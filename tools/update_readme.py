@@ -1,4 +1,5 @@
-"""Regenerate the README's generated sections from files the code wrote.
+"""Regenerate the generated sections of the README and the docs from files the code wrote
+(:data:`TARGETS` says which section lives in which file).
 
 Each section lives between ``<!-- NAME:start -->`` and ``<!-- NAME:end -->``; its content is
 made here from a result file, never typed in:
@@ -11,12 +12,14 @@ made here from a result file, never typed in:
   ``runs/grid`` and ``sinrl report``) next to the paper's numbers; each approach's best seed
   is kept under ``docs/results/``.
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
+* ``headline``: the README's table of the paper-reward grid's circle-crossing seeds
+  (``docs/grid``, ``tools/grid_table.headline``) beside the paper's numbers.
 * ``bench_versions``, ``bench_contention`` (in ``docs/threads.md``):
   ``benchmarks/results/bench_versions.json`` and ``bench_contention.json`` (``make bench``).
-* ``grid``: ``docs/grid`` (``tools/grid_table.py``), in the README and in
+* ``grid``: ``docs/grid`` (``tools/grid_table.py``), in ``docs/results.md`` and in
   ``docs/generalization.md``.
 * ``calibration``: ``docs/awareness_calibration.json`` (``tools/calibrate_awareness.py``),
-  in the README and in ``docs/awareness.md``.
+  in ``docs/awareness.md``.
 
     python tools/update_readme.py
 """
@@ -136,7 +139,8 @@ def write_reference(model: Path, episodes: int = 8, seed: int = 0) -> None:
     (``mixed`` humans), which ``tests/test_saved_models.py`` checks it still reaches."""
     from sinrl import load_policy
     from sinrl.eval.evaluate import evaluate
-    from sinrl.sim import SCENARIOS, SimConfig
+    from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
+    from sinrl.sim import SimConfig
 
     policy = load_policy(model)
     cells = {}
@@ -209,7 +213,7 @@ def report_results() -> str | None:
     root = ROOT / "runs/grid_report"
     if not (root / "results.md").exists():
         return None
-    from sinrl.sim import SCENARIOS
+    from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
 
     figures = {}
     energy = {f"energy_spiking-ppo-sd_{sc}.png": sc.replace("_", " ") for sc in SCENARIOS}
@@ -350,33 +354,46 @@ def replace(text: str, name: str, body: str) -> str:
     return pattern.sub(lambda m: f"{m.group(1)}\n{body}\n{m.group(2)}", text)
 
 
+def headline() -> str | None:
+    """The README's headline: the paper-reward grid's circle-crossing seeds beside the
+    paper's numbers and the references (``tools/grid_table.py``)."""
+    folder = ROOT / "docs/grid"
+    if not any(folder.glob("*/circle_crossing/seed_*/eval/suite.json")):
+        return None
+    from grid_table import headline as make
+
+    paper = json.loads((ROOT / "src/sinrl/eval/paper_results.json").read_text())
+    return "\n".join(make(folder, paper)).strip()
+
+
+def in_docs(body: str | None) -> str | None:
+    """A section made for the README, with its links made relative to ``docs/``."""
+    return None if body is None else body.replace("](docs/", "](").replace("(docs/", "(")
+
+
+#: file -> section name -> maker: where each generated section lives
+TARGETS = {
+    "README.md": {"demo": demo, "headline": headline},
+    "docs/results.md": {"grid": grid, "report_results": lambda: in_docs(report_results())},
+    "docs/benchmarks.md": {"bench_sim": bench_sim, "bench_snn": bench_snn,
+                           "bench_train": bench_train, "bench_baselines": bench_baselines,
+                           "bench_learn": bench_learn},
+    "docs/generalization.md": {"grid": grid},
+    "docs/awareness.md": {"calibration": calibration},
+    "docs/threads.md": {"bench_versions": bench_versions,
+                        "bench_contention": bench_contention},
+}
+
+
 def main() -> None:
-    readme = ROOT / "README.md"
-    text = readme.read_text()
-    table = calibration()
-    if table is not None:
-        doc = ROOT / "docs/awareness.md"
-        doc.write_text(replace(doc.read_text(), "calibration", table))
-    grid_table = grid()
-    if grid_table is not None:  # the same table opens docs/generalization.md's measurements
-        doc = ROOT / "docs/generalization.md"
-        doc.write_text(replace(doc.read_text(), "grid", grid_table))
-    threads = ROOT / "docs/threads.md"
-    for name, make in (("bench_versions", bench_versions),
-                       ("bench_contention", bench_contention)):
-        body = make()
-        if body is not None:
-            threads.write_text(replace(threads.read_text(), name, body))
-    makers = {"calibration": calibration, "bench_sim": bench_sim, "bench_snn": bench_snn,
-              "bench_train": bench_train, "bench_baselines": bench_baselines,
-              "bench_learn": bench_learn,
-              "report_results": report_results, "grid": lambda: grid_table,
-              "demo": demo}
-    for name, make in makers.items():
-        body = make()
-        if body is not None:
-            text = replace(text, name, body)
-    readme.write_text(text)
+    for name, makers in TARGETS.items():
+        path = ROOT / name
+        text = path.read_text()
+        for section, make in makers.items():
+            body = make()
+            if body is not None:
+                text = replace(text, section, body)
+        path.write_text(text)
     if (ROOT / "docs/grid").is_dir():  # every kept run, from its own files
         from list_runs import main as list_runs
 
