@@ -35,7 +35,7 @@ def returns(policy, sim: SimConfig, episodes: int, gamma: float = 0.99,
     env.episode_seeds = lambda envs: [seeds.episode_seed(0, next(started)) for _ in envs]
     obs = env.reset()
     total, disc, t = np.zeros(16), np.zeros(16), np.zeros(16, int)
-    done_returns, outcomes, ratios = [], [], []
+    done_returns, outcomes, ratios, lengths = [], [], [], []
     while len(done_returns) < episodes:
         obs, reward, done, infos = env.step(act(policy, env, obs))
         total += reward
@@ -45,11 +45,13 @@ def returns(policy, sim: SimConfig, episodes: int, gamma: float = 0.99,
             done_returns.append((total[e], disc[e]))
             outcomes.append(infos[e]["event"])
             ratios.append(infos[e]["episode_metrics"]["distance_ratio"])
+            lengths.append(int(t[e]))
             total[e] = disc[e] = t[e] = 0
     r = np.array(done_returns[:episodes])
     return {"return": float(r[:, 0].mean()), "discounted": float(r[:, 1].mean()),
             "goal_rate": 100 * float(np.mean([o == "goal" for o in outcomes[:episodes]])),
-            "dr_mean": float(np.mean(ratios[:episodes]))}
+            "dr_mean": float(np.mean(ratios[:episodes])),
+            "steps": float(np.mean(lengths[:episodes]))}
 
 
 def main() -> None:

@@ -1,4 +1,4 @@
-"""tools/curve_windows.py: training curves averaged over the window before each mark."""
+"""tools/research/curve_windows.py: training curves averaged over the window before each mark."""
 
 import csv
 import importlib.util
@@ -9,7 +9,7 @@ import pytest
 from sinrl.train.callbacks import CURVE_FIELDS
 
 _SPEC = importlib.util.spec_from_file_location(
-    "curve_windows", Path(__file__).parents[2] / "tools" / "curve_windows.py")
+    "curve_windows", Path(__file__).parents[3] / "tools" / "research" / "curve_windows.py")
 curve_windows = importlib.util.module_from_spec(_SPEC)
 _SPEC.loader.exec_module(curve_windows)
 
