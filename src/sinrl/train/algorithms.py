@@ -1,16 +1,9 @@
 """The algorithm registry: name -> policy class, policy arguments and PPO hyperparameters.
 
-Defaults are the paper's (Table "PPO Hyperparameters"); PD where the paper is silent:
-16 envs, GAE lambda 0.95, entropy 0, state-independent log-std. Initial policy (PD): the
-action layer starts at zero weights with bias ``(1, 0)`` (drive at ``v_pref``, no turn) and
-log-std ``(-1, -3)`` (std 0.37 on the speed, 0.05 on the turn): heading noise integrates
-through the unicycle, and with a larger one the first policies never reach the 0.3 m goal
-zone and PPO settles on standing aside from the crowd. Then the policy imitates 1,000
-episodes of the cautious ORCA robot (:mod:`sinrl.train.imitation`): among humans that do not
-always yield, PPO from the straight-driving policy alone never learns to avoid them. SI-PPO
-uses the SD hyperparameters with an LSTM of 128 units and tanh MLPs of 128-128. The spiking
-approaches train with ``snn_config.fixed_point`` (SD's biases on Lava's fixed-point grid:
-their netx export runs exactly in Lava, ``docs/deploy.md``).
+Defaults are the paper's (Table "PPO Hyperparameters"); where it is silent, and the initial
+policy every PPO approach starts from (an action bias toward the goal, a small log-std, then
+imitation of the cautious ORCA robot), the choices and their measurements are in
+``docs/design.md`` (The approaches) and ``docs/training.md``.
 """
 
 from __future__ import annotations
@@ -24,24 +17,14 @@ from sinrl.configs import check_choice, check_keys, check_range, check_types, de
 from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
 from sinrl.snn.config import SNNConfig
 
-#: the training distribution of the PPO approaches (PD, ``docs/generalization.md``): half of
-#: the episodes are the scenario's own, the other half vary what the generalization suite
-#: probes: any share of the crowd (none included), the initial heading turned by up to 180
-#: degrees, humans at 0.5-1.3 m/s, each human standing still with probability 0.2, and a
-#: quarter of them the robot alone (without it, 4M steps of PPO lost the empty room with the
-#: goal behind on two of five seeds)
+#: the training distribution of the PPO approaches: half the episodes the scenario's own, half
+#: varied as the generalization suite probes (``docs/generalization.md``)
 NAVIGATION = {"share": 0.5, "crowd": [0.0, 1.0], "heading": [0.0, 3.141592653589793],
               "human_speed": [0.5, 1.3], "standing": 0.2, "alone": 0.25}
 
-#: Spiking-PPO-CUBA's network (PD, ``docs/training.md``, "The CUBA network that PPO
-#: improves"): graded spikes (the actor's gradient reaches the SFE), thresholds of 1/16,
-#: decays of 1 in every layer (no current or voltage carried from one human's bin to the
-#: next: with the paper's decays the goal's signal, repeated in every bin, grows with the
-#: crowd, and the policy cannot turn toward its goal among humans), and a surrogate with the
-#: slope of the graded forward ``v H(v - theta)``: 1 above the threshold (``scale_grad`` 10,
-#: as lava-dl scales it by 0.1) and falling within one threshold below it (``tau_grad``
-#: 0.01, as lava-dl widens it by 100 theta); with lava-dl's surrogate a silent unit passes
-#: nearly as much gradient as a firing one and PPO made the policy worse
+#: Spiking-PPO-CUBA's network: graded spikes, thresholds of 1/16, decays of 1 and a surrogate
+#: with the graded forward's slope (why: ``docs/training.md``, "The CUBA network that PPO
+#: improves")
 CUBA_LAYER = {"threshold": 1 / 16, "tau_grad": 0.01, "scale_grad": 10.0, "current_decay": 1.0,
               "voltage_decay": 1.0}
 CUBA_SNN = {"neuron": "cuba", "fixed_point": True, "graded_spike": True,
