@@ -20,8 +20,11 @@ from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS
 
 COLUMNS = ("goal", "collision", "timeout", "pv", "dr")
+#: the efficiency beside the distance ratio in every markdown table (means over seeds, of
+#: the successful episodes): the paper's LaTeX layout keeps :data:`COLUMNS`
+EFFICIENCY = {"time": "time_to_goal_s", "path": "path_length_success"}
 HEADERS = {"goal": "Goal (%)", "collision": "Col. (%)", "timeout": "TO (%)", "pv": "PV",
-           "dr": "DR"}
+           "dr": "DR", "time": "time to goal (s)", "path": "path (m)"}
 
 
 def human_settings(sim: SimConfig, agents: bool = True) -> str:
@@ -68,6 +71,9 @@ def suite_humans(conditions: Sequence[Condition], base: SimConfig) -> str:
 
 def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
     pm = r" $\pm$ " if latex else " ± "
+    if key in EFFICIENCY:
+        value = entry.get(EFFICIENCY[key], float("nan"))
+        return "–" if value != value else f"{value:.1f}"  # NaN: no success to measure
     mean, std = entry[f"{key}_mean"], entry[f"{key}_std"]
     if key == "pv":
         return f"{mean:.0f}" + (f"{pm}{std:.0f}" if entry["seeds"] > 1 else "")
@@ -106,7 +112,7 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path,
     """One line per row; ``extra``: the columns that tell the row's cell apart beside the
     scenarios (``awareness``, ``n_agents``)."""
     fields = ["train_scenario", "algo", "eval_scenario", *extra, "seeds", "episodes"] + [
-        f"{k}_{s}" for k in COLUMNS for s in ("mean", "std")]
+        f"{k}_{s}" for k in COLUMNS for s in ("mean", "std")] + list(EFFICIENCY.values())
     buffer = io.StringIO()
     w = csv.DictWriter(buffer, fieldnames=fields, extrasaction="ignore")
     w.writeheader()
@@ -116,15 +122,16 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path,
 
 def markdown(rows: Sequence[dict[str, Any]]) -> str:
     keys, evals = _grid(rows)
+    columns = (*COLUMNS, *EFFICIENCY)
     head = ["training scenario", "approach", "seeds"] + [
-        f"{ev.replace('_', ' ')}: {HEADERS[c]}" for ev in evals for c in COLUMNS]
+        f"{ev.replace('_', ' ')}: {HEADERS[c]}" for ev in evals for c in columns]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for train, algo in keys:
         seeds = {r["seeds"] for r in rows if (r["train_scenario"], r["algo"]) == (train, algo)}
         cells = [train.replace("_", " "), algo, "/".join(str(n) for n in sorted(seeds))]
         for ev in evals:
             r = _lookup(rows, train, algo, ev)
-            cells += [_cell(r, c) if r else "–" for c in COLUMNS]
+            cells += [_cell(r, c) if r else "–" for c in columns]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
