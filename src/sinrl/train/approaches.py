@@ -296,7 +296,7 @@ def _build_sarl(spec: dict[str, Any]) -> SarlPolicy:
 for _algo in ALGORITHMS.values():
     register(Approach(
         _algo.name, _algo.summary, "observation", runner.build_ppo_policy,
-        sections=("ppo", "policy", "imitation", "curriculum", "mix"),
+        sections=("ppo", "policy", "imitation", "curriculum", "mix", "constraint"),
         configure=runner.ppo_sections(_algo), train=runner.train_ppo,
         module=lambda policy: policy, count_ops=spiking_ops if _algo.spiking else dense_ops,
         exporters={"netx": export_netx, "nir": export_nir} if _algo.spiking else {},

@@ -34,6 +34,7 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
 from sinrl.files import read_json, write_json
+from sinrl.train.constraint import ConstraintConfig
 from sinrl.train.runs import starts
 
 KEEP = 3
@@ -82,7 +83,8 @@ ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("sim", "orca", "time_horizon_obst"), 5.0), (("sim", "sfm", "wall_strength"), 10.0),
     (("sim", "sfm", "wall_range"), 0.2), (("sim", "react_distance"), 1.5),
     (("obs", "max_obstacles"), 0), (("reward", "time"), 0.0),
-    (("reward", "proxemic_entry"), 0.0), (("mix",), {"parts": []}))
+    (("reward", "proxemic_entry"), 0.0), (("mix",), {"parts": []}),
+    (("constraint",), ConstraintConfig().to_dict()))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:

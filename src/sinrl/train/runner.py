@@ -51,6 +51,7 @@ from sinrl.train.algorithms import (
     with_overrides,
 )
 from sinrl.train.callbacks import CurveCallback, Report
+from sinrl.train.constraint import ConstraintCallback, ConstraintConfig
 from sinrl.train.curriculum import CurriculumCallback, CurriculumConfig
 from sinrl.train.imitation import FOLDER as IMITATION_FOLDER
 from sinrl.train.imitation import ImitationConfig, imitate
@@ -187,6 +188,9 @@ def learn(model: SinrlPPO, config: dict[str, Any], out: str | Path, remaining: i
     if curriculum.fraction > 0.0:
         callbacks.append(CurriculumCallback(curriculum, SimConfig.from_dict(config["sim"]),
                                             config["steps"]))
+    constraint = ConstraintConfig.from_dict(config.get("constraint", {}))
+    if constraint.active:
+        callbacks.append(ConstraintCallback(constraint, config["reward"][constraint.term], out))
     model.learn(remaining, callback=CallbackList(callbacks),
                 reset_num_timesteps=model.num_timesteps == 0, tb_log_name="ppo")
 
@@ -205,7 +209,8 @@ def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
 
 def ppo_sections(algo: Algorithm):
     """The ``configure`` of a PPO approach's registry entry: its ``ppo``, ``policy``,
-    ``imitation``, ``curriculum`` and ``mix`` sections, defaults filled in and validated."""
+    ``imitation``, ``curriculum``, ``mix`` and ``constraint`` sections, defaults filled in
+    and validated."""
 
     def configure(section, n_envs: int | None) -> dict[str, Any]:
         ppo_values = section("ppo")
@@ -223,7 +228,8 @@ def ppo_sections(algo: Algorithm):
         return {"ppo": asdict(ppo), "policy": policy,
                 "imitation": ImitationConfig.from_dict(
                     section("imitation", algo.imitation)).to_dict(),
-                "curriculum": curriculum.to_dict(), "mix": mix.to_dict()}
+                "curriculum": curriculum.to_dict(), "mix": mix.to_dict(),
+                "constraint": ConstraintConfig.from_dict(section("constraint")).to_dict()}
 
     return configure
 
