@@ -155,6 +155,8 @@ def rehash(run):
     (lambda s: s.update(obs_config=[9]), "needs obs_config, an object"),
     (lambda s: s.update(obs_config={"max_humans": 9.5}), "obs.max_humans must be an integer"),
     (lambda s: s.update(policy={"snn_config": {"neurons": "sd"}}), "unknown snn_config"),
+    (lambda s: s.update(observation_layout="sinrl-obs-v0"), "observation layout 'sinrl-obs-v0'"),
+    (lambda s: s.update(sarl={}), "unknown key\\(s\\) 'sarl' for spiking-ppo-sd"),
 ])
 def test_malformed_policy_json_is_one_clear_error(trained, tmp_path, change, message):
     import shutil

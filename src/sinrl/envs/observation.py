@@ -52,6 +52,10 @@ from sinrl.sim.state import CrowdState
 ROBOT_FEATURES = 6
 FRAME_FEATURES = 5
 CLIP = 4.0 - 1.0 / 32.0
+#: the name of this layout (the features above, their order and scaling), saved in every
+#: observation policy's ``policy.json``: a change of layout gets a new name, and a policy
+#: saved under another one is refused instead of acting on features it never saw
+LAYOUT = "sinrl-obs-v1"
 
 
 FRAMES = ("robot", "world")

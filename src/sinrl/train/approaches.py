@@ -25,7 +25,7 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file
 
 from sinrl.configs import check_choice, check_mapping, check_seed
-from sinrl.envs.observation import ObservationConfig
+from sinrl.envs.observation import LAYOUT, ObservationConfig
 from sinrl.envs.reward import RewardConfig, reward_preset
 from sinrl.export import export_netx, export_nir
 from sinrl.plugins import declare
@@ -72,6 +72,8 @@ class Approach:
         exporters: ``format -> (policy, path, force) -> path``: the files ``sinrl export
             --format`` writes of it (:mod:`sinrl.export`); an exporter refuses a policy it
             cannot write with its reason.
+        spec_keys: its own keys of ``policy.json`` beside the common ones
+            (:data:`sinrl.train.io.SPEC_KEYS`); a saved policy with any other key is refused.
         training_sim: defaults of the ``sim`` section of its training runs, under the
             user's (the training distribution, e.g. a ``variation``; evaluation never
             sees them).
@@ -88,6 +90,7 @@ class Approach:
     count_ops: Callable[[Any, np.ndarray], OpCounts] | None = None
     exporters: Mapping[str, Callable[[Any, Path, bool], Path]] = field(default_factory=dict)
     training_sim: Mapping[str, Any] = field(default_factory=dict)
+    spec_keys: tuple[str, ...] = ()
 
     @property
     def trainable(self) -> bool:
@@ -233,11 +236,16 @@ def load_policy(directory: str | Path) -> Any:
                                     "missing (train one with 'sinrl train')")
         if not path.is_file():
             raise ValueError(f"{path} is not a file (a folder of that name?)")
-    spec = read_spec(spec_path, trainable())
+    spec = read_spec(spec_path, {n: APPROACHES[n].spec_keys for n in trainable()})
     approach = APPROACHES[spec["algo"]]
     if approach.acts_on == "observation" and "obs_config" not in spec:
         raise ValueError(f"{spec_path} needs obs_config, an object of observation settings "
                          f"(approach {approach.name} acts on observations)")
+    layout = spec.get("observation_layout", LAYOUT)  # saved before layouts had names: v1
+    if approach.acts_on == "observation" and layout != LAYOUT:
+        raise ValueError(f"{spec_path} was trained on observation layout {layout!r}; this "
+                         f"version builds {LAYOUT!r} (retrain it, or load it with the sinrl "
+                         "that saved it)")
     if spec["sha256"] != sha256_of(weights):
         raise ValueError(f"{weights} does not match the hash in {SPEC}: the file is corrupt "
                          "or was replaced")
@@ -300,11 +308,13 @@ for _algo in ALGORITHMS.values():
         configure=runner.ppo_sections(_algo), train=runner.train_ppo,
         module=lambda policy: policy, count_ops=spiking_ops if _algo.spiking else dense_ops,
         exporters={"netx": export_netx, "nir": export_nir} if _algo.spiking else {},
-        training_sim={"variation": NAVIGATION}))
+        training_sim={"variation": NAVIGATION}, spec_keys=("ppo", "policy")))
 register(Approach("sarl", "SARL: attention value network, ORCA imitation, one-step lookahead",
                   "state", _build_sarl, sections=("sarl", "sarl_train"),
                   configure=_sarl_sections, train=sarl.train_sarl,
-                  module=lambda policy: policy.network))
+                  module=lambda policy: policy.network,
+                  spec_keys=("sarl", "sarl_train", "reward", "il_losses", "selected_step",
+                             "validation")))
 for _model in ROBOT_MODELS:
     register(Approach(_model, f"the {_model.upper()} robot (model-based, reads the "
                       "simulator state; no training)", "state",

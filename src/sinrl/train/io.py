@@ -7,6 +7,7 @@ is its approach's business: :func:`sinrl.train.approaches.load_policy`.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -19,17 +20,17 @@ FORMAT = "sinrl-policy-v1"
 WEIGHTS, SPEC = "model.safetensors", "policy.json"
 
 
-#: every key a ``policy.json`` may hold (the PPO approaches' and SARL's)
+#: the keys every approach's ``policy.json`` may hold; an approach's own come from its
+#: registry entry (``Approach.spec_keys``)
 SPEC_KEYS = frozenset({
-    "format", "sha256", "algo", "obs_config", "ppo", "policy", "trained_on", "seed",
-    "timesteps", "human_model", "sarl", "sarl_train", "reward", "il_losses", "selected_step",
-    "validation", "safety_space", "responsibility"})
+    "format", "sha256", "algo", "obs_config", "observation_layout", "trained_on", "seed",
+    "timesteps", "human_model"})
 
 
-def read_spec(path: Path, known: tuple[str, ...]) -> dict[str, Any]:
+def read_spec(path: Path, known: Mapping[str, Iterable[str]]) -> dict[str, Any]:
     """A ``policy.json``, checked: a JSON object of this format with the weights' SHA-256,
-    an ``algo`` among ``known`` and an ``obs_config`` object where it has one; else a
-    ``ValueError`` naming the file."""
+    an ``algo`` among ``known`` (approach -> its own keys beside :data:`SPEC_KEYS`) and an
+    ``obs_config`` object where it has one; else a ``ValueError`` naming the file."""
     spec = read_json(path)
     if not isinstance(spec, dict):
         raise ValueError(f"{path} must hold a JSON object, got {type(spec).__name__}")
@@ -40,10 +41,11 @@ def read_spec(path: Path, known: tuple[str, ...]) -> dict[str, Any]:
                          "(save it with sinrl.save_policy)")
     if spec.get("algo") not in known:
         raise ValueError(f"{path} has algo {spec.get('algo')!r}; valid: {', '.join(known)}")
-    unknown = sorted(set(spec) - SPEC_KEYS)
+    valid = SPEC_KEYS | set(known[spec["algo"]])
+    unknown = sorted(set(spec) - valid)
     if unknown:
-        raise ValueError(f"{path} has unknown key(s) {', '.join(map(repr, unknown))}; valid: "
-                         f"{', '.join(sorted(SPEC_KEYS))}")
+        raise ValueError(f"{path} has unknown key(s) {', '.join(map(repr, unknown))} for "
+                         f"{spec['algo']}; valid: {', '.join(sorted(valid))}")
     if not isinstance(spec.get("obs_config", {}), dict):
         raise ValueError(f"{path} needs obs_config, an object of observation settings, got "
                          f"{spec.get('obs_config')!r}")

@@ -38,6 +38,7 @@ from stable_baselines3.common.vec_env import VecMonitor
 from sinrl import seeds
 from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
 from sinrl.envs.mixture import MixConfig, make_training_env
+from sinrl.envs.observation import LAYOUT
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
 from sinrl.files import write_json
 from sinrl.sim import SimConfig
@@ -200,6 +201,7 @@ def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
     out = Path(out)
     save_state(model, config, out)
     save_policy(model.policy, out, {"algo": config["algo"], "obs_config": config["obs"],
+                                    "observation_layout": LAYOUT,
                                     "ppo": config["ppo"], "policy": config["policy"],
                                     "trained_on": config["scenario"], "seed": config["seed"],
                                     "timesteps": int(model.num_timesteps),
