@@ -78,3 +78,25 @@ def test_dagger_rounds_are_recorded(tmp_path):
     # the datasets and fit checkpoints go once the PPO checkpoint that follows is written
     assert not (tmp_path / "a/imitation").exists()
     assert checkpoints.checkpoints(tmp_path / "a/checkpoints")
+
+
+def test_the_teacher_drives_every_part_of_a_training_mix():
+    from sinrl.envs import ObservationConfig, RewardConfig
+    from sinrl.envs.mixture import MixConfig, MixPart, make_training_env
+    from sinrl.policies import ModelBasedPolicy
+    from sinrl.sim import SimConfig
+    from sinrl.train.imitation import mixed_rollouts
+
+    mix = MixConfig((MixPart(0.25, {"scenario": "room"}),))
+    env = make_training_env(SimConfig(), 4, 0, ObservationConfig(max_obstacles=2),
+                            RewardConfig(), mix)
+    seen = []
+
+    def record(part, obs):
+        seen.append(part.core.sim_config.scenario)
+        return obs
+
+    obs, actions, returns = mixed_rollouts(env, ModelBasedPolicy("orca"), 8, 0.99, record)
+    assert {"circle_crossing", "room"} <= set(seen)  # 6 episodes in the open, 2 in the room
+    assert len(obs) == len(actions) == len(returns)
+    assert obs.shape[1] == env.observation_space.shape[0]

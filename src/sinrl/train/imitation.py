@@ -121,6 +121,25 @@ def teacher_rollouts(env: CrowdNavVecEnv, teacher: ModelBasedPolicy, n_episodes:
             np.concatenate([k[2] for k in kept]).astype(np.float32))
 
 
+def mixed_rollouts(env: Any, teacher: ModelBasedPolicy, n_episodes: int, gamma: float,
+                   record: Callable[[CrowdNavVecEnv, np.ndarray], np.ndarray],
+                   progress: bool = False, desc: str = "teacher episodes",
+                   driver: Callable[[np.ndarray], np.ndarray] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`teacher_rollouts` on ``env``, or on each part of a training mix
+    (:class:`~sinrl.envs.mixture.MixtureVecEnv`) with the episodes shared as its
+    environments are (at least one each), the parts' rows one after the other."""
+    parts = getattr(env, "parts", None)
+    if parts is None:
+        return teacher_rollouts(env, teacher, n_episodes, gamma, record, progress, desc, driver)
+    total = sum(p.num_envs for p in parts)
+    found = [teacher_rollouts(part, teacher, max(1, round(n_episodes * part.num_envs / total)),
+                              gamma, record, progress,
+                              f"{desc}: {part.core.sim_config.scenario}", driver)
+             for part in parts]
+    return tuple(np.concatenate(columns) for columns in zip(*found, strict=True))
+
+
 def latents(policy, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """An SB3 policy's ``(latent_pi, latent_vf)``; the spiking policies' own fast path
     (``SpikingActorCriticPolicy.latents``) where they have one."""
@@ -201,14 +220,14 @@ def imitate(policy, env: CrowdNavVecEnv, config: ImitationConfig, gamma: float, 
         with frozen_weights(policy), torch.no_grad():
             return policy.predict(obs, deterministic=True)[0]
 
-    data = [_dataset(folder / "dataset.npz", lambda: teacher_rollouts(
+    data = [_dataset(folder / "dataset.npz", lambda: mixed_rollouts(
         env, teacher, config.episodes, gamma, lambda _env, o: o, progress,
         "teacher episodes"))]
     history = fit_policy(policy, *data[0], config, seed, progress, saved=folder / "fit",
                          run_config=run_config)
     rows = [{"round": 0, **h} for h in history]
     for k in range(1, config.dagger_rounds + 1):
-        data.append(_dataset(folder / f"dagger_{k}.npz", lambda k=k: teacher_rollouts(
+        data.append(_dataset(folder / f"dagger_{k}.npz", lambda k=k: mixed_rollouts(
             env, teacher, config.dagger_episodes, gamma, lambda _env, o: o, progress,
             f"DAgger round {k}", driver=student)))
         merged = [np.concatenate(parts) for parts in zip(*data, strict=True)]

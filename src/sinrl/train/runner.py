@@ -36,7 +36,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecMonitor
 
 from sinrl import seeds
-from sinrl.envs import ObservationConfig, RewardConfig, make_vec_env
+from sinrl.envs import ObservationConfig, RewardConfig
 from sinrl.envs.mixture import MixConfig, make_training_env
 from sinrl.envs.observation import LAYOUT
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
@@ -134,9 +134,8 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
         write_json(out / "config.json", config)
     imitation = ImitationConfig.from_dict(config.get("imitation", {}))
     if imitation.episodes > 0:
-        teacher_env = make_vec_env(
-            sim.scenario, ppo.n_envs, seed=seeds.imitation_seed(config["seed"]),
-            sim_config=sim, obs_config=obs, reward_config=reward)
+        teacher_env = make_training_env(sim, ppo.n_envs, seeds.imitation_seed(config["seed"]),
+                                        obs, reward, mix)  # the teacher drives every part
         with torch_threads(batch_threads()):
             imitate(model.policy, teacher_env, imitation, ppo.gamma, config["seed"], out,
                     progress, run_config=config)
