@@ -5,6 +5,8 @@ runs through the simulator, Gymnasium, the CLI's eval and the energy estimate.""
 import importlib.metadata
 import json
 import math
+import re
+import textwrap
 
 import gymnasium as gym
 import numpy as np
@@ -140,3 +142,38 @@ def test_a_device_is_one_entry_of_the_devices_data(monkeypatch):
     del data["devices"][name]["synop"]
     with pytest.raises(ValueError, match=f"devices.{name}.*synop"):
         energy.read_devices(data)
+
+
+def test_the_recipes_of_docs_extending_run_verbatim(tmp_path, monkeypatch, capsys):
+    """Every ``python`` block of docs/extending.md, in order, in one namespace, then the
+    approach, the scenario, the motion model and the device they add, through the CLI."""
+    from pathlib import Path
+
+    from sinrl.eval.energy import DEVICES
+    from sinrl.sim.motion import MOTION_MODELS
+    from sinrl.train.approaches import APPROACHES
+
+    doc = Path(__file__).parents[1] / "docs" / "extending.md"
+    blocks = re.findall(r"```python\n(.*?)```", doc.read_text(), re.S)
+    assert len(blocks) >= 5
+    monkeypatch.chdir(tmp_path)
+    scope: dict = {}
+    try:
+        for block in blocks:
+            exec(compile(textwrap.dedent(block), str(doc), "exec"), scope)  # noqa: S102
+        sinrl.register_envs()
+        out = tmp_path / "eval"
+        assert main(["eval", "--model", "slow-near-humans", "--scenario", "lane",
+                     "--human-model", "standing", "--episodes", "4", "--out", str(out),
+                     "--no-progress"]) == 0
+        assert json.loads((out / "metrics.json").read_text())["episodes"] == 4
+        assert main(["energy", "--model", str(Path(__file__).parents[1] / "docs" / "results"
+                                              / "spiking-ppo-sd"),
+                     "--scenario", "lane", "--episodes", "1", "--out", str(tmp_path / "e"),
+                     "--no-progress"]) == 0
+        assert "my_fpga" in json.loads((tmp_path / "e" / "energy.json").read_text())["devices"]
+    finally:
+        APPROACHES.pop("slow-near-humans", None)
+        unregister("lane")
+        MOTION_MODELS.pop("standing", None)
+        DEVICES.pop("my_fpga", None)
