@@ -22,14 +22,13 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvStepReturn
 
 from sinrl.configs import check_mapping
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.reward import RewardConfig
-from sinrl.envs.vec_env import ACTION_SPACE, CrowdNavVecEnv, observation_space
+from sinrl.envs.vec_env import ACTION_SPACE, CrowdNavVecEnv, OneObject, observation_space
 from sinrl.sim import SimConfig
 from sinrl.sim.config import with_overrides
 
@@ -136,7 +135,7 @@ def make_training_env(sim_config: SimConfig, n_envs: int, seed: int | None,
     return env
 
 
-class MixtureVecEnv(VecEnv):
+class MixtureVecEnv(OneObject, VecEnv):
     """Several :class:`CrowdNavVecEnv` parts stepped as one ``VecEnv``: environments
     ``offset_k .. offset_k + n_k - 1`` are part ``k``'s (in the order given).
 
@@ -192,18 +191,3 @@ class MixtureVecEnv(VecEnv):
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         return [image for part in self.parts for image in part.get_images()]
-
-    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
-
-    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        setattr(self, attr_name, value)
-
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
-                   **method_kwargs: Any) -> list[Any]:
-        method = getattr(self, method_name)
-        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper],
-                       indices: VecEnvIndices = None) -> list[bool]:
-        return [False for _ in self._get_indices(indices)]

@@ -31,7 +31,28 @@ def observation_space(config: ObservationConfig) -> gym.spaces.Box:
 ACTION_SPACE = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
 
 
-class CrowdNavVecEnv(VecEnv):
+class OneObject:
+    """The ``VecEnv`` attribute calls of a batch that is one object, not ``n`` copies: every
+    environment index answers with the batch's own attribute (SB3's indices kept for the
+    number of answers)."""
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
+                   **method_kwargs: Any) -> list[Any]:
+        method = getattr(self, method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper],
+                       indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+
+class CrowdNavVecEnv(OneObject, VecEnv):
     """``n_envs`` crowd-navigation environments stepped together.
 
     Args:
@@ -101,21 +122,3 @@ class CrowdNavVecEnv(VecEnv):
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         return [render_frame(self.core.sim.state, e) for e in range(self.num_envs)]
-
-    def _indices(self, indices: VecEnvIndices) -> Iterable[int]:
-        return self._get_indices(indices)
-
-    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        return [getattr(self, attr_name) for _ in self._indices(indices)]
-
-    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        setattr(self, attr_name, value)
-
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
-                   **method_kwargs: Any) -> list[Any]:
-        method = getattr(self, method_name)
-        return [method(*method_args, **method_kwargs) for _ in self._indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper],
-                       indices: VecEnvIndices = None) -> list[bool]:
-        return [False for _ in self._indices(indices)]
