@@ -1,0 +1,132 @@
+"""The navigation study's table (docs/training.md, "Through the crowd"), from the kept runs'
+own evaluation files (``tools/experiment_eval.sh``), never typed in.
+
+    python tools/experiment_table.py docs/experiments/navigation
+
+Each kept run ``FOLDER/VARIANT/seed_K`` holds ``eval/circle_crossing/metrics.json`` and
+``eval/random/metrics.json`` (200 episodes each) and the suites ``eval/walls``, ``eval/real``
+and ``eval/generalization`` (``suite.json``). One row per run: circle crossing's goal /
+collision %, distance ratio of the successes, time to goal, turning side; random's goal;
+the walls' three goals; the mean goal over the recorded scenes; the generalization suite's
+lowest condition. Then the references under the same settings: the ORCA robot and the blind
+goal-seeker (the suites' own rows; circle crossing and random from ``FOLDER/references``
+and the generalization suite), and the paper-reward Spiking-PPO-SD of ``docs/results``
+(``FOLDER/references``). A cell a run was not evaluated on is ``–``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sinrl.sim import SimConfig
+from sinrl.viz.tables import human_settings
+
+WALLS = ("corridor", "doorway", "room")
+#: the paper-reward grid's references (``tools/grid_table.py``): the same 200 circle-crossing
+#: episodes under the same humans
+GRID_REFERENCES = Path(__file__).resolve().parents[1] / "docs" / "grid_references"
+HEAD = ["run", "CC goal / col. %", "CC DR", "CC time (s)", "CC goal left %", "random goal %",
+        "walls: corridor / doorway / room", "real: mean goal % (episodes per condition)",
+        "generalization: lowest"]
+
+
+def _read(path: Path) -> Any:
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _own(suite: dict | None) -> dict | None:
+    """A suite's row of the evaluated run (the one that is not a reference)."""
+    if suite is None:
+        return None
+    return next(v for k, v in suite.items() if k not in ("goal-seeker", "orca"))
+
+
+def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | None,
+           general: dict | None) -> list[str]:
+    def get(metrics: dict | None, fmt: str, *keys: str) -> str:
+        if metrics is None:
+            return "–"
+        return fmt.format(*(metrics[k] for k in keys))
+
+    left = "–" if cc is None or cc.get("goal_left_share") is None \
+        else f"{cc['goal_left_share']:.0f}"
+    wall = "–" if walls is None else " / ".join(f"{walls[c]['goal_rate']:.0f}" for c in WALLS)
+    if real is None:
+        real_cell = "–"
+    else:
+        goals = [m["goal_rate"] for m in real.values()]
+        real_cell = f"{np.mean(goals):.1f} ({next(iter(real.values()))['episodes']})"
+    low = "–"
+    if general is not None:
+        name, worst = min(general.items(), key=lambda kv: kv[1]["goal_rate"])
+        low = f"{worst['goal_rate']:.0f} ({name})"
+    return [get(cc, "{:.1f} / {:.1f}", "goal_rate", "collision_rate"),
+            get(cc, "{:.2f}", "dr_success_mean"), get(cc, "{:.1f}", "time_to_goal_s"), left,
+            get(rnd, "{:.1f}", "goal_rate"), wall, real_cell, low]
+
+
+def rows(folder: Path) -> tuple[list[str], set[str]]:
+    lines, humans = [], set()
+    for run in sorted(folder.glob("*/seed_*")):
+        ev = run / "eval"
+        config = _read(ev / "circle_crossing" / "config.json")
+        if config is None:
+            continue
+        humans.add(human_settings(SimConfig.from_dict(config["sim"])))
+        cells = _cells(_read(ev / "circle_crossing" / "metrics.json"),
+                       _read(ev / "random" / "metrics.json"),
+                       _own(_read(ev / "walls" / "suite.json")),
+                       _own(_read(ev / "real" / "suite.json")),
+                       _own(_read(ev / "generalization" / "suite.json")))
+        lines.append(f"| {run.parent.name} {run.name} | " + " | ".join(cells) + " |")
+    return lines, humans
+
+
+def _suite_of(folder: Path, name: str, reference: str) -> dict | None:
+    """``reference``'s row of suite ``name`` from the kept run evaluated on the most
+    episodes (the suites seed their episodes alike: the same episodes as the runs')."""
+    found = [suite[reference] for path in sorted(folder.glob(f"*/seed_*/eval/{name}/suite.json"))
+             if reference in (suite := _read(path))]
+    return max(found, key=lambda row: next(iter(row.values()))["episodes"], default=None)
+
+
+def references(folder: Path) -> list[str]:
+    refs = folder / "references"
+    lines = []
+    for name in ("orca", "goal-seeker"):
+        general = _suite_of(folder, "generalization", name)
+        rnd = None if general is None else general.get("random")
+        cc = _read(refs / f"cc_{name}" / "metrics.json") or _read(GRID_REFERENCES / name / "eval"
+                                                                 / "cc_mixed.json")
+        cells = _cells(cc, rnd,
+                       _suite_of(folder, "walls", name), _suite_of(folder, "real", name),
+                       general)
+        lines.append(f"| {name} (reference) | " + " | ".join(cells) + " |")
+    paper = _cells(_read(refs / "cc_spiking-ppo-sd" / "metrics.json"), None, None,
+                   _own(_read(refs / "real_spiking-ppo-sd" / "suite.json")), None)
+    lines.append("| spiking-ppo-sd, paper reward (docs/results) | " + " | ".join(paper) + " |")
+    return lines
+
+
+def table(folder: Path) -> list[str]:
+    body, humans = rows(folder)
+    if len(humans) > 1:
+        raise SystemExit(f"{folder}: evaluations under different humans: {sorted(humans)}")
+    caption = (f"Humans: {humans.pop() if humans else 'none evaluated'} on circle crossing and "
+               "random; the suites' own human models elsewhere (`replay`, `replay_reactive` "
+               "among the recorded pedestrians). Deterministic, evaluation seed 0; DR and "
+               "time to goal over the successes; goal left: of the moving steps with the goal "
+               "more than 45° off the heading, the share with the goal on the left; real: the "
+               "mean over its ten conditions (five scenes, replayed and reactive).")
+    return [caption, "", "| " + " | ".join(HEAD) + " |", "|---|" + "---:|" * (len(HEAD) - 1),
+            *body, *references(folder)]
+
+
+if __name__ == "__main__":
+    for arg in sys.argv[1:]:
+        print("\n".join(table(Path(arg))))
