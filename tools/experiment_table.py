@@ -74,10 +74,11 @@ def rows(folder: Path) -> tuple[list[str], set[str]]:
     lines, humans = [], set()
     for run in sorted(folder.glob("*/seed_*")):
         ev = run / "eval"
-        config = _read(ev / "circle_crossing" / "config.json")
-        if config is None:
+        if not ev.is_dir():
             continue
-        humans.add(human_settings(SimConfig.from_dict(config["sim"])))
+        config = _read(ev / "circle_crossing" / "config.json")
+        if config is not None:
+            humans.add(human_settings(SimConfig.from_dict(config["sim"])))
         cells = _cells(_read(ev / "circle_crossing" / "metrics.json"),
                        _read(ev / "random" / "metrics.json"),
                        _own(_read(ev / "walls" / "suite.json")),
