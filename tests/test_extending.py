@@ -151,6 +151,7 @@ def test_the_recipes_of_docs_extending_run_verbatim(tmp_path, monkeypatch, capsy
 
     from sinrl.eval.energy import DEVICES
     from sinrl.sim.motion import MOTION_MODELS
+    from sinrl.train.algorithms import ALGORITHMS
     from sinrl.train.approaches import APPROACHES
 
     doc = Path(__file__).parents[1] / "docs" / "extending.md"
@@ -172,7 +173,19 @@ def test_the_recipes_of_docs_extending_run_verbatim(tmp_path, monkeypatch, capsy
                      "--scenario", "lane", "--episodes", "1", "--out", str(tmp_path / "e"),
                      "--no-progress"]) == 0
         assert "my_fpga" in json.loads((tmp_path / "e" / "energy.json").read_text())["devices"]
+        config = tmp_path / "small.json"
+        config.write_text(json.dumps({"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 2},
+                                      "imitation": {"episodes": 2, "epochs": 1},
+                                      "policy": {"net_arch": [32]}}))
+        run = tmp_path / "mlp"
+        assert main(["train", "--algo", "mlp-ppo", "--scenario", "lane", "--steps", "64",
+                     "--config", str(config), "--out", str(run), "--no-progress"]) == 0
+        assert main(["eval", "--model", str(run), "--scenario", "lane", "--episodes", "2",
+                     "--out", str(run / "eval" / "lane"), "--no-progress"]) == 0
+        assert sinrl.load_policy(run).spec["policy"] == {"net_arch": [32]}
     finally:
+        APPROACHES.pop("mlp-ppo", None)
+        ALGORITHMS.pop("mlp-ppo", None)
         APPROACHES.pop("slow-near-humans", None)
         unregister("lane")
         MOTION_MODELS.pop("standing", None)

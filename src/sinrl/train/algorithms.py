@@ -8,6 +8,7 @@ imitation of the cautious ORCA robot), the choices and their measurements are in
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -98,24 +99,69 @@ class PPOConfig:
         return d
 
 
+def spiking_kwargs(kw: dict[str, Any], obs_config: dict[str, Any]) -> dict[str, Any]:
+    """The spiking policies' own SB3 ``policy_kwargs`` from their ``policy`` section."""
+    return {"obs_config": obs_config, "snn_config": kw["snn_config"],
+            "critic_arch": kw["critic_arch"]}
+
+
+def lstm_kwargs(kw: dict[str, Any], obs_config: dict[str, Any]) -> dict[str, Any]:
+    """SI-PPO's own SB3 ``policy_kwargs`` from its ``policy`` section."""
+    return {"features_extractor_class": LSTMFeaturesExtractor,
+            "features_extractor_kwargs": {"obs_config": obs_config,
+                                          "hidden_size": kw["lstm_hidden"]},
+            "net_arch": kw["net_arch"]}
+
+
+#: the type of every ``policy`` setting of the built-in PPO variants
+POLICY_TYPES: dict[str, Any] = {"snn_config": dict, "critic_arch": tuple[int, ...],
+                                "lstm_hidden": int, "net_arch": dict[str, Any]}
+
+
 @dataclass(frozen=True)
 class Algorithm:
-    """One trainable approach: ``policy`` class, JSON-able ``policy_kwargs``, PPO defaults,
-    the defaults of the imitation that gives the initial policy (:mod:`sinrl.train.imitation`)
-    and of the awareness curriculum (:mod:`sinrl.train.curriculum`)."""
+    """One PPO variant: ``policy`` class, JSON-able ``policy_kwargs`` (its ``policy`` section's
+    defaults), PPO defaults, the defaults of the imitation that gives the initial policy
+    (:mod:`sinrl.train.imitation`) and of the awareness curriculum
+    (:mod:`sinrl.train.curriculum`).
+
+    ``kwargs(settings, obs_config)`` turns the resolved ``policy`` section into the policy
+    class's own SB3 ``policy_kwargs`` (beside the common log-std, action bias and bounds);
+    ``types`` gives each ``policy`` setting's type and ``check(settings)`` refuses bad values
+    (both before training). Its approach
+    entry (:func:`sinrl.train.approaches.register_ppo`) adds what it can do: its energy
+    counter and its exporters.
+    """
 
     name: str
     summary: str
     policy: type[ActorCriticPolicy]
     policy_kwargs: dict[str, Any]
     ppo: PPOConfig
-    spiking: bool = False
+    kwargs: Callable[[dict[str, Any], dict[str, Any]], dict[str, Any]] = spiking_kwargs
+    types: Mapping[str, Any] = field(default_factory=lambda: dict(POLICY_TYPES))
+    check: Callable[[dict[str, Any]], None] | None = None
     curriculum: dict[str, Any] = field(default_factory=dict)
     imitation: dict[str, Any] = field(default_factory=dict)
 
 
 #: every PPO approach starts from an imitation of the cautious ORCA robot (PD, measured:
 #: ``docs/training.md``)
+def check_builtin_policy(kwargs: dict[str, Any]) -> None:
+    """The ranges of the built-in variants' ``policy`` settings (their types checked)."""
+    for width in kwargs.get("critic_arch", ()):
+        check_range("policy.critic_arch widths", width, 1, MAX_WIDTH)
+    if "lstm_hidden" in kwargs:
+        check_range("policy.lstm_hidden", kwargs["lstm_hidden"], 1, MAX_WIDTH)
+    if "snn_config" in kwargs:
+        SNNConfig.from_dict(kwargs["snn_config"])
+    for head, sizes in kwargs.get("net_arch", {}).items():
+        if head not in ("pi", "vf") or not fits(sizes, tuple[int, ...]) or any(
+                not 1 <= w <= MAX_WIDTH for w in sizes):
+            raise ValueError(f"policy.net_arch must map pi and vf to lists of layer widths in "
+                             f"[1, {MAX_WIDTH}], got {kwargs['net_arch']!r}")
+
+
 IMITATION = {"episodes": 1000}
 
 ALGORITHMS = {
@@ -123,17 +169,17 @@ ALGORITHMS = {
         "spiking-ppo-sd", "PPO with a sigma-delta spiking actor and an ANN critic",
         SpikingActorCriticPolicy, {"snn_config": {"neuron": "sd", "fixed_point": True},
                                    "critic_arch": [128, 128]},
-        PPOConfig(), spiking=True, imitation=IMITATION),
+        PPOConfig(), check=check_builtin_policy, imitation=IMITATION),
     "spiking-ppo-cuba": Algorithm(
         "spiking-ppo-cuba", "PPO with a CUBA-LIF spiking actor and an ANN critic",
         SpikingActorCriticPolicy, {"snn_config": CUBA_SNN, "critic_arch": [128, 128]},
         # SD's PPO settings: with the paper's CUBA ones (9e-5, 128 steps per env) no CUBA
         # network climbed (docs/training.md)
-        PPOConfig(), spiking=True, imitation=IMITATION),
+        PPOConfig(), check=check_builtin_policy, imitation=IMITATION),
     "si-ppo": Algorithm(
         "si-ppo", "SI-PPO: PPO with an LSTM over the agents and tanh MLP heads",
         SIPPOPolicy, {"lstm_hidden": 128, "net_arch": {"pi": [128, 128], "vf": [128, 128]}},
-        PPOConfig(), imitation=IMITATION),
+        PPOConfig(), kwargs=lstm_kwargs, check=check_builtin_policy, imitation=IMITATION),
 }
 
 
@@ -148,35 +194,19 @@ def policy_kwargs(algo: Algorithm, obs_config: dict[str, Any], overrides: dict[s
     kw = {**algo.policy_kwargs, **overrides}
     common = {"log_std_init": list(ppo.log_std_init), "optimizer_kwargs": {"fused": True},
               "action_bias_init": list(ppo.action_bias_init), "bounds_coef": ppo.bounds_coef}
-    if algo.policy is SpikingActorCriticPolicy:
-        return {**common, "obs_config": obs_config, "snn_config": kw["snn_config"],
-                "critic_arch": kw["critic_arch"]}
-    return {**common, "features_extractor_class": LSTMFeaturesExtractor,
-            "features_extractor_kwargs": {"obs_config": obs_config,
-                                          "hidden_size": kw["lstm_hidden"]},
-            "net_arch": kw["net_arch"]}
+    return {**common, **algo.kwargs(kw, obs_config)}
 
 
 def check_policy_kwargs(algo: Algorithm, kwargs: dict[str, Any]) -> None:
     """Refuse a ``policy`` section with keys the algorithm does not take or values of the
     wrong type (the spiking network's settings are checked by :class:`SNNConfig`)."""
     check_keys(kwargs, algo.policy_kwargs, "policy")
-    types = {"snn_config": dict, "critic_arch": tuple[int, ...], "lstm_hidden": int,
-             "net_arch": dict[str, Any]}
+    types = algo.types
     for key, value in kwargs.items():
-        if not fits(value, types[key]):
+        if key in types and not fits(value, types[key]):
             raise ValueError(f"policy.{key} must be {describe(types[key])}, got {value!r}")
-    for width in kwargs.get("critic_arch", ()):
-        check_range("policy.critic_arch widths", width, 1, MAX_WIDTH)
-    if "lstm_hidden" in kwargs:
-        check_range("policy.lstm_hidden", kwargs["lstm_hidden"], 1, MAX_WIDTH)
-    if "snn_config" in kwargs:
-        SNNConfig.from_dict(kwargs["snn_config"])
-    for head, sizes in kwargs.get("net_arch", {}).items():
-        if head not in ("pi", "vf") or not fits(sizes, tuple[int, ...]) or any(
-                not 1 <= w <= MAX_WIDTH for w in sizes):
-            raise ValueError(f"policy.net_arch must map pi and vf to lists of layer widths in "
-                             f"[1, {MAX_WIDTH}], got {kwargs['net_arch']!r}")
+    if algo.check is not None:
+        algo.check(kwargs)
 
 
 def with_overrides(ppo: PPOConfig, values: dict[str, Any]) -> PPOConfig:

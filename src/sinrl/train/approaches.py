@@ -37,7 +37,7 @@ from sinrl.sim import SimConfig
 from sinrl.sim.scenarios import SCENARIOS
 from sinrl.snn.counting import OpCounts
 from sinrl.train import checkpoints, runner, sarl
-from sinrl.train.algorithms import ALGORITHMS, NAVIGATION
+from sinrl.train.algorithms import ALGORITHMS, NAVIGATION, Algorithm
 from sinrl.train.callbacks import Report
 from sinrl.train.io import SPEC, WEIGHTS, read_spec, sha256_of
 from sinrl.train.runs import run_folder, versions
@@ -301,14 +301,28 @@ def _build_sarl(spec: dict[str, Any]) -> SarlPolicy:
     return SarlPolicy(network, RewardConfig.from_dict(spec.get("reward", {})), spec)
 
 
-for _algo in ALGORITHMS.values():
-    register(Approach(
-        _algo.name, _algo.summary, "observation", runner.build_ppo_policy,
+def register_ppo(algo: Algorithm, count_ops: Callable[[Any, np.ndarray], OpCounts] | None = None,
+                 exporters: Mapping[str, Callable[[Any, Path, bool], Path]] | None = None,
+                 replace: bool = False) -> Approach:
+    """Register a PPO variant: its :class:`~sinrl.train.algorithms.Algorithm` (policy class,
+    settings, PPO defaults) and the approach entry that trains, loads, counts and exports it
+    as every PPO approach is (``docs/extending.md``)."""
+    if algo.name in APPROACHES and not replace:
+        raise ValueError(f"approach {algo.name!r} is already registered")
+    ALGORITHMS[algo.name] = algo
+    return register(Approach(
+        algo.name, algo.summary, "observation", runner.build_ppo_policy,
         sections=("ppo", "policy", "imitation", "curriculum", "mix", "constraint"),
-        configure=runner.ppo_sections(_algo), train=runner.train_ppo,
-        module=lambda policy: policy, count_ops=spiking_ops if _algo.spiking else dense_ops,
-        exporters={"netx": export_netx, "nir": export_nir} if _algo.spiking else {},
-        training_sim={"variation": NAVIGATION}, spec_keys=("ppo", "policy")))
+        configure=runner.ppo_sections(algo), train=runner.train_ppo,
+        module=lambda policy: policy, count_ops=count_ops, exporters=dict(exporters or {}),
+        training_sim={"variation": NAVIGATION}, spec_keys=("ppo", "policy")), replace)
+
+
+SPIKING_EXPORTS = {"netx": export_netx, "nir": export_nir}
+for _name, _count, _exports in (("spiking-ppo-sd", spiking_ops, SPIKING_EXPORTS),
+                                ("spiking-ppo-cuba", spiking_ops, SPIKING_EXPORTS),
+                                ("si-ppo", dense_ops, {})):
+    register_ppo(ALGORITHMS[_name], _count, _exports)
 register(Approach("sarl", "SARL: attention value network, ORCA imitation, one-step lookahead",
                   "state", _build_sarl, sections=("sarl", "sarl_train"),
                   configure=_sarl_sections, train=sarl.train_sarl,
