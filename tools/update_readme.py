@@ -12,6 +12,8 @@ made here from a result file, never typed in:
   ``runs/grid`` and ``sinrl report``) next to the paper's numbers; each approach's best seed
   is kept under ``docs/results/``.
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
+* ``navigation``: ``docs/experiments/navigation`` (``tools/experiment_table.py``), in
+  ``docs/training.md``.
 * ``headline``: the README's table of the paper-reward grid's circle-crossing seeds
   (``docs/grid``, ``tools/grid_table.headline``) beside the paper's numbers.
 * ``bench_versions``, ``bench_contention`` (in ``docs/threads.md``):
@@ -366,6 +368,17 @@ def headline() -> str | None:
     return "\n".join(make(folder, paper)).strip()
 
 
+def navigation() -> str | None:
+    """The navigation study's table (``tools/experiment_table.py``) of the runs kept in
+    ``docs/experiments/navigation``."""
+    folder = ROOT / "docs/experiments/navigation"
+    if not folder.is_dir():
+        return None
+    from experiment_table import table
+
+    return "\n".join(table(folder)).strip()
+
+
 def in_docs(body: str | None) -> str | None:
     """A section made for the README, with its links made relative to ``docs/``."""
     return None if body is None else body.replace("](docs/", "](").replace("(docs/", "(")
@@ -379,6 +392,7 @@ TARGETS = {
                            "bench_train": bench_train, "bench_baselines": bench_baselines,
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},
+    "docs/training.md": {"navigation": navigation},
     "docs/awareness.md": {"calibration": calibration},
     "docs/threads.md": {"bench_versions": bench_versions,
                         "bench_contention": bench_contention},
