@@ -149,6 +149,7 @@ def test_the_recipes_of_docs_extending_run_verbatim(tmp_path, monkeypatch, capsy
     approach, the scenario, the motion model and the device they add, through the CLI."""
     from pathlib import Path
 
+    from sinrl.envs.reward import EXTRA_TERMS
     from sinrl.eval.energy import DEVICES
     from sinrl.sim.motion import MOTION_MODELS
     from sinrl.train.algorithms import ALGORITHMS
@@ -183,7 +184,15 @@ def test_the_recipes_of_docs_extending_run_verbatim(tmp_path, monkeypatch, capsy
         assert main(["eval", "--model", str(run), "--scenario", "lane", "--episodes", "2",
                      "--out", str(run / "eval" / "lane"), "--no-progress"]) == 0
         assert sinrl.load_policy(run).spec["policy"] == {"net_arch": [32]}
+        config.write_text(json.dumps({**json.loads(config.read_text()),
+                                      "reward": {"extra": {"stillness": 0.05}}}))
+        assert main(["train", "--algo", "mlp-ppo", "--scenario", "lane", "--steps", "64",
+                     "--config", str(config), "--out", str(tmp_path / "still"),
+                     "--no-progress"]) == 0
+        saved = json.loads((tmp_path / "still" / "config.json").read_text())
+        assert saved["reward"]["extra"] == {"stillness": 0.05}
     finally:
+        EXTRA_TERMS.pop("stillness", None)
         APPROACHES.pop("mlp-ppo", None)
         ALGORITHMS.pop("mlp-ppo", None)
         APPROACHES.pop("slow-near-humans", None)

@@ -131,3 +131,35 @@ def test_navigation_preset_resolves_with_overrides():
     with pytest.raises(ValueError, match="unknown reward preset"):
         resolve_config("spiking-ppo-sd", "circle_crossing", 0, 1000, None, "orca",
                        {"reward": {"preset": "fastest"}})
+
+
+def test_a_registered_term_is_a_column_after_the_built_in_ones_weighted_by_its_config(
+        state_factory):
+    from sinrl.envs import CrowdNavCore
+    from sinrl.envs.reward import EXTRA_TERMS, RewardTerm, register_term, term_names
+    from sinrl.sim import SimConfig
+
+    def standing(prev_goal_dist, state, events, entries):  # -1 while the robot stands
+        return -(np.linalg.norm(state.vel[:, 0], axis=-1) < 0.1).astype(float)
+
+    with pytest.raises(ValueError, match="unknown reward.extra term 'standing'"):
+        RewardConfig(extra={"standing": 1.0})
+    register_term(RewardTerm("standing", "a cost for standing still", standing))
+    try:
+        assert term_names() == (*TERMS, "standing")
+        state = far_state(state_factory)  # the robot does not move
+        config = RewardConfig(extra={"standing": 0.5})
+        out = reward_terms(np.array([5.0]), state, np.array([RUNNING], np.int8), config)
+        assert out.shape == (1, len(TERMS) + 1) and out[0, -1] == -0.5
+        plain = reward_terms(np.array([5.0]), state, np.array([RUNNING], np.int8), CFG)
+        assert plain[0, -1] == 0.0 and np.array_equal(plain[0, :-1], out[0, :-1])
+        core = CrowdNavCore(SimConfig(), 2, reward_config=config)
+        core.reset(seeds=[0, 1])
+        step = core.step(np.array([[-1.0, 0.0], [1.0, 0.0]]))  # env 0 stands, env 1 drives
+        np.testing.assert_allclose(step.terms.sum(axis=1), step.reward, atol=1e-6)
+        assert step.term("standing").tolist() == [-0.5, 0.0]
+        assert core.infos(step)[0]["reward_terms"]["standing"] == -0.5
+        with pytest.raises(ValueError, match="is a built-in one"):
+            register_term(RewardTerm("goal", "x", standing))
+    finally:
+        EXTRA_TERMS.pop("standing", None)

@@ -21,7 +21,7 @@ from sinrl.envs.observation import (
     fresh_history,
     push_frames,
 )
-from sinrl.envs.reward import TERMS, RewardConfig, reward_terms
+from sinrl.envs.reward import RewardConfig, reward_terms, term_names
 from sinrl.sim import EVENT_NAMES, CrowdSim, SimConfig
 
 
@@ -33,7 +33,8 @@ class StepResult:
         obs: ``(E, D)`` float32 observations after the step (before any reset).
         reward: ``(E,)`` float32 rewards.
         events: ``(E,)`` int8 event codes.
-        terms: ``(E, len(TERMS))`` reward terms (columns in :data:`TERMS` order).
+        terms: ``(E, T)`` reward terms (columns in :func:`~sinrl.envs.reward.term_names`
+            order: the built-in :data:`~sinrl.envs.reward.TERMS`, then registered ones).
     """
 
     obs: np.ndarray
@@ -43,7 +44,7 @@ class StepResult:
 
     def term(self, name: str) -> np.ndarray:
         """``(E,)`` values of the reward term ``name``."""
-        return self.terms[:, TERMS.index(name)]
+        return self.terms[:, term_names().index(name)]
 
 
 def to_command(action: np.ndarray, v_pref: np.ndarray, max_dtheta: float) -> np.ndarray:
@@ -143,8 +144,8 @@ class CrowdNavCore:
         """Per-env ``info`` dicts of the current state (``result`` is ``None`` after a reset),
         for the environments ``envs`` (all when ``None``).
 
-        Keys: ``event``, ``reward_terms`` (:data:`TERMS`), ``robot`` (``position``,
-        ``velocity``, ``heading``, ``goal``, ``v_pref``, ``radius``) and ``humans``
+        Keys: ``event``, ``reward_terms`` (:func:`~sinrl.envs.reward.term_names`), ``robot``
+        (``position``, ``velocity``, ``heading``, ``goal``, ``v_pref``, ``radius``) and ``humans``
         (``position`` (n, 2), ``velocity`` (n, 2), ``radius`` (n,), ``proxemic_radius`` (n,),
         ``goal`` (n, 2), ``awareness`` (n,): each human's hidden share of the avoidance toward
         the robot, :mod:`sinrl.sim.awareness`). The three nested entries are read-only
@@ -153,7 +154,8 @@ class CrowdNavCore:
         """
         s = self.sim.state
         n = self.n_envs
-        terms = np.zeros((n, len(TERMS))) if result is None else result.terms
+        names = term_names()
+        terms = np.zeros((n, len(names))) if result is None else result.terms
         events = ["running"] * n if result is None else [EVENT_NAMES[c] for c in
                                                          result.events.tolist()]
         robot = {"position": s.pos[:, 0], "velocity": s.vel[:, 0], "heading": s.heading,
@@ -161,7 +163,7 @@ class CrowdNavCore:
         humans = {"position": s.pos[:, 1:], "velocity": s.vel[:, 1:], "radius": s.radius[:, 1:],
                   "proxemic_radius": s.proxemic[:, 1:], "goal": s.goal[:, 1:],
                   "awareness": s.awareness[:, 1:]}
-        columns = {name: terms[:, k] for k, name in enumerate(TERMS)}
+        columns = {name: terms[:, k] for k, name in enumerate(names)}
         for arr in (*robot.values(), *humans.values(), *columns.values()):
             arr.flags.writeable = False
         envs = range(n) if envs is None else envs

@@ -20,18 +20,57 @@ progress path-independent (docs/training.md, "Through the crowd").
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
-from sinrl.configs import check_range, check_types, from_mapping
+from sinrl.configs import check_mapping, check_range, check_types, from_mapping
+from sinrl.plugins import add_entry, declare
 from sinrl.sim.dynamics import COLLISION, GOAL, OBSTACLE, TIMEOUT
 from sinrl.sim.state import CrowdState
 
 TERMS = ("goal", "collision", "timeout", "progress", "retreat", "social_velocity",
          "social_proxemic", "time", "proxemic_entry")
+
+
+@dataclass(frozen=True)
+class RewardTerm:
+    """A reward term beyond the built-in :data:`TERMS` (``docs/extending.md``).
+
+    Attributes:
+        name: its column in the reward terms and its key in ``reward.extra``.
+        summary: one line for the docs.
+        value: ``(prev_goal_dist (E,), state, events (E,), entries (E,)) -> (E,)``: the term
+            before its weight (a cost negative), from the state after the step.
+    """
+
+    name: str
+    summary: str
+    value: Callable[[np.ndarray, CrowdState, np.ndarray, np.ndarray], np.ndarray]
+
+
+#: registered terms beyond :data:`TERMS`, in their columns' order after them
+EXTRA_TERMS: dict[str, RewardTerm] = {}
+#: the entry-point group of third-party reward terms (a callable returning a RewardTerm)
+PLUGIN_GROUP = "sinrl.reward_terms"
+
+
+def register_term(term: RewardTerm, replace_entry: bool = False) -> RewardTerm:
+    """Add ``term`` after the built-in terms (a name of :data:`TERMS` is refused)."""
+    if term.name in TERMS:
+        raise ValueError(f"reward term {term.name!r} is a built-in one")
+    return add_entry(EXTRA_TERMS, term, RewardTerm, "reward term", replace_entry)
+
+
+def term_names() -> tuple[str, ...]:
+    """Every term's name in column order: :data:`TERMS`, then the registered ones."""
+    return (*TERMS, *EXTRA_TERMS)
+
+
+declare(PLUGIN_GROUP, RewardTerm, register_term)
 
 
 @dataclass(frozen=True)
@@ -49,11 +88,21 @@ class RewardConfig:
     r_si: float = 2.0
     time: float = 0.0
     proxemic_entry: float = 0.0
+    #: the weights of registered terms beyond the built-in ones (:func:`register_term`)
+    extra: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        extra = check_mapping(self.extra, "reward.extra")
+        object.__setattr__(self, "extra", dict(extra))
         check_types(self, "reward")
         for name, value in asdict(self).items():
-            check_range(f"reward.{name}", value, 0.0)
+            if name != "extra":
+                check_range(f"reward.{name}", value, 0.0)
+        for name, value in self.extra.items():
+            if name not in EXTRA_TERMS:
+                known = ", ".join(EXTRA_TERMS) or "none (sinrl.envs.reward.register_term adds one)"
+                raise ValueError(f"unknown reward.extra term {name!r}; registered: {known}")
+            check_range(f"reward.extra.{name}", value, 0.0)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -100,7 +149,7 @@ def _terms(prev_goal_dist, pos, vel, goal, radius, proxemic, events, entries, c,
 
 def reward_terms(prev_goal_dist: np.ndarray, state: CrowdState, events: np.ndarray,
                  config: RewardConfig, entries: np.ndarray | None = None) -> np.ndarray:
-    """Every term of the reward as ``(E, len(TERMS))`` float64; row sums are ``R_t``.
+    """Every term of the reward as ``(E, len(term_names()))`` float64; row sums are ``R_t``.
 
     Args:
         prev_goal_dist: ``(E,)`` robot-goal distance before the step.
@@ -115,9 +164,15 @@ def reward_terms(prev_goal_dist: np.ndarray, state: CrowdState, events: np.ndarr
     out = np.empty((state.n_envs, len(TERMS)))
     if entries is None:
         entries = np.zeros(state.n_envs, np.int64)
+    entries = np.asarray(entries, dtype=np.int64)
     _terms(prev_goal_dist, state.pos, state.vel, state.goal, state.radius, state.proxemic,
-           events, np.asarray(entries, dtype=np.int64), c, out)
-    return out
+           events, entries, c, out)
+    if not EXTRA_TERMS:
+        return out
+    extra = [config.extra.get(name, 0.0) * np.asarray(term.value(prev_goal_dist, state, events,
+                                                                 entries), dtype=np.float64)
+             for name, term in EXTRA_TERMS.items()]
+    return np.concatenate([out, np.stack(extra, axis=1)], axis=1)
 
 
 #: named rewards: ``paper`` (the default, the paper's Appendix B) and ``navigation``, a
