@@ -92,3 +92,27 @@ def test_normalization_clips_into_the_sd_input_range(state_factory):
 def test_bad_config():
     with pytest.raises(ValueError, match="max_humans"):
         ObservationConfig(max_humans=0)
+
+
+def test_the_route_target_points_the_goal_features_at_the_robot_s_waypoint():
+    """On open floor the route is the goal: the same observation; in the doorway the goal
+    features point at the waypoint of the robot's route (the door), not through the wall."""
+    from sinrl.envs import CrowdNavCore
+    from sinrl.sim import SimConfig
+
+    for scenario, same in (("circle_crossing", True), ("doorway", False)):
+        obs = {}
+        for target in ("goal", "route"):
+            core = CrowdNavCore(SimConfig(scenario=scenario), 4,
+                                ObservationConfig(max_obstacles=2, target=target))
+            core.reset(seeds=[0, 1, 2, 3])
+            obs[target] = core.observe()
+            state = core.sim.state
+        assert np.array_equal(obs["goal"], obs["route"]) == same
+        # the other features (humans, obstacles, mask) never change
+        np.testing.assert_array_equal(obs["goal"][:, 3:], obs["route"][:, 3:])
+        if not same:  # feature 0: the distance to the target, the first waypoint here
+            waypoint = state.targets()[:, 0] - state.pos[:, 0]
+            np.testing.assert_allclose(obs["route"][:, 0],
+                                       np.minimum(np.linalg.norm(waypoint, axis=1), 4 - 1 / 32),
+                                       atol=1e-5)

@@ -59,18 +59,24 @@ LAYOUT = "sinrl-obs-v1"
 
 
 FRAMES = ("robot", "world")
+TARGETS = ("goal", "route")
 
 
 @dataclass(frozen=True)
 class ObservationConfig:
     """``max_humans`` slots (padding with a mask), ``max_obstacles`` slots for the nearest
-    obstacles, ``history`` past frames ``k`` and the coordinate ``frame`` of every vector:
-    ``robot`` (x along the robot's current heading, PD) or ``world``."""
+    obstacles, ``history`` past frames ``k``, the coordinate ``frame`` of every vector:
+    ``robot`` (x along the robot's current heading, PD) or ``world``, and the ``target`` the
+    robot's goal features point to: ``goal`` (the paper's) or ``route``, the current waypoint
+    of the robot's shortest route around the obstacles (a global planner's path, as a
+    navigation stack gives its local policy; on open floor the route is the goal itself, so
+    the observation is the same; ``docs/decisions.md``, Obstacles)."""
 
     max_humans: int = 9
     history: int = 2
     frame: str = "robot"
     max_obstacles: int = 0
+    target: str = "goal"
 
     def __post_init__(self) -> None:
         check_types(self, "obs")
@@ -78,6 +84,7 @@ class ObservationConfig:
         check_range("max_obstacles", self.max_obstacles, 0, 1000)
         check_range("history", self.history, 0, 100)
         check_choice("frame", self.frame, FRAMES)
+        check_choice("target", self.target, TARGETS)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ObservationConfig:
@@ -224,7 +231,8 @@ def build_observation(state: CrowdState, history: np.ndarray,
             :func:`push_frames`).
     """
     out = np.empty((state.n_envs, config.size), np.float32)
-    _build(state.pos, state.goal, state.heading, state.v_pref, state.radius, state.present,
+    goal = state.targets() if config.target == "route" else state.goal
+    _build(state.pos, goal, state.heading, state.v_pref, state.radius, state.present,
            history, config.max_humans, config.max_obstacles, config.frame == "robot", out)
     return out
 

@@ -84,7 +84,8 @@ ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("sim", "sfm", "wall_range"), 0.2), (("sim", "react_distance"), 1.5),
     (("obs", "max_obstacles"), 0), (("reward", "time"), 0.0),
     (("reward", "proxemic_entry"), 0.0), (("mix",), {"parts": []}),
-    (("constraint",), ConstraintConfig().to_dict()), (("reward", "extra"), {}))
+    (("constraint",), ConstraintConfig().to_dict()), (("reward", "extra"), {}),
+    (("obs", "target"), "goal"))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:
