@@ -13,17 +13,20 @@ from pathlib import Path
 import pytest
 
 PLUGIN = textwrap.dedent('''
-    """A toy plug-in: a scenario, a scripted approach and a motion model."""
+    """A toy plug-in: a scenario, a scripted approach, a PPO variant, a motion model and a
+    device."""
     from dataclasses import replace
 
     from numba import njit
 
     from sinrl.eval.energy import Device
-    from sinrl.policies import GoalSeekingPolicy
+    from sinrl.policies import GoalSeekingPolicy, SIPPOPolicy
     from sinrl.sim import Scenario, register_scenario
     from sinrl.sim.motion import MotionModel
     from sinrl.sim.motion import register as register_motion
-    from sinrl.train import Approach, register
+    from sinrl.train import Approach, PPOConfig, register
+    from sinrl.train.algorithms import Algorithm
+    from sinrl.train.approaches import register_ppo
 
 
     @njit(cache=False)
@@ -54,6 +57,9 @@ PLUGIN = textwrap.dedent('''
         "toy-robot-2", "the same, registered at import", "observation",
         lambda spec: GoalSeekingPolicy()))
     register_motion(MotionModel("toy_standing", "humans that stand still", standing, plans=False))
+    register_ppo(Algorithm("toy-mlp", "PPO with tanh MLPs", SIPPOPolicy, {"net_arch": [32]},
+                           PPOConfig(), kwargs=lambda kw, obs: {"net_arch": kw["net_arch"]},
+                           types={"net_arch": tuple[int, ...]}))
 ''')
 
 ENTRY_POINTS = textwrap.dedent('''
@@ -101,6 +107,11 @@ def test_an_installed_plugin_runs_through_train_eval_and_report(installed, tmp_p
     assert done.returncode == 0, done.stderr
     assert "plug-in 'broken'" in done.stderr and "skipped" in done.stderr
     assert json.loads((run / "policy.json").read_text())["trained_on"] == "toy_lane"
+    mlp = tmp_path / "runs" / "toy-mlp" / "toy_lane" / "seed_0"
+    done = sinrl(installed, "train", "--algo", "toy-mlp", "--scenario", "toy_lane",
+                 "--steps", "64", "--config", str(config), "--out", str(mlp), "--no-progress",
+                 cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
     done = sinrl(installed, "eval", "--model", "toy-robot", "--scenario", "toy_lane",
                  "--human-model", "toy_standing", "--episodes", "3", "--out",
                  str(tmp_path / "eval"), "--no-progress", cwd=tmp_path)
