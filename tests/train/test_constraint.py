@@ -40,7 +40,8 @@ def _rows(run):
 
 
 def test_a_constrained_run_moves_the_weight_and_resumes_with_it(tmp_path):
-    overrides = {**SMALL, "constraint": {"term": "collision", "budget": 0.01, "lr": 0.5}}
+    overrides = {**SMALL, "constraint": {"term": "collision", "budget": 0.01, "lr": 0.5,
+                                         "high": 1000.0}}
     config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 512, None, "orca",
                             overrides)
     run = train_run(config, tmp_path / "run", progress=False, checkpoint_every=256)
@@ -60,3 +61,24 @@ def test_a_constrained_run_moves_the_weight_and_resumes_with_it(tmp_path):
     assert after and all(int(r["timesteps"]) > 512 for r in after)
     assert float(after[0]["weight"]) > weights[-1]  # it continued from the last weight
     assert json.loads((run / "config.json").read_text())["constraint"]["term"] == "collision"
+
+
+def test_with_a_training_mix_only_the_run_s_own_scene_pays_into_the_cost():
+    from types import SimpleNamespace
+
+    from sinrl.envs import ObservationConfig, RewardConfig
+    from sinrl.envs.mixture import MixConfig, MixPart, make_training_env
+    from sinrl.sim import SimConfig
+    from sinrl.train.constraint import ConstraintCallback
+
+    env = make_training_env(SimConfig(), 4, 0, ObservationConfig(), RewardConfig(),
+                            MixConfig((MixPart(0.5, {"scenario": "room"}),)))
+    callback = ConstraintCallback(ConstraintConfig("collision"), 4.0, None)
+    callback.model = SimpleNamespace(get_env=lambda: env)
+    hit = {"episode_metrics": {"outcome": "collision", "proxemic_violations": 0}}
+    goal = {"episode_metrics": {"outcome": "goal", "proxemic_violations": 0}}
+    callback.locals = {"infos": [goal, hit, hit, hit]}  # envs 2, 3 are the room's
+    callback._on_step()
+    assert callback.costs == [0.0, 1.0]
+    callback._apply()
+    assert all(part.core.reward_config.collision == 4.0 for part in env.parts)

@@ -10,6 +10,15 @@ collision penalty either lets it collide or drives it around the crowd;
 its term (:data:`COSTS`): 1 for a collision, the number of proxemic zones entered.
 Multiplicative steps keep ``w`` positive and move it in proportion whatever its scale; the
 relative error is clipped so that one rollout moves it by a factor ``exp(2 lr)`` at most.
+The defaults are slow on purpose: with ``lr = 0.05`` and ``high = 32`` a freshly imitated
+Spiking-PPO-SD (40 % collisions) drove the collision weight from 4 to 32 in 86k steps, long
+before PPO could learn to avoid, and then timed out in 42 % of its episodes (waiting costs 4,
+a collision 32); ``lr = 0.01`` needs 35 rollouts (143k steps) to double the weight, and
+``high = 12`` keeps a collision at most three goals.
+
+The budget is the run's own scene's: with a training mix (:mod:`sinrl.envs.mixture`) only
+the episodes of the run's own scenario pay into the cost (a recorded crowd that walks into
+every robot would hold the weight at its bound), and the weight applies to every part.
 
 The weight of each rollout is written to ``constraint.csv`` in the run folder; a resumed run
 takes the weight of the row at its checkpoint's step, so a resume continues the schedule.
@@ -45,9 +54,9 @@ class ConstraintConfig:
 
     term: str = ""
     budget: float = 0.03
-    lr: float = 0.05
+    lr: float = 0.01
     low: float = 0.5
-    high: float = 32.0
+    high: float = 12.0
 
     def __post_init__(self) -> None:
         check_types(self, "constraint")
@@ -117,7 +126,8 @@ class ConstraintCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         cost = COSTS[self.config.term]
-        for info in self.locals.get("infos", ()):
+        own = self._envs()[0].num_envs  # a training mix: the run's own scene comes first
+        for info in self.locals.get("infos", ())[:own]:
             if "episode_metrics" in info:
                 self.costs.append(cost(info["episode_metrics"]))
         return True
