@@ -22,7 +22,7 @@ ev --suite walls --episodes "${EPISODES_WALLS:-200}" --out "$run/eval/walls"
 ev --suite real --episodes "${EPISODES_REAL:-50}" --out "$run/eval/real"
 ev --suite generalization --episodes 100 --out "$run/eval/generalization"
 mkdir -p "$dest"
-for f in config.json training_curve.csv imitation.csv sinrl-run.json policy.json \
+for f in config.json training_curve.csv imitation.csv constraint.csv sinrl-run.json policy.json \
          model.safetensors; do
   [ -f "$run/$f" ] && cp "$run/$f" "$dest/$f"
 done
