@@ -8,13 +8,35 @@
 #         whose PyPI build brings CUDA libraries: ~5 GB, kept out of `make test`)
 #   nir   Python 3.11 with snnTorch 1.0 and Norse 1.1 (Norse needs torchvision: torch 2.14.1)
 # COUNT observations per policy (default 200; ~1 s per inference in Lava's CPU simulation).
+# Needs: sinrl's .venv (`make .venv/.installed`), a Python 3.10 and a 3.11 (PY310 / PY311 name
+# them; else the first of python3.X on PATH and ~/.pyenv/versions/3.X.* that runs), about
+# 11 GB of disk for the two environments and, the first time, ~20 minutes of pip.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SD=${1:-docs/results/spiking-ppo-sd}
 CUBA=${2:-tests/export/data/cuba_binary}  # binary spikes: NIR has no graded CUBA
 COUNT=${COUNT:-200}
 ENVS=.consumers
-PY310=${PY310:-$(command -v python3.10 || echo "$HOME/.pyenv/versions/3.10.13/bin/python")}
+
+# find_python X.Y: the first interpreter of that version that runs (a pyenv shim of a
+# version that is not selected is on PATH but fails, so each candidate is tried)
+find_python() {
+  local want=$1 candidate
+  for candidate in "$(command -v "python$want" || true)" "$HOME"/.pyenv/versions/"$want".*/bin/python; do
+    [ -n "$candidate" ] && [ -x "$candidate" ] || continue
+    if "$candidate" -c "import sys; assert sys.version_info[:2] == tuple(map(int, '$want'.split('.')))" \
+        2> /dev/null; then
+      echo "$candidate"
+      return
+    fi
+  done
+  echo "check_consumers: no working Python $want found; set PY${want/./} to one" >&2
+  exit 2
+}
+
+[ -x .venv/bin/python ] || { echo "check_consumers: no .venv; run make .venv/.installed" >&2; exit 2; }
+PY310=${PY310:-$(find_python 3.10)}
+PY311=${PY311:-$(find_python 3.11)}
 mkdir -p "$ENVS"
 
 # make_env NAME PYTHON PACKAGE...: a venv under $ENVS, built once
@@ -22,6 +44,7 @@ make_env() {
   local env=$ENVS/$1 python=$2
   shift 2
   [ -f "$env/.installed" ] && return
+  echo "building $env with $python (pip; several GB, minutes)..."
   "$python" -m venv "$env"
   "$env/bin/pip" install -q "$@"
   touch "$env/.installed"
@@ -31,10 +54,11 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 make_env lava "$PY310" "lava-nc==0.10.0" "lava-dl==0.6.0" "torch==2.3.1" "torchvision==0.18.1" \
   "numpy>=1.24.4,<2" "opencv-python-headless>=4.8.1.78,<4.11"
-make_env nir "${PY311:-python3.11}" "torch==2.14.1" "torchvision==0.29.1" "snntorch==1.0.0" \
+make_env nir "$PY311" "torch==2.14.1" "torchvision==0.29.1" "snntorch==1.0.0" \
   "norse==1.1.0" "nir==1.0.8" "nirtorch==2.6"
 for model in "$SD" "$CUBA"; do
   out=$work/$(basename "$model")
+  echo "$(basename "$model"): recording $COUNT observations, then Lava, snnTorch and Norse..."
   .venv/bin/python tools/consumers/record.py "$model" "$out" --observations "$COUNT" > /dev/null
   "$ENVS/lava/bin/python" tools/consumers/lava_netx.py "$out" > "$out/lava.log" 2>&1 || {
     echo "lava $(basename "$model"): failed, see below"; tail -5 "$out/lava.log"; continue; }
