@@ -48,11 +48,12 @@ def test_the_markdown_table_counts_each_rows_seeds():
 
 def test_time_to_goal_and_path_length_stand_beside_the_distance_ratio():
     rows = [row("circle_crossing", "sarl", "circle_crossing") | {
-                "time_to_goal_s": 13.26, "path_length_success": 8.41},
+                "time_to_goal_s": 13.26, "path_length_success": 8.41, "goal_left_share": 3.9},
             row("circle_crossing", "si-ppo", "circle_crossing") | {
-                "time_to_goal_s": float("nan"), "path_length_success": float("nan")}]
+                "time_to_goal_s": float("nan"), "path_length_success": float("nan"),
+                "goal_left_share": float("nan")}]
     head, _, sarl, sippo = markdown(rows).splitlines()
-    assert "circle crossing: DR | circle crossing: time to goal (s) | circle crossing: path (m)" \
-        in head
-    assert sarl.endswith("| 13.3 | 8.4 |") and sippo.endswith("| – | – |")  # no success
+    assert ("circle crossing: DR | circle crossing: time to goal (s) | circle crossing: path (m)"
+            " | circle crossing: goal left (%)") in head
+    assert sarl.endswith("| 13.3 | 8.4 | 3.9 |") and sippo.endswith("| – | – | – |")
     assert "time to goal" not in latex(rows)  # the paper's layout stays the paper's

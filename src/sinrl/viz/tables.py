@@ -20,11 +20,15 @@ from sinrl.sim import SCENARIOS, SimConfig
 from sinrl.sim.awareness import ROBUSTNESS_PRESETS
 
 COLUMNS = ("goal", "collision", "timeout", "pv", "dr")
-#: the efficiency beside the distance ratio in every markdown table (means over seeds, of
-#: the successful episodes): the paper's LaTeX layout keeps :data:`COLUMNS`
-EFFICIENCY = {"time": "time_to_goal_s", "path": "path_length_success"}
+#: beside the distance ratio in every markdown table (means over seeds): the efficiency of
+#: the successful episodes and the turning side (of the moving steps with the goal more than
+#: 45° off the heading, the share with the goal on the left: a one-sided orbit shows as a
+#: number near 0 or 100); the paper's LaTeX layout keeps :data:`COLUMNS`
+EFFICIENCY = {"time": "time_to_goal_s", "path": "path_length_success",
+              "left": "goal_left_share"}
 HEADERS = {"goal": "Goal (%)", "collision": "Col. (%)", "timeout": "TO (%)", "pv": "PV",
-           "dr": "DR", "time": "time to goal (s)", "path": "path (m)"}
+           "dr": "DR", "time": "time to goal (s)", "path": "path (m)",
+           "left": "goal left (%)"}
 
 
 def human_settings(sim: SimConfig, agents: bool = True) -> str:
@@ -73,7 +77,7 @@ def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
     pm = r" $\pm$ " if latex else " ± "
     if key in EFFICIENCY:
         value = entry.get(EFFICIENCY[key], float("nan"))
-        return "–" if value != value else f"{value:.1f}"  # NaN: no success to measure
+        return "–" if value != value else f"{value:.1f}"  # NaN: nothing to measure
     mean, std = entry[f"{key}_mean"], entry[f"{key}_std"]
     if key == "pv":
         return f"{mean:.0f}" + (f"{pm}{std:.0f}" if entry["seeds"] > 1 else "")
