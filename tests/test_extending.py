@@ -149,6 +149,7 @@ def test_the_recipes_of_docs_extending_run_verbatim(tmp_path, monkeypatch, capsy
     approach, the scenario, the motion model and the device they add, through the CLI."""
     from pathlib import Path
 
+    from sinrl.envs.observation import ROBOT_FEATURE_ENTRIES
     from sinrl.envs.reward import EXTRA_TERMS
     from sinrl.eval.energy import DEVICES
     from sinrl.sim.motion import MOTION_MODELS
@@ -191,7 +192,18 @@ def test_the_recipes_of_docs_extending_run_verbatim(tmp_path, monkeypatch, capsy
                      "--no-progress"]) == 0
         saved = json.loads((tmp_path / "still" / "config.json").read_text())
         assert saved["reward"]["extra"] == {"stillness": 0.05}
+        config.write_text(json.dumps({"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 2},
+                                      "imitation": {"episodes": 2, "epochs": 1},
+                                      "obs": {"extra": ["speed"]}}))
+        fast = tmp_path / "speed"
+        assert main(["train", "--algo", "spiking-ppo-sd", "--scenario", "lane", "--steps",
+                     "64", "--config", str(config), "--out", str(fast), "--no-progress"]) == 0
+        assert main(["eval", "--model", str(fast), "--scenario", "lane", "--episodes", "2",
+                     "--out", str(fast / "eval" / "lane"), "--no-progress"]) == 0
+        assert main(["export", "--model", str(fast), "--format", "netx", "--out",
+                     str(tmp_path / "speed.net")]) == 0
     finally:
+        ROBOT_FEATURE_ENTRIES.pop("speed", None)
         EXTRA_TERMS.pop("stillness", None)
         APPROACHES.pop("mlp-ppo", None)
         ALGORITHMS.pop("mlp-ppo", None)

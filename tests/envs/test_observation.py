@@ -116,3 +116,34 @@ def test_the_route_target_points_the_goal_features_at_the_robot_s_waypoint():
             np.testing.assert_allclose(obs["route"][:, 0],
                                        np.minimum(np.linalg.norm(waypoint, axis=1), 4 - 1 / 32),
                                        atol=1e-5)
+
+
+def test_a_registered_robot_feature_follows_the_six_and_every_consumer_takes_it():
+    from sinrl.envs import CrowdNavCore
+    from sinrl.envs.observation import ROBOT_FEATURE_ENTRIES, RobotFeature, register_feature
+    from sinrl.sim import SimConfig
+
+    def speed(state):  # the robot's speed and its share of v_pref
+        v = np.linalg.norm(state.vel[:, 0], axis=-1)
+        return np.stack([v, v / state.v_pref[:, 0]], axis=1)
+
+    with pytest.raises(ValueError, match="unknown obs.extra robot feature 'speed'"):
+        ObservationConfig(extra=("speed",))
+    register_feature(RobotFeature("speed", "the robot's speed", 2, speed))
+    try:
+        plain, extended = ObservationConfig(), ObservationConfig(extra=["speed"])
+        assert extended.extra == ("speed",) and extended.robot_features == 8
+        assert extended.size == plain.size + 2
+        cores = {}
+        for name, config in (("plain", plain), ("extended", extended)):
+            cores[name] = CrowdNavCore(SimConfig(), 2, config)
+            cores[name].reset(seeds=[0, 1])
+            cores[name].step(np.array([[1.0, 0.0], [0.0, 0.0]]))
+        a, b = cores["plain"].observe(), cores["extended"].observe()
+        np.testing.assert_array_equal(b[:, :6], a[:, :6])
+        np.testing.assert_array_equal(b[:, 8:], a[:, 6:])  # humans and mask, shifted by 2
+        np.testing.assert_allclose(b[:, 6:8], speed(cores["extended"].sim.state), rtol=1e-6)
+        robot, agents, mask = split_observation(b, extended)
+        assert robot.shape == (2, 8) and agents.shape[1] == extended.slots
+    finally:
+        ROBOT_FEATURE_ENTRIES.pop("speed", None)

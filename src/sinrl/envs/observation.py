@@ -39,13 +39,15 @@ trained before obstacles existed, bit for bit.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
 from sinrl.configs import check_choice, check_range, check_types, from_mapping
+from sinrl.plugins import add_entry, declare
 from sinrl.sim.obstacles import nearest_points
 from sinrl.sim.state import CrowdState
 
@@ -63,6 +65,39 @@ TARGETS = ("goal", "route")
 
 
 @dataclass(frozen=True)
+class RobotFeature:
+    """A robot feature beyond the built-in six (``docs/extending.md``): ``obs.extra`` names
+    it, and its ``size`` values per environment follow the six in the observation (so every
+    policy, the energy estimate and the netx export take it as part of the robot's input).
+
+    ``value(state) -> (E, size)``: its values from the state, in the range the spiking input
+    takes (``[-4, 4)``; they are clipped there).
+    """
+
+    name: str
+    summary: str
+    size: int
+    value: Callable[[CrowdState], np.ndarray]
+
+
+#: registered robot features beyond the built-in six, by name
+ROBOT_FEATURE_ENTRIES: dict[str, RobotFeature] = {}
+#: the entry-point group of third-party robot features (a callable returning a RobotFeature)
+PLUGIN_GROUP = "sinrl.robot_features"
+
+
+def register_feature(feature: RobotFeature, replace_entry: bool = False) -> RobotFeature:
+    """Add ``feature`` to :data:`ROBOT_FEATURE_ENTRIES`."""
+    if isinstance(feature.size, bool) or not isinstance(feature.size, int) or feature.size < 1:
+        raise ValueError(f"robot feature {feature.name!r}: size must be an integer >= 1")
+    return add_entry(ROBOT_FEATURE_ENTRIES, feature, RobotFeature, "robot feature",
+                     replace_entry)
+
+
+declare(PLUGIN_GROUP, RobotFeature, register_feature)
+
+
+@dataclass(frozen=True)
 class ObservationConfig:
     """``max_humans`` slots (padding with a mask), ``max_obstacles`` slots for the nearest
     obstacles, ``history`` past frames ``k``, the coordinate ``frame`` of every vector:
@@ -77,6 +112,7 @@ class ObservationConfig:
     frame: str = "robot"
     max_obstacles: int = 0
     target: str = "goal"
+    extra: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         check_types(self, "obs")
@@ -85,6 +121,11 @@ class ObservationConfig:
         check_range("history", self.history, 0, 100)
         check_choice("frame", self.frame, FRAMES)
         check_choice("target", self.target, TARGETS)
+        for name in self.extra:
+            if name not in ROBOT_FEATURE_ENTRIES:
+                known = ", ".join(ROBOT_FEATURE_ENTRIES) or "none (register_feature adds one)"
+                raise ValueError(f"unknown obs.extra robot feature {name!r}; registered: "
+                                 f"{known}")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ObservationConfig:
@@ -102,21 +143,27 @@ class ObservationConfig:
         return self.max_humans + self.max_obstacles
 
     @property
+    def robot_features(self) -> int:
+        """The robot part's width: the built-in six and every ``extra`` feature's values."""
+        return ROBOT_FEATURES + sum(ROBOT_FEATURE_ENTRIES[n].size for n in self.extra)
+
+    @property
     def size(self) -> int:
         """Length ``D`` of the flat observation."""
-        return ROBOT_FEATURES + self.slots * (self.human_features + 1)
+        return self.robot_features + self.slots * (self.human_features + 1)
 
 
 def split_observation(obs, config: ObservationConfig):
-    """Split ``(B, D)`` observations into robot ``(B, 6)``, agents ``(B, S, F)`` (humans then
-    obstacles), mask ``(B, S)``.
+    """Split ``(B, D)`` observations into robot ``(B, R)`` (``R = config.robot_features``: 6
+    unless ``extra`` features follow them), agents ``(B, S, F)`` (humans then obstacles),
+    mask ``(B, S)``.
 
     Works on numpy arrays and torch tensors alike.
     """
-    h, f = config.slots, config.human_features
-    robot = obs[:, :ROBOT_FEATURES]
-    humans = obs[:, ROBOT_FEATURES:ROBOT_FEATURES + h * f].reshape(obs.shape[0], h, f)
-    mask = obs[:, ROBOT_FEATURES + h * f:]
+    h, f, r = config.slots, config.human_features, config.robot_features
+    robot = obs[:, :r]
+    humans = obs[:, r:r + h * f].reshape(obs.shape[0], h, f)
+    mask = obs[:, r + h * f:]
     return robot, humans, mask
 
 
@@ -230,11 +277,16 @@ def build_observation(state: CrowdState, history: np.ndarray,
         history: ``(E, k + 1, N - 1 + P, 5)`` raw frames, current first (see
             :func:`push_frames`).
     """
-    out = np.empty((state.n_envs, config.size), np.float32)
+    base = replace(config, extra=()) if config.extra else config
+    out = np.empty((state.n_envs, base.size), np.float32)
     goal = state.targets() if config.target == "route" else state.goal
     _build(state.pos, goal, state.heading, state.v_pref, state.radius, state.present,
            history, config.max_humans, config.max_obstacles, config.frame == "robot", out)
-    return out
+    if not config.extra:
+        return out
+    extra = [np.clip(np.asarray(ROBOT_FEATURE_ENTRIES[n].value(state), np.float32)
+                     .reshape(state.n_envs, -1), -4.0, CLIP) for n in config.extra]
+    return np.concatenate([out[:, :ROBOT_FEATURES], *extra, out[:, ROBOT_FEATURES:]], axis=1)
 
 
 def push_frames(history: np.ndarray, frames: np.ndarray) -> np.ndarray:

@@ -47,7 +47,7 @@ import h5py
 import numpy as np
 import torch
 
-from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig, split_observation
+from sinrl.envs.observation import ObservationConfig, split_observation
 from sinrl.files import replacing
 from sinrl.policies.spiking import trim_padding
 from sinrl.snn.blocks import SDDense, SDOutput, Synapse
@@ -196,8 +196,8 @@ def export_netx(policy, path: str | Path, force: bool = False) -> Path:
 
 
 def input_width(obs: ObservationConfig) -> int:
-    """The input width: the robot's 6 features stacked on one human's."""
-    return ROBOT_FEATURES + obs.human_features
+    """The input width: the robot's features stacked on one human's."""
+    return obs.robot_features + obs.human_features
 
 
 def _text(value) -> str:

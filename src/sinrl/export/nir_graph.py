@@ -134,9 +134,12 @@ def _order(graph: nir.NIRGraph) -> list[str]:
 
 
 def nir_input(graph: nir.NIRGraph, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The graph's input ``(T, B, 6 + F)`` for observations ``(B, D)`` (no delay bins) and
+    """The graph's input ``(T, B, R + F)`` for observations ``(B, D)`` (no delay bins) and
     the valid humans ``(B,)``."""
-    x, n_valid, _ = input_bins({**graph.metadata, "delay": 0}, obs)
+    # NIR's HDF5 turns a list into an array (an empty one into floats): back to JSON values
+    obs_config = {k: v.tolist() if isinstance(v, np.ndarray) else v
+                  for k, v in graph.metadata["obs_config"].items()}
+    x, n_valid, _ = input_bins({**graph.metadata, "obs_config": obs_config, "delay": 0}, obs)
     return x, n_valid
 
 

@@ -14,7 +14,7 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig, split_observation
+from sinrl.envs.observation import ObservationConfig, split_observation
 
 
 def farthest_first(humans: torch.Tensor, mask: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -31,8 +31,9 @@ class LSTMFeaturesExtractor(BaseFeaturesExtractor):
 
     def __init__(self, observation_space: gym.spaces.Box, obs_config: dict[str, Any],
                  hidden_size: int = 128) -> None:
-        super().__init__(observation_space, features_dim=ROBOT_FEATURES + hidden_size)
         self.obs_config = ObservationConfig.from_dict(obs_config)
+        super().__init__(observation_space,
+                         features_dim=self.obs_config.robot_features + hidden_size)
         self.lstm = nn.LSTM(self.obs_config.human_features, hidden_size, batch_first=True)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:

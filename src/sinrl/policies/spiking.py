@@ -29,7 +29,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from sinrl.envs.observation import ROBOT_FEATURES, ObservationConfig, split_observation
+from sinrl.envs.observation import ObservationConfig, split_observation
 from sinrl.policies.bounds import bounded
 from sinrl.snn.blocks import Synapse
 from sinrl.snn.config import SNNConfig
@@ -66,8 +66,8 @@ class SpikingFeaturesExtractor(BaseFeaturesExtractor):
         self.snn_config = SNNConfig.from_dict(snn_config)
         width = self.snn_config.sfe_layers[-1]
         super().__init__(observation_space, features_dim=width)
-        self.sfe = SpikingFeatureExtractor(ROBOT_FEATURES + self.obs_config.human_features,
-                                           self.snn_config)
+        inputs = self.obs_config.robot_features + self.obs_config.human_features
+        self.sfe = SpikingFeatureExtractor(inputs, self.snn_config)
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         robot, humans, mask = split_observation(obs, self.obs_config)

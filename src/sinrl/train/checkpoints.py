@@ -85,12 +85,13 @@ ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("obs", "max_obstacles"), 0), (("reward", "time"), 0.0),
     (("reward", "proxemic_entry"), 0.0), (("mix",), {"parts": []}),
     (("constraint",), ConstraintConfig().to_dict()), (("reward", "extra"), {}),
-    (("obs", "target"), "goal"))
+    (("obs", "target"), "goal"), (("obs", "extra"), []))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:
     """``config`` without the :data:`ADDED_SETTINGS` (those from index ``since`` on) that
-    hold their old-behaviour value."""
+    hold their old-behaviour value (compared as JSON: a tuple equals its list)."""
+    config = json.loads(json.dumps(config))
     for path, value in ADDED_SETTINGS[since:]:
         config = _strip_leaf(config, path, value)
     return config
