@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -277,8 +277,8 @@ def build_observation(state: CrowdState, history: np.ndarray,
         history: ``(E, k + 1, N - 1 + P, 5)`` raw frames, current first (see
             :func:`push_frames`).
     """
-    base = replace(config, extra=()) if config.extra else config
-    out = np.empty((state.n_envs, base.size), np.float32)
+    out = np.empty((state.n_envs, config.size - config.robot_features + ROBOT_FEATURES),
+                   np.float32)  # the built-in layout; the extra features go in after the six
     goal = state.targets() if config.target == "route" else state.goal
     _build(state.pos, goal, state.heading, state.v_pref, state.radius, state.present,
            history, config.max_humans, config.max_obstacles, config.frame == "robot", out)

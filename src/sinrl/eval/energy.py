@@ -63,6 +63,7 @@ def read_devices(data: dict) -> dict[str, Device]:
 DEVICES: dict[str, Device] = {}
 #: the entry-point group of third-party devices (a callable returning a :class:`Device`)
 PLUGIN_GROUP = "sinrl.devices"
+_PLUGINS_LOADED: list[bool] = []
 
 
 def register_device(device: Device, replace_entry: bool = False) -> Device:
@@ -71,8 +72,11 @@ def register_device(device: Device, replace_entry: bool = False) -> Device:
 
 
 def devices() -> dict[str, Device]:
-    """Every registered device, in order (the plug-ins' loaded on first use)."""
-    plugin_load(PLUGIN_GROUP)
+    """Every registered device, in order (the plug-ins' loaded on first use only: each
+    load scans the installed distributions)."""
+    if not _PLUGINS_LOADED:
+        plugin_load(PLUGIN_GROUP)
+        _PLUGINS_LOADED.append(True)
     return DEVICES
 
 
