@@ -127,7 +127,8 @@ def _train(args: argparse.Namespace) -> int:
                 training_sim(args, args.algo, overrides), overrides, args.n_envs,
                 args.threads, one_folder=not args.seeds, resume=args.resume, force=args.force,
                 checkpoint_every=args.checkpoint_every, progress=not args.no_progress,
-                executor=args.executor, address=args.address, cpus_per_run=args.cpus_per_run)
+                executor=args.executor, address=args.address, cpus_per_run=args.cpus_per_run,
+                device=args.device)
     return 0
 
 
@@ -313,6 +314,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="start over in a folder that holds a run (deletes its run files)")
     train.add_argument("--no-progress", action="store_true")
     _add_executor_args(train)
+    train.add_argument("--device", default="cpu",
+                       help="where a PPO policy trains: cpu (default, tested) or a torch "
+                            "device such as cuda (the spiking neurons then run their PyTorch "
+                            "kernels)")
     train.set_defaults(func=_train)
 
     ev = _add_episode_args(command("eval", help="evaluate a trained policy on a scenario, "

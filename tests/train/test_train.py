@@ -9,6 +9,7 @@ import torch
 import sinrl
 from sinrl.cli import main
 from sinrl.eval.energy import devices
+from sinrl.eval.evaluate import evaluate
 from sinrl.train import load_policy, parse_seeds, resolve_config, train_run
 
 ALGOS = ["spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo"]
@@ -373,3 +374,61 @@ def test_a_run_saved_before_mixes_existed_resumes(tmp_path):
 def test_bad_mixes_are_refused_before_training(overrides, message):
     with pytest.raises(ValueError, match=message):
         resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", overrides)
+
+
+RESIDUAL = {**SMALL, "imitation": {"episodes": 0}, "action": {"base": "orca"},
+            "obs": {"extra": ["planner_action"]}}
+
+
+def test_a_residual_run_corrects_the_orca_robot_and_is_evaluated_as_one(tmp_path):
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", RESIDUAL)
+    assert config["action"]["base"] == "orca" and tuple(config["ppo"]["action_bias_init"]) == (0, 0)
+    run = train_run(config, tmp_path / "residual", progress=False)
+    policy = load_policy(run)
+    assert policy.action_config.residual and policy.spec["action"] == config["action"]
+    out = policy.mlp_extractor.san.blocks[-1]
+    with torch.no_grad():  # no correction left: the ORCA robot's episodes
+        out.synapse.weight.zero_()
+        out.bias.zero_()
+    ours, _ = evaluate(policy, "circle_crossing", 12, seed=3)
+    orca, _ = evaluate(load_policy("orca"), "circle_crossing", 12, seed=3)
+    for key in ("goal_rate", "collision_rate", "dr_mean", "pv"):
+        assert ours[key] == pytest.approx(orca[key]), key
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"action": {"base": "orca"}, "imitation": {"episodes": 4}}, "without imitation"),
+    ({"action": {"base": "orca", "scale": 0}}, "action.scale"),
+])
+def test_bad_residual_settings_are_refused(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", overrides)
+
+
+def test_a_direct_action_run_keeps_the_papers_config():
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", {})
+    assert "action" not in config and tuple(config["ppo"]["action_bias_init"]) == (1, 0)
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU")
+def test_a_gpu_this_machine_lacks_is_refused_before_training():
+    with pytest.raises(ValueError, match="no CUDA GPU"):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", {},
+                       device="cuda")
+    with pytest.raises(ValueError, match="unknown device"):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", {},
+                       device="gpu0")
+    with pytest.raises(ValueError, match="CPU only"):
+        resolve_config("sarl", "circle_crossing", 0, 256, None, "orca", {}, device="cuda")
+
+
+@pytest.mark.parametrize("algo", ["spiking-ppo-sd", "spiking-ppo-cuba"])
+def test_a_run_trains_with_the_kernels_a_gpu_runs(tmp_path, algo):
+    from sinrl.snn.neurons import torch_kernels_on_cpu
+
+    with torch_kernels_on_cpu():  # the PyTorch kernels and the blocks, as on a GPU
+        run = small_run(tmp_path, algo, steps=256)
+    policy = load_policy(run)
+    obs = sinrl.make_vec_env("circle_crossing", 4, seed=0).reset()
+    action = policy.predict(obs, deterministic=True)[0]
+    assert action.shape == (4, 2) and np.isfinite(action).all()

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from sinrl.envs.action import PLANNER_FEATURE, ActionConfig
 from sinrl.envs.observation import (
     ObservationConfig,
     build_observation,
@@ -55,29 +56,46 @@ def to_command(action: np.ndarray, v_pref: np.ndarray, max_dtheta: float) -> np.
     Raises:
         ValueError: on a wrong shape or a NaN/inf entry.
     """
+    a = np.clip(check_action(action, v_pref.shape[0]), -1.0, 1.0)
+    return np.stack([v_pref * (a[:, 0] + 1.0) / 2.0, max_dtheta * a[:, 1]], axis=1)
+
+
+def check_action(action: np.ndarray, n_envs: int) -> np.ndarray:
+    """``action`` as a float64 ``(n_envs, 2)`` array ((2,) for one env is accepted).
+
+    Raises:
+        ValueError: on a wrong shape or a NaN/inf entry.
+    """
     action = np.asarray(action, dtype=np.float64)
     if action.ndim == 1:
         action = action[None]
-    if action.shape != (v_pref.shape[0], 2):
-        raise ValueError(f"action must have shape ({v_pref.shape[0]}, 2) (or (2,) for one env), "
+    if action.shape != (n_envs, 2):
+        raise ValueError(f"action must have shape ({n_envs}, 2) (or (2,) for one env), "
                          f"got {action.shape}")
     if not np.all(np.isfinite(action)):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(action))[0])
         raise ValueError(f"action must be finite values in [-1, 1], got {action[bad]} at {bad}")
-    a = np.clip(action, -1.0, 1.0)
-    return np.stack([v_pref * (a[:, 0] + 1.0) / 2.0, max_dtheta * a[:, 1]], axis=1)
+    return action
 
 
 class CrowdNavCore:
-    """Simulator, observation history and reward of ``n_envs`` environments."""
+    """Simulator, observation history and reward of ``n_envs`` environments; with a
+    residual ``action_config`` the policy's action corrects a planner's
+    (:mod:`sinrl.envs.action`)."""
 
     def __init__(self, sim_config: SimConfig, n_envs: int,
                  obs_config: ObservationConfig | None = None,
-                 reward_config: RewardConfig | None = None) -> None:
+                 reward_config: RewardConfig | None = None,
+                 action_config: ActionConfig | None = None) -> None:
         self.sim = CrowdSim(sim_config, n_envs)
         self.sim_config = sim_config
         self.obs_config = obs_config or ObservationConfig()
         self.reward_config = reward_config or RewardConfig()
+        self.action_config = action_config or ActionConfig()
+        if self.action_config.residual and PLANNER_FEATURE not in self.obs_config.extra:
+            raise ValueError(f"action.base {self.action_config.base!r} needs the planner's "
+                             f"action in the observation: add {PLANNER_FEATURE!r} to obs.extra")
+        self._base: np.ndarray | None = None
         self.n_envs = self.sim.n_envs
         self.history = fresh_history(current_frames(self.sim.state), self.obs_config.history)
 
@@ -97,19 +115,32 @@ class CrowdNavCore:
         ``seeds`` when given (:meth:`CrowdSim.reset`); their frame history restarts."""
         envs = np.arange(self.n_envs) if envs is None else np.asarray(envs, dtype=np.int64)
         self.sim.reset(envs, seeds)
+        self._base = None
         frames = current_frames(self.sim.state)[envs]
         self.history[envs] = fresh_history(frames, self.obs_config.history)
 
     def observe(self) -> np.ndarray:
         """``(E, D)`` float32 observations of the current state."""
-        return build_observation(self.sim.state, self.history, self.obs_config)
+        given = {PLANNER_FEATURE: self.base_actions()} if self.action_config.residual else None
+        return build_observation(self.sim.state, self.history, self.obs_config, given)
+
+    def base_actions(self) -> np.ndarray:
+        """``(E, 2)`` the residual base's actions in the current state (zeros without one);
+        computed once per state."""
+        if self._base is None:
+            self._base = self.action_config.base_actions(self.sim.state, self.sim_config)
+        return self._base
 
     def step(self, action: np.ndarray) -> StepResult:
         """One step of every environment with normalized actions ``(E, 2)``; no reset."""
         state = self.sim.state
+        if self.action_config.residual:
+            action = self.action_config.combine(self.base_actions(), check_action(action,
+                                                                                  state.n_envs))
         command = to_command(action, state.v_pref[:, 0], self.sim_config.max_dtheta)
         prev_dist = state.goal_distance()
         events = self.sim.step(command)
+        self._base = None
         self.history = push_frames(self.history, current_frames(self.sim.state))
         entries = self.sim.state.pv_count - state.pv_count
         terms = reward_terms(prev_dist, self.sim.state, events, self.reward_config, entries)

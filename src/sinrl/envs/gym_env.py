@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from sinrl.configs import check_seed
+from sinrl.envs.action import ActionConfig
 from sinrl.envs.core import CrowdNavCore, plain_info
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.render import render_frame
@@ -33,6 +34,7 @@ class CrowdNavEnv(gym.Env):
         n_agents: robot + humans; ``None`` for the scenario's default.
         render_mode: ``None`` or ``"rgb_array"``.
         sim_config, obs_config, reward_config: full configurations (override the above).
+        action_config: how actions become commands (:mod:`sinrl.envs.action`).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -41,13 +43,14 @@ class CrowdNavEnv(gym.Env):
                  awareness: str | AwarenessMix = "mixed", max_humans: int = 9,
                  n_agents: int | None = None, render_mode: str | None = None,
                  sim_config: SimConfig | None = None, obs_config: ObservationConfig | None = None,
-                 reward_config: RewardConfig | None = None) -> None:
+                 reward_config: RewardConfig | None = None,
+                 action_config: ActionConfig | None = None) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         sim_config = sim_config or SimConfig(scenario=scenario, human_model=human_model,
                                              awareness=awareness, n_agents=n_agents)
         obs_config = obs_config or ObservationConfig(max_humans=max_humans)
-        self.core = CrowdNavCore(sim_config, 1, obs_config, reward_config)
+        self.core = CrowdNavCore(sim_config, 1, obs_config, reward_config, action_config)
         self.observation_space = observation_space(obs_config)
         self.action_space = ACTION_SPACE
         self.render_mode = render_mode

@@ -26,6 +26,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvStepReturn
 
 from sinrl.configs import check_mapping
+from sinrl.envs.action import ActionConfig
 from sinrl.envs.observation import ObservationConfig
 from sinrl.envs.reward import RewardConfig
 from sinrl.envs.vec_env import ACTION_SPACE, CrowdNavVecEnv, OneObject, observation_space
@@ -121,14 +122,17 @@ class MixConfig:
 
 def make_training_env(sim_config: SimConfig, n_envs: int, seed: int | None,
                       obs_config: ObservationConfig, reward_config: RewardConfig,
-                      mix: MixConfig | None = None) -> VecEnv:
+                      mix: MixConfig | None = None,
+                      action_config: ActionConfig | None = None) -> VecEnv:
     """The environments of a training run: a :class:`CrowdNavVecEnv` of ``sim_config``, or a
     :class:`MixtureVecEnv` of its parts when ``mix`` has any. Environment ``e`` of either is
     seeded with ``seed + e`` on its first reset."""
     if mix is None or not mix.parts:
-        env: VecEnv = CrowdNavVecEnv(sim_config, n_envs, obs_config, reward_config)
+        env: VecEnv = CrowdNavVecEnv(sim_config, n_envs, obs_config, reward_config,
+                                     action_config=action_config)
     else:
-        env = MixtureVecEnv([CrowdNavVecEnv(config, count, obs_config, reward_config)
+        env = MixtureVecEnv([CrowdNavVecEnv(config, count, obs_config, reward_config,
+                                            action_config=action_config)
                              for config, count in mix.configs(sim_config, n_envs)])
     if seed is not None:
         env.seed(seed)

@@ -39,7 +39,7 @@ trained before obstacles existed, bit for bit.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -269,13 +269,15 @@ def _slot(row, hist, j, base, r_j, r_0, c, s):
         row[o + 4] = _clip(vy)
 
 
-def build_observation(state: CrowdState, history: np.ndarray,
-                      config: ObservationConfig) -> np.ndarray:
+def build_observation(state: CrowdState, history: np.ndarray, config: ObservationConfig,
+                      given: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
     """``(E, D)`` float32 observations from the state and its frame history.
 
     Args:
         history: ``(E, k + 1, N - 1 + P, 5)`` raw frames, current first (see
             :func:`push_frames`).
+        given: values of ``extra`` robot features the caller already computed (the env's
+            residual base), used instead of their entries' ``value``.
     """
     out = np.empty((state.n_envs, config.size - config.robot_features + ROBOT_FEATURES),
                    np.float32)  # the built-in layout; the extra features go in after the six
@@ -284,8 +286,10 @@ def build_observation(state: CrowdState, history: np.ndarray,
            history, config.max_humans, config.max_obstacles, config.frame == "robot", out)
     if not config.extra:
         return out
-    extra = [np.clip(np.asarray(ROBOT_FEATURE_ENTRIES[n].value(state), np.float32)
-                     .reshape(state.n_envs, -1), -4.0, CLIP) for n in config.extra]
+    given = given or {}
+    extra = [np.clip(np.asarray(given[n] if n in given else ROBOT_FEATURE_ENTRIES[n].value(state),
+                                np.float32).reshape(state.n_envs, -1), -4.0, CLIP)
+             for n in config.extra]
     return np.concatenate([out[:, :ROBOT_FEATURES], *extra, out[:, ROBOT_FEATURES:]], axis=1)
 
 

@@ -16,6 +16,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
+from sinrl.envs.action import ActionConfig
 from sinrl.envs.core import CrowdNavCore
 from sinrl.envs.observation import CLIP, ObservationConfig
 from sinrl.envs.render import render_frame
@@ -57,6 +58,7 @@ class CrowdNavVecEnv(OneObject, VecEnv):
 
     Args:
         sim_config, obs_config, reward_config: the configuration of each room.
+        action_config: how actions become commands (a residual on a planner's, or direct).
         n_envs: number of environments.
         render_mode: ``None`` or ``"rgb_array"``.
     """
@@ -66,10 +68,11 @@ class CrowdNavVecEnv(OneObject, VecEnv):
     def __init__(self, sim_config: SimConfig, n_envs: int,
                  obs_config: ObservationConfig | None = None,
                  reward_config: RewardConfig | None = None,
-                 render_mode: str | None = None) -> None:
+                 render_mode: str | None = None,
+                 action_config: ActionConfig | None = None) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
-        self.core = CrowdNavCore(sim_config, n_envs, obs_config, reward_config)
+        self.core = CrowdNavCore(sim_config, n_envs, obs_config, reward_config, action_config)
         self.render_mode = render_mode
         self._actions: np.ndarray | None = None
         #: ``None`` (each env draws its episodes from its own generator, SB3's convention),

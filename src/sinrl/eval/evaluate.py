@@ -8,7 +8,7 @@ from typing import Any
 
 from sinrl import seeds
 from sinrl.configs import check_seed
-from sinrl.envs import ObservationConfig, make_vec_env
+from sinrl.envs import ActionConfig, ObservationConfig, make_vec_env
 from sinrl.eval.energy import ObservationRecorder, energy_of_counts
 from sinrl.eval.metrics import summarize
 from sinrl.eval.rollout import Episodes, Policy, StatePolicy, collect_episodes
@@ -20,6 +20,12 @@ def observation_config(policy: Policy | StatePolicy) -> ObservationConfig:
     """The observation a policy was trained on: the ``observation_config`` a loaded policy
     carries (:func:`sinrl.load_policy`), else the default."""
     return getattr(policy, "observation_config", None) or ObservationConfig()
+
+
+def action_config(policy: Policy | StatePolicy) -> ActionConfig:
+    """How a policy's actions become commands: the ``action_config`` a loaded policy carries
+    (a residual on a planner's), else direct."""
+    return getattr(policy, "action_config", None) or ActionConfig()
 
 
 def evaluate(policy: Policy | StatePolicy, sim: SimConfig | str, episodes: int, seed: int = 0,
@@ -39,7 +45,8 @@ def evaluate(policy: Policy | StatePolicy, sim: SimConfig | str, episodes: int, 
     env = make_vec_env(sim.scenario, min(n_envs, episodes),
                        seed=seeds.eval_seed(seed) if env_seed is None else env_seed,
                        sim_config=sim,
-                       obs_config=obs_config or observation_config(policy))
+                       obs_config=obs_config or observation_config(policy),
+                       action_config=action_config(policy))
     per_episode = None if env_seed is not None else partial(seeds.episode_seed, seed)
     ep = collect_episodes(env, policy, episodes, deterministic=True, progress=progress,
                           episode_seed=per_episode)

@@ -137,13 +137,16 @@ def train_seeds(algo: str, scenario: str, seeds: list[int], steps: int, out: str
                 threads: int | None = None, one_folder: bool = True, resume: bool = False,
                 force: bool = False, checkpoint_every: int | None = None,
                 progress: bool = True, executor: str = "local", address: str | None = None,
-                cpus_per_run: int = 1) -> list[Path]:
+                cpus_per_run: int = 1, device: str = "cpu") -> list[Path]:
     """Train approach ``algo`` once per seed: into ``out`` itself (``one_folder``, a single
     seed) or into ``out/seed_<k>``; returns the run folders. The ``local`` executor trains
     one after the other here; ``ray`` runs one task per seed on a Ray cluster, skipping
-    finished runs and resuming interrupted ones (:mod:`sinrl.pipelines.executors`)."""
+    finished runs and resuming interrupted ones (:mod:`sinrl.pipelines.executors`).
+    ``device``: where the policy trains (the local executor; ``cpu`` by default)."""
     overrides = {**overrides, "sim": sim.to_dict()}
     if executor != "local":
+        if device != "cpu":
+            raise ValueError("--device trains here; the ray executor's runs train on CPUs")
         for seed in seeds:  # every config checked before a task starts
             resolve_config(algo, scenario, seed, steps, n_envs, sim.human_model, overrides)
         jobs = [Job(algo, scenario, seed, steps,
@@ -154,7 +157,7 @@ def train_seeds(algo: str, scenario: str, seeds: list[int], steps: int, out: str
     for seed in seeds:
         run = Path(out) if one_folder else Path(out) / f"seed_{seed}"
         config = resolve_config(algo, scenario, seed, steps, n_envs, sim.human_model,
-                                overrides, threads)
+                                overrides, threads, device)
         print(f"training {algo} on {scenario}, seed {seed}, {steps:,} steps -> {run}")
         runs.append(train_run(config, run, resume=resume, progress=progress, force=force,
                               checkpoint_every=checkpoint_every))

@@ -41,6 +41,7 @@ from sinrl.snn.networks import (
     stack_agents,
     valid_window,
 )
+from sinrl.snn.neurons import compiled
 from sinrl.snn.sd_path import fused_blocks, sd_path
 
 
@@ -212,8 +213,11 @@ class SpikingActorCriticPolicy(BoundedMean, ActorCriticPolicy):
         is on (the PPO update), the fused path :func:`~sinrl.snn.sd_path.sd_path`; while the
         weights are frozen (:func:`~sinrl.snn.blocks.frozen_weights`: a rollout, an
         evaluation), :class:`~sinrl.snn.inference.SDInference`. ``None`` where the blocks
-        must run (CUBA neurons, a learnable threshold, inference with unfrozen weights)."""
+        must run (CUBA neurons, a learnable threshold, inference with unfrozen weights, a
+        policy off the CPU: both paths are numpy)."""
         extractor = self.features_extractor
+        if not compiled(obs):
+            return None
         if torch.is_grad_enabled():
             sfe, san = list(extractor.sfe.blocks), list(self.mlp_extractor.san.blocks)
             if not fused_blocks(sfe, san):

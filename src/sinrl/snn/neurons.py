@@ -5,7 +5,8 @@ lava-dl, whose conventions the paper's neuron parameters use, is archived and do
 on Python 3.11, so the neurons are implemented here and checked against golden vectors made
 with lava-dl 0.6.0 (``tests/snn/test_golden.py``). Tensors are ``(batch, features, time)``;
 internally they are stored time-first, and the time loops run in compiled kernels
-(:mod:`sinrl.snn.kernels`, CPU tensors).
+(:mod:`sinrl.snn.kernels`) on CPU tensors, in their PyTorch twins
+(:mod:`sinrl.snn.torch_kernels`, the same numbers) on any other device.
 
 Fixed-point forward (the default, ``quantized=True``): states are integers in units of 1/4096,
 ``U[t] = trunc0(U[t-1] (4096 - D_I) / 4096) + trunc(4096 x[t])``, likewise ``V`` from ``U``;
@@ -17,15 +18,33 @@ integrators (reset ignored), straight-through for quantization and delta encodin
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 import torch
 from torch import nn
 
-from sinrl.snn import kernels
+from sinrl.snn import kernels, torch_kernels
 from sinrl.snn.quantize import STATE_SCALE, quantize_decay, quantize_threshold, run_function
 
 THRESHOLD_EPS = 0.01 / STATE_SCALE
+_FORCE_TORCH = [False]
+
+
+@contextmanager
+def torch_kernels_on_cpu() -> Iterator[None]:
+    """Run the PyTorch kernels on CPU tensors too (to compare them with the compiled ones)."""
+    _FORCE_TORCH.append(True)
+    try:
+        yield
+    finally:
+        _FORCE_TORCH.pop()
+
+
+def compiled(x: torch.Tensor) -> bool:
+    """Whether ``x``'s neurons run in the compiled (numba, CPU) kernels."""
+    return x.device.type == "cpu" and not _FORCE_TORCH[-1]
 
 
 def time_first(x: torch.Tensor) -> torch.Tensor:
@@ -41,8 +60,6 @@ def time_last(x: torch.Tensor) -> torch.Tensor:
 
 def _numpy(x: torch.Tensor) -> np.ndarray:
     """The numpy view of a CPU tensor (no copy)."""
-    if x.device.type != "cpu":
-        raise ValueError(f"the spiking neurons run on CPU tensors, got device {x.device}")
     return x.detach().numpy()
 
 
@@ -83,15 +100,22 @@ class _LeakyIntegrator(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x, decay: int, threshold: float | None, quantized: bool):  # noqa: D102
         xt = time_first(x.float())
-        out = torch.empty_like(xt)
         limit = -1.0 if threshold is None else float(threshold)
-        kernels.leaky_forward(_rows(xt), STATE_SCALE - decay, limit, quantized, _rows(out))
         ctx.keep = _keep(decay)
+        if not compiled(xt):
+            flat = xt.reshape(xt.shape[0], -1)
+            out = torch_kernels.leaky_forward(flat, STATE_SCALE - decay, limit, quantized)
+            return time_last(out.reshape(xt.shape))
+        out = torch.empty_like(xt)
+        kernels.leaky_forward(_rows(xt), STATE_SCALE - decay, limit, quantized, _rows(out))
         return time_last(out)
 
     @staticmethod
     def backward(ctx, grad):  # noqa: D102
         gt = time_first(grad.float())
+        if not compiled(gt):
+            out = torch_kernels.leaky_backward(gt.reshape(gt.shape[0], -1), float(ctx.keep))
+            return time_last(out.reshape(gt.shape)), None, None, None
         out = torch.empty_like(gt)
         kernels.leaky_backward(_rows(gt), ctx.keep, _rows(out))
         return time_last(out), None, None, None
@@ -179,12 +203,16 @@ class _CubaLayer(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x, neuron: CubaNeuron, delay: bool):  # noqa: D102
         xt = time_first(x.float())
-        out, voltage = torch.empty_like(xt), torch.empty_like(xt)
-        args = (_rows(xt), STATE_SCALE - neuron.current_decay,
-                STATE_SCALE - neuron.voltage_decay, neuron.threshold + THRESHOLD_EPS,
-                neuron.quantized, neuron.graded_spike, delay, _rows(out), _rows(voltage))
-        kernels.split_run(kernels.cuba_forward, kernels.cuba_forward_parallel,
-                          math.prod(xt.shape[1:-1]), *args)
+        params = (STATE_SCALE - neuron.current_decay, STATE_SCALE - neuron.voltage_decay,
+                  neuron.threshold + THRESHOLD_EPS, neuron.quantized, neuron.graded_spike, delay)
+        if compiled(xt):
+            out, voltage = torch.empty_like(xt), torch.empty_like(xt)
+            kernels.split_run(kernels.cuba_forward, kernels.cuba_forward_parallel,
+                              math.prod(xt.shape[1:-1]), _rows(xt), *params, _rows(out),
+                              _rows(voltage))
+        else:
+            out, voltage = (y.reshape(xt.shape) for y in torch_kernels.cuba_forward(
+                xt.reshape(xt.shape[0], -1), *params))
         ctx.save_for_backward(voltage)
         ctx.neuron, ctx.delay = neuron, delay
         return time_last(out)
@@ -195,6 +223,11 @@ class _CubaLayer(torch.autograd.Function):
         n = ctx.neuron
         surrogate = _surrogate(voltage, *n.spike_params())
         gt = time_first(grad.float())
+        if not compiled(gt):
+            out = torch_kernels.cuba_backward(
+                gt.reshape(gt.shape[0], -1), surrogate.reshape(gt.shape[0], -1),
+                float(_keep(n.voltage_decay)), float(_keep(n.current_decay)), ctx.delay)
+            return time_last(out.reshape(gt.shape)), None, None
         out = torch.empty_like(gt)
         args = (_rows(gt), _rows(surrogate), _keep(n.voltage_decay), _keep(n.current_decay),
                 ctx.delay, _rows(out))
@@ -254,6 +287,13 @@ def sd_events(xt: torch.Tensor, bias: torch.Tensor | None, theta: float, accumul
     ``keep_deltas``).
     """
     features = xt.shape[-1]
+    if not compiled(xt):
+        b = torch.zeros(features, device=xt.device) if bias is None else bias.detach().float()
+        rows = xt.reshape(xt.shape[0], -1, features)
+        events, active, deltas = torch_kernels.sd_forward(rows, b, theta, accumulate, quantized,
+                                                          keep_active, keep_deltas)
+        return tuple(None if y is None else y.reshape(xt.shape)
+                     for y in (events, active, deltas))
     b = (np.zeros(features, np.float32) if bias is None
          else bias.detach().numpy().astype(np.float32, copy=False))
     events = torch.empty_like(xt)
@@ -273,7 +313,16 @@ def sd_grad(grad: torch.Tensor | None, active: torch.Tensor | None, accumulate: 
     ``grad`` ``(T, ..., F)``. A decoder's gradient ``weights[t, r] * vec[r]`` (``weights``
     ``(T, R)``, ``vec`` ``(R, F)``) adds to ``grad`` (which may then be ``None``: give
     ``shape``) without being spelled out as a ``(T, R, F)`` array."""
-    out = torch.empty(grad.shape if grad is not None else shape)
+    shape = tuple(grad.shape if grad is not None else shape)
+    probe = grad if grad is not None else weights
+    if probe is not None and not compiled(probe):
+        rows = (shape[0], math.prod(shape[1:-1]), shape[-1])
+        out = torch_kernels.sd_backward(
+            None if grad is None else grad.reshape(rows),
+            active.reshape(rows) if accumulate else None, accumulate, rows,
+            None if weights is None else weights, vec, probe.device)
+        return out.reshape(shape)
+    out = torch.empty(shape)
     mask = _features(active) if accumulate else _SKIP_U8
     w = _SKIP_F32_2D if weights is None else _numpy(weights)
     v = _SKIP_F32_2D if vec is None else _numpy(vec).reshape(w.shape[1], -1)

@@ -25,6 +25,7 @@ from safetensors import SafetensorError
 from safetensors.torch import load_file
 
 from sinrl.configs import check_choice, check_mapping, check_seed
+from sinrl.envs.action import ActionConfig
 from sinrl.envs.observation import LAYOUT, ObservationConfig
 from sinrl.envs.reward import RewardConfig, reward_preset
 from sinrl.export import export_netx, export_nir
@@ -148,8 +149,11 @@ def resolve_reward(settings: Mapping[str, Any]) -> RewardConfig:
 
 def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int | None,
                    human_model: str, overrides: Mapping[str, Any] | None,
-                   threads: int | None = None) -> dict[str, Any]:
+                   threads: int | None = None, device: str = "cpu") -> dict[str, Any]:
     """Every setting of a run of approach ``algo``, validated; JSON-ready.
+
+    ``device``: where a PPO approach's policy trains (``cpu``, the tested default, or a
+    torch device such as ``cuda``; recorded only when it is not the CPU).
 
     ``overrides`` maps config sections (the common ``sim``, ``reward``, ``obs`` and the
     approach's own) to the settings that replace the defaults; unknown sections and keys
@@ -178,6 +182,10 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
               "reward": resolve_reward(section("reward")).to_dict(),
               "obs": asdict(ObservationConfig.from_dict(section("obs"))),
               "versions": versions()}
+    if device != "cpu":
+        if "ppo" not in approach.sections:
+            raise ValueError(f"{algo} trains on the CPU only (--device is for the PPO approaches)")
+        common["device"] = runner.check_device(device)
     return {**common, **approach.configure(section, n_envs)}
 
 
@@ -204,9 +212,10 @@ def load_policy(directory: str | Path) -> Any:
     """Rebuild a saved policy, or name one that needs no training (``orca``, ``sfm``,
     ``goal-seeker``).
 
-    The policy carries ``spec`` (its ``policy.json``), ``approach`` (its registry entry) and
-    ``observation_config`` (the observation it was trained on), so ``evaluate(policy, ...)`` needs
-    nothing else. Policies whose approach acts on observations have
+    The policy carries ``spec`` (its ``policy.json``), ``approach`` (its registry entry),
+    ``observation_config`` (the observation it was trained on) and ``action_config`` (how its
+    actions become commands: a residual on a planner's, or direct), so
+    ``evaluate(policy, ...)`` needs nothing else. Policies whose approach acts on observations have
     ``predict(obs, deterministic=True)``; the others plan on the simulator state with
     ``predict_state(state, sim_config)``.
 
@@ -281,9 +290,10 @@ def load_policy(directory: str | Path) -> Any:
 
 
 def _carry(policy: Any, approach: Approach) -> Any:
-    """``policy`` with its registry entry and observation settings attached."""
+    """``policy`` with its registry entry, observation and action settings attached."""
     policy.approach = approach
     policy.observation_config = ObservationConfig.from_dict(policy.spec.get("obs_config") or {})
+    policy.action_config = ActionConfig.from_dict(policy.spec.get("action"))
     return policy
 
 
@@ -312,10 +322,11 @@ def register_ppo(algo: Algorithm, count_ops: Callable[[Any, np.ndarray], OpCount
     ALGORITHMS[algo.name] = algo
     return register(Approach(
         algo.name, algo.summary, "observation", runner.build_ppo_policy,
-        sections=("ppo", "policy", "imitation", "curriculum", "mix", "constraint"),
+        sections=("ppo", "policy", "imitation", "curriculum", "mix", "constraint", "action"),
         configure=runner.ppo_sections(algo), train=runner.train_ppo,
         module=lambda policy: policy, count_ops=count_ops, exporters=dict(exporters or {}),
-        training_sim={"variation": NAVIGATION}, spec_keys=("ppo", "policy")), replace)
+        training_sim={"variation": NAVIGATION}, spec_keys=("ppo", "policy", "action")),
+        replace)
 
 
 SPIKING_EXPORTS = {"netx": export_netx, "nir": export_nir}

@@ -41,7 +41,7 @@ KEEP = 3
 #: the default interval between checkpoints: whichever comes first
 CHECKPOINT_STEPS, CHECKPOINT_SECONDS = 100_000, 300.0
 #: settings that may change between a run and its resume
-RESUMABLE = ("steps", "versions", "threads")
+RESUMABLE = ("steps", "versions", "threads", "device")
 PATTERN = re.compile(r"ckpt_(\d+)_steps")
 
 
@@ -147,7 +147,7 @@ def _flatten_optimizer(optimizer: torch.optim.Optimizer
     for index, values in state["state"].items():
         for name, value in values.items():
             if torch.is_tensor(value):
-                tensors[f"{index}.{name}"] = value.detach().contiguous().clone()
+                tensors[f"{index}.{name}"] = value.detach().cpu().contiguous().clone()
             else:
                 scalars[f"{index}.{name}"] = value
     groups = [{k: list(v) if isinstance(v, tuple) else v for k, v in g.items()}
@@ -182,7 +182,7 @@ def save_checkpoint(folder: str | Path, steps: int, modules: dict[str, torch.nn.
     tmp.mkdir()
     try:
         tensors: dict[str, dict[str, torch.Tensor]] = {
-            name: {k: v.detach().contiguous().clone() for k, v in m.state_dict().items()}
+            name: {k: v.detach().cpu().contiguous().clone() for k, v in m.state_dict().items()}
             for name, m in modules.items()}
         tensors.update(extra or {})
         optim_meta = {}

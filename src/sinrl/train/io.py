@@ -58,7 +58,7 @@ def save_policy(module: torch.nn.Module, directory: str | Path, spec: dict[str, 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     weights = directory / WEIGHTS
-    state = {k: v.detach().contiguous().clone() for k, v in module.state_dict().items()}
+    state = {k: v.detach().cpu().contiguous().clone() for k, v in module.state_dict().items()}
     with replacing(weights) as tmp:
         save_file(state, str(tmp))
     full = {"format": FORMAT, **spec, "sha256": sha256_of(weights)}

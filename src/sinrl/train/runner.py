@@ -36,7 +36,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecMonitor
 
 from sinrl import seeds
-from sinrl.envs import ObservationConfig, RewardConfig
+from sinrl.envs import ActionConfig, ObservationConfig, RewardConfig
 from sinrl.envs.mixture import MixConfig, make_training_env
 from sinrl.envs.observation import LAYOUT
 from sinrl.envs.vec_env import ACTION_SPACE, observation_space
@@ -98,6 +98,21 @@ def check_finite(policy: torch.nn.Module, steps: int) -> None:
             "smaller ppo.learning_rate or ppo.max_grad_norm); the last checkpoint is intact")
 
 
+def check_device(name: str) -> str:
+    """``name`` if torch can train there: ``cpu``, or an accelerator this machine has (the
+    spiking neurons run in their PyTorch kernels off the CPU, :mod:`sinrl.snn.neurons`)."""
+    try:
+        device = torch.device(name)
+    except (RuntimeError, TypeError) as err:
+        raise ValueError(f"unknown device {name!r}: {err}") from err
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device {name!r}: this machine has no CUDA GPU torch can use (train "
+                         "with --device cpu)")
+    if device.type not in ("cpu", "cuda", "mps"):
+        raise ValueError(f"device {name!r}: sinrl trains on cpu, cuda or mps")
+    return name
+
+
 def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
                 progress: bool = False) -> tuple[SinrlPPO, int]:
     """The PPO model of a run (fresh, its initial policy imitated when the config asks for
@@ -111,8 +126,9 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     obs = ObservationConfig.from_dict(config["obs"])
     reward = RewardConfig.from_dict(config["reward"])
     mix = MixConfig.from_dict(config.get("mix", {}))
+    action = ActionConfig.from_dict(config.get("action"))
     env = VecMonitor(make_training_env(sim, ppo.n_envs, seeds.train_seed(config["seed"]), obs,
-                                       reward, mix))
+                                       reward, mix, action))
     # a run killed during its imitation has no checkpoint yet: it continues the imitation
     in_imitation = resume and not checkpoints.checkpoints(out / "checkpoints") and (
         out / IMITATION_FOLDER).is_dir()
@@ -121,8 +137,8 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     found = checkpoints.check_resume(out, config) if resume and not in_imitation else None
     kwargs = policy_kwargs(spec, config["obs"], config["policy"], ppo)
     model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
-                     device="cpu", tensorboard_log=str(out / "tb"), verbose=0,
-                     **ppo.sb3_kwargs())
+                     device=check_device(config.get("device", "cpu")),
+                     tensorboard_log=str(out / "tb"), verbose=0, **ppo.sb3_kwargs())
     if found is not None:
         state, _, _ = checkpoints.load_newest(found.parent, {"policy": model.policy},
                                               {"policy": model.policy.optimizer}, config)
@@ -199,24 +215,29 @@ def finish(model: SinrlPPO, config: dict[str, Any], out: str | Path) -> Path:
     """Save the resumable checkpoint and the final policy files."""
     out = Path(out)
     save_state(model, config, out)
+    action = {"action": config["action"]} if "action" in config else {}
     save_policy(model.policy, out, {"algo": config["algo"], "obs_config": config["obs"],
                                     "observation_layout": LAYOUT,
                                     "ppo": config["ppo"], "policy": config["policy"],
                                     "trained_on": config["scenario"], "seed": config["seed"],
                                     "timesteps": int(model.num_timesteps),
-                                    "human_model": config["sim"]["human_model"]})
+                                    "human_model": config["sim"]["human_model"], **action})
     return out
 
 
 def ppo_sections(algo: Algorithm):
     """The ``configure`` of a PPO approach's registry entry: its ``ppo``, ``policy``,
     ``imitation``, ``curriculum``, ``mix`` and ``constraint`` sections, defaults filled in
-    and validated."""
+    and validated, and ``action`` where it makes the action a residual (absent: the paper's
+    direct action, so the paper's configs stay as they were)."""
 
     def configure(section, n_envs: int | None) -> dict[str, Any]:
         ppo_values = section("ppo")
         if n_envs is not None:
             ppo_values["n_envs"] = n_envs
+        action = ActionConfig.from_dict(section("action"))
+        if action.residual:  # a residual starts at its planner: zero correction
+            ppo_values.setdefault("action_bias_init", [0.0, 0.0])
         ppo = with_overrides(algo.ppo, ppo_values)
         policy = section("policy", algo.policy_kwargs)
         check_policy_kwargs(algo, policy)
@@ -226,11 +247,14 @@ def ppo_sections(algo: Algorithm):
             raise ValueError("a mix and a curriculum cannot be combined (the curriculum "
                              "changes the run's own scene only); give one of them")
         mix.configs(SimConfig(), ppo.n_envs)  # enough environments for the parts
-        return {"ppo": asdict(ppo), "policy": policy,
-                "imitation": ImitationConfig.from_dict(
-                    section("imitation", algo.imitation)).to_dict(),
-                "curriculum": curriculum.to_dict(), "mix": mix.to_dict(),
-                "constraint": ConstraintConfig.from_dict(section("constraint")).to_dict()}
+        imitation = ImitationConfig.from_dict(section("imitation", algo.imitation))
+        if action.residual and imitation.episodes > 0:
+            raise ValueError("a residual action (action.base) trains without imitation: its "
+                             "planner already drives the robot; set imitation.episodes = 0")
+        resolved = {"ppo": asdict(ppo), "policy": policy, "imitation": imitation.to_dict(),
+                    "curriculum": curriculum.to_dict(), "mix": mix.to_dict(),
+                    "constraint": ConstraintConfig.from_dict(section("constraint")).to_dict()}
+        return {**resolved, "action": action.to_dict()} if action.residual else resolved
 
     return configure
 

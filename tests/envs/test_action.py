@@ -1,0 +1,79 @@
+"""Residual actions: the policy's action corrects the ORCA robot's (sinrl.envs.action)."""
+
+import numpy as np
+import pytest
+
+import sinrl
+from sinrl.envs import ActionConfig, ObservationConfig, make_vec_env
+from sinrl.envs.action import PLANNER_FEATURE
+from sinrl.eval.rollout import collect_episodes
+from sinrl.policies import ModelBasedPolicy
+from sinrl.sim.planner import planned_actions
+
+RESIDUAL = ActionConfig(base="orca")
+OBS = ObservationConfig(extra=(PLANNER_FEATURE,))
+
+
+class Zero:
+    """A policy that never corrects its base."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros((len(obs), 2), np.float32), None
+
+
+def episodes(policy, scenario, action_config=None, obs_config=None, n=12):
+    env = make_vec_env(scenario, 4, seed=7, obs_config=obs_config,
+                       action_config=action_config)
+    return collect_episodes(env, policy, n, episode_seed=lambda k: 100 + k)
+
+
+@pytest.mark.parametrize("scenario", ["circle_crossing", "doorway"])
+def test_a_zero_residual_is_the_orca_robot(scenario):
+    residual = episodes(Zero(), scenario, RESIDUAL, OBS)
+    orca = episodes(ModelBasedPolicy("orca"), scenario)
+    np.testing.assert_array_equal(residual.outcome, orca.outcome)
+    np.testing.assert_allclose(residual.robot_pos, orca.robot_pos, atol=1e-5)
+
+
+def test_the_observation_carries_the_planners_action():
+    env = make_vec_env("circle_crossing", 5, seed=2, obs_config=OBS, action_config=RESIDUAL)
+    obs = env.reset()
+    for _ in range(4):
+        expected = planned_actions(env.core.sim.state, env.core.sim_config)
+        np.testing.assert_allclose(obs[:, 6:8], expected, atol=1e-6)
+        obs, *_ = env.step(np.random.default_rng(0).uniform(-1, 1, (5, 2)))
+
+
+def test_combine_adds_the_scaled_clipped_residual_and_clips():
+    base = np.array([[0.5, 0.0], [0.9, -0.8], [-1.0, 0.2]])
+    action = np.array([[0.2, 0.4], [0.5, 3.0], [-0.4, 0.0]])
+    got = ActionConfig(base="orca", scale=0.5).combine(base, action)
+    np.testing.assert_allclose(got, [[0.6, 0.2], [1.0, -0.3], [-1.0, 0.2]])
+    np.testing.assert_array_equal(ActionConfig().combine(base, action), action)
+
+
+def test_a_direct_action_is_the_paper_env_bit_for_bit():
+    direct = make_vec_env("circle_crossing", 3, seed=4, action_config=ActionConfig())
+    plain = make_vec_env("circle_crossing", 3, seed=4)
+    a, b = direct.reset(), plain.reset()
+    for k in range(5):
+        np.testing.assert_array_equal(a, b)
+        act = np.full((3, 2), 0.1 * k)
+        (a, ra, *_), (b, rb, *_) = direct.step(act), plain.step(act)
+        np.testing.assert_array_equal(ra, rb)
+
+
+def test_a_residual_without_the_planner_feature_is_refused():
+    with pytest.raises(ValueError, match="add 'planner_action' to obs.extra"):
+        make_vec_env("circle_crossing", 2, action_config=RESIDUAL)
+    with pytest.raises(ValueError, match="action.base"):
+        ActionConfig(base="replay")
+    with pytest.raises(ValueError, match="unknown action setting"):
+        ActionConfig.from_dict({"bsae": "orca"})
+
+
+def test_the_planner_feature_alone_is_the_orca_robots_action():
+    env = sinrl.make_vec_env("random", 3, seed=1, obs_config=OBS)
+    obs = env.reset()
+    want = ModelBasedPolicy("orca").predict_state(env.core.sim.state, env.core.sim_config)
+    np.testing.assert_allclose(obs[:, 6:8], want, atol=1e-6)
