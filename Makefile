@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m sinrl.cli demo --out runs/demo
+	$(PY) -m sinrl.cli demo --out runs/demo --ready docs/results/spiking-ppo-sd
 
 # two pytest workers, each single-threaded (threads of two processes would fight over 2 cores)
 test: $(STAMP)

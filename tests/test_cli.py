@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,8 +32,12 @@ def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
     small = tmp_path / "small.json"
     small.write_text(json.dumps({"imitation": {"episodes": 3, "epochs": 1}}))
     out = tmp_path / "demo"  # a folder of its own: tmp_path holds the user's small.json
+    shipped = Path(__file__).parents[1] / "docs/results/spiking-ppo-sd"
     assert main(["demo", "--out", str(out), "--steps", "256", "--episodes", "3",
-                 "--config", str(small), "--no-progress"]) == 0
+                 "--config", str(small), "--no-progress", "--ready", str(shipped)]) == 0
+    ready = (out / "ready/results.md").read_text()  # the shipped policy, before the training
+    assert "shipped policy" in ready and "| spiking-ppo-sd |" in ready and "loihi" in ready
+    assert (out / "ready/trajectory.png").exists() and "PPO phase" not in ready
     tmp_path = out
     assert (tmp_path / "model/imitation.csv").exists()
     for name in ("results.md", "trajectory.png", "energy.json", "energy.png",

@@ -89,7 +89,7 @@ def _demo(args: argparse.Namespace) -> int:
     overrides = read_config(args.config)
     sim = sim_config(args, args.scenario, overrides.get("sim"))
     result = demo(args.out, sim, args.seed, args.steps, args.episodes, overrides,
-                  args.threads, progress=not args.no_progress)
+                  args.threads, progress=not args.no_progress, ready=args.ready)
     metrics, energy = result["metrics"], result["energy"]
     print(f"goal {metrics['goal_rate']:.1f} %, collisions {metrics['collision_rate']:.1f} %; "
           f"Loihi {energy['devices']['loihi']['energy_uj_mean']:.2f} µJ per inference; "
@@ -293,6 +293,10 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--scripted", action="store_true",
                       help="only run a goal-seeking robot and draw its trajectory")
     demo.add_argument("--no-progress", action="store_true")
+    demo.add_argument("--ready", metavar="MODEL",
+                      help="a shipped trained run evaluated and drawn first, in seconds "
+                           "(into OUT/ready), before the demo trains its own ('make demo': "
+                           "docs/results/spiking-ppo-sd)")
     demo.set_defaults(func=_demo)
 
     train = command("train", help="train a policy (PPO algorithms or SARL)")

@@ -5,6 +5,8 @@ draw a trajectory and estimate its energy per inference, all under one folder.
     OUT/eval/          metrics.json, episodes.npz, config.json of the evaluation
     OUT/results.md     the results table (with the humans' settings), the energy table
     OUT/trajectory.png, OUT/energy.png, OUT/energy.json
+    OUT/ready/         with ``ready``: the same evaluation, table and figures of a shipped
+                       trained policy, made first (in seconds, before the training starts)
 """
 
 from __future__ import annotations
@@ -37,10 +39,18 @@ DEMO_STEPS = 3_000_000
 
 def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS,
          episodes: int = 200, overrides: dict[str, Any] | None = None,
-         threads: int | None = None, progress: bool = True) -> dict[str, Any]:
+         threads: int | None = None, progress: bool = True,
+         ready: str | Path | None = None) -> dict[str, Any]:
     """The whole demo under ``out`` (see the module docstring); returns the SD policy's
-    metrics and its energy report."""
+    metrics and its energy report. ``ready``: a shipped run folder evaluated first."""
     out = output_folder(out, "demo", None)
+    if ready is not None:
+        print(f"[0/4] a shipped Spiking-PPO-SD ({ready}) on {episodes} {sim.scenario} episodes")
+        shipped = show_policy(out / "ready", load_policy(ready), sim, seed, episodes,
+                              f"shipped policy {Path(ready).as_posix()}", progress)
+        print(f"      goal {shipped['goal_rate']:.1f} %, collisions "
+              f"{shipped['collision_rate']:.1f} %; wrote {out / 'ready' / 'results.md'}; "
+              "now training one")
     overrides = overrides or {}
     # trained on the approach's training distribution, evaluated on the plain scenario
     variation = overrides.get("sim", {}).get(
@@ -52,25 +62,47 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
     print(f"[1/4] training spiking-ppo-sd on {sim.scenario} for {steps:,} steps")
     run = train_run(config, out / "model", progress=progress, force=True)
     policy = load_policy(run)
-    print(f"[2/4] evaluating on {episodes} {sim.scenario} episodes")
-    metrics, trajectories, energy = evaluate_with_energy(  # energy: of the same inferences
-        policy, sim, episodes, seed, progress=progress)
-    write_results(out / "eval", metrics, trajectories, {"command": "demo", "train": config})
+    print(f"[2/4] evaluating on {episodes} {sim.scenario} episodes, drawing a trajectory "
+          "and estimating the energy per inference")
+    metrics, energy = _evaluate_and_draw(out, policy, sim, seed, episodes, progress,
+                                         {"command": "demo", "train": config})
     reference, _ = evaluate(load_policy("goal-seeker"), sim, episodes, seed)
-    print("[3/4] drawing a trajectory")
-    plot_episode(trajectories, 0, out / "trajectory.png",
-                 title=f"Spiking-PPO-SD on {sim.scenario}: {trajectories.outcome[0]} after "
-                       f"{trajectories.length[0]} steps")
-    print("[4/4] the energy per inference")
-    write_json(out / "energy.json", energy)
-    plot_energy({sim.scenario: energy}, out / "energy.png", title="Spiking-PPO-SD")
+    print("[3/4] the results table")
+    title = f"{steps:,} training steps, seed {seed}"
     write_text(out / "results.md", results_markdown(metrics, reference, energy, sim, seed,
-                                                    steps, read_curve(run / "training_curve.csv")))
+                                                    title, read_curve(run / "training_curve.csv")))
+    print("[4/4] done")
     return {"metrics": metrics, "energy": energy}
 
 
+def show_policy(out: Path, policy: Any, sim: SimConfig, seed: int, episodes: int, title: str,
+                progress: bool = False) -> dict[str, Any]:
+    """A trained policy's evaluation, trajectory, energy and results table under ``out``
+    (the demo's files, without training); returns its metrics."""
+    metrics, energy = _evaluate_and_draw(out, policy, sim, seed, episodes, progress,
+                                         {"command": "demo --ready", "spec": policy.spec})
+    reference, _ = evaluate(load_policy("goal-seeker"), sim, episodes, seed)
+    write_text(out / "results.md", results_markdown(metrics, reference, energy, sim, seed,
+                                                    title))
+    return metrics
+
+
+def _evaluate_and_draw(out: Path, policy: Any, sim: SimConfig, seed: int, episodes: int,
+                       progress: bool, config: dict[str, Any]
+                       ) -> tuple[dict[str, Any], dict[str, Any]]:
+    metrics, trajectories, energy = evaluate_with_energy(  # energy: of the same inferences
+        policy, sim, episodes, seed, progress=progress)
+    write_results(out / "eval", metrics, trajectories, config)
+    plot_episode(trajectories, 0, out / "trajectory.png",
+                 title=f"Spiking-PPO-SD on {sim.scenario}: {trajectories.outcome[0]} after "
+                       f"{trajectories.length[0]} steps")
+    write_json(out / "energy.json", energy)
+    plot_energy({sim.scenario: energy}, out / "energy.png", title="Spiking-PPO-SD")
+    return metrics, energy
+
+
 def results_markdown(metrics: dict[str, Any], reference: dict[str, Any],
-                     energy: dict[str, Any], sim: SimConfig, seed: int, steps: int,
+                     energy: dict[str, Any], sim: SimConfig, seed: int, title: str,
                      curve: dict[str, np.ndarray] | None = None) -> str:
     """``results.md``: how long the PPO phase took (from its training ``curve``, columns of
     :func:`~sinrl.train.callbacks.read_curve`), the SD row beside the goal-seeker's, then the
@@ -84,7 +116,7 @@ def results_markdown(metrics: dict[str, Any], reference: dict[str, Any],
         f"| {k} | {v['energy_uj_mean']:.3f} ± {v['energy_uj_std']:.3f} |"
         for k, v in energy["devices"].items()]
     return "\n".join([
-        f"# SINRL demo ({steps:,} training steps, seed {seed})", "",
+        f"# SINRL demo ({title})", "",
         *([_training_line(curve), ""] if curve is not None and len(curve["timesteps"]) else []),
         f"Humans: {human_settings(sim)}; the blind goal-seeker is the reference row.", "",
         markdown(rows), "", "![trajectory](trajectory.png)", "", *energy_rows, "",
