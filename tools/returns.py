@@ -20,7 +20,7 @@ import numpy as np
 from sinrl import seeds
 from sinrl.envs import RewardConfig, make_vec_env
 from sinrl.envs.reward import REWARD_PRESETS, reward_preset
-from sinrl.eval.evaluate import observation_config
+from sinrl.eval.evaluate import action_config, observation_config
 from sinrl.eval.rollout import act
 from sinrl.policies import ModelBasedPolicy
 from sinrl.sim import SimConfig
@@ -30,7 +30,7 @@ from sinrl.train import load_policy
 def returns(policy, sim: SimConfig, episodes: int, gamma: float = 0.99,
             reward: RewardConfig | None = None) -> dict[str, float]:
     env = make_vec_env(sim.scenario, 16, sim_config=sim, obs_config=observation_config(policy),
-                       reward_config=reward)
+                       reward_config=reward, action_config=action_config(policy))
     started = iter(range(10**9))  # episode k gets evaluation seed 0's episode seed k
     env.episode_seeds = lambda envs: [seeds.episode_seed(0, next(started)) for _ in envs]
     obs = env.reset()

@@ -13,7 +13,7 @@ made here from a result file, never typed in:
   is kept under ``docs/results/``.
 * ``demo``: ``runs/demo/results.md`` and its figures (``make demo``), copied to ``docs/``.
 * ``navigation``: ``docs/experiments/navigation`` (``tools/experiment_table.py``), in
-  ``docs/training.md``.
+  ``docs/training.md``; in the README, its residual runs only (:data:`README_NAVIGATION`).
 * ``headline``: the README's table of the paper-reward grid's circle-crossing seeds
   (``docs/grid``, ``tools/grid_table.headline``) beside the paper's numbers.
 * ``bench_versions``, ``bench_contention`` (in ``docs/threads.md``):
@@ -379,6 +379,22 @@ def navigation() -> str | None:
     return "\n".join(table(folder)).strip()
 
 
+#: the runs of the navigation study the README shows (docs/training.md, "Residual on the ORCA
+#: robot"): the residual Spiking-PPO-SD variants
+README_NAVIGATION = "sd_res_"
+
+
+def navigation_headline() -> str | None:
+    """The README's navigation table: the residual runs of ``docs/experiments/navigation``
+    beside the ORCA robot, the goal-seeker and the paper-reward SD."""
+    folder = ROOT / "docs/experiments/navigation"
+    if not any(folder.glob(f"{README_NAVIGATION}*/seed_*/eval")):
+        return None
+    from experiment_table import table
+
+    return "\n".join(table(folder, README_NAVIGATION)).strip()
+
+
 def in_docs(body: str | None) -> str | None:
     """A section made for the README, with its links made relative to ``docs/``."""
     return None if body is None else body.replace("](docs/", "](").replace("(docs/", "(")
@@ -386,7 +402,7 @@ def in_docs(body: str | None) -> str | None:
 
 #: file -> section name -> maker: where each generated section lives
 TARGETS = {
-    "README.md": {"demo": demo, "headline": headline},
+    "README.md": {"demo": demo, "headline": headline, "navigation": navigation_headline},
     "docs/results.md": {"grid": grid, "report_results": lambda: in_docs(report_results())},
     "docs/benchmarks.md": {"bench_sim": bench_sim, "bench_snn": bench_snn,
                            "bench_train": bench_train, "bench_baselines": bench_baselines,
