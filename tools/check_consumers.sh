@@ -2,7 +2,10 @@
 # The exported policies in the consumers' own toolchains, each in its own environment
 # (docs/deploy.md). One line per consumer: the agreement with the policy.
 #   bash tools/check_consumers.sh [MODEL_SD] [MODEL_CUBA]
-# (default: docs/results/spiking-ppo-sd and the binary-spike CUBA of tests/export/data)
+# (default: the kept docs/results/spiking-ppo-sd and -cuba, graded spikes; then the
+# binary-spike CUBA of tests/export/data, whose NIR snnTorch and Norse run), and then the
+# closed loop: CLOSED_LOOP episodes (default 20; 0 skips it) of each model driven by the
+# network in Lava against the file's numpy reference (tools/consumers/closed_loop.py).
 # Environments under .consumers/ (built once, kept; delete the folder to rebuild):
 #   lava  Python 3.10 (lava-nc 0.10 / lava-dl 0.6 support only 3.10; lava-dl pins torch 2.3,
 #         whose PyPI build brings CUDA libraries: ~5 GB, kept out of `make test`)
@@ -14,7 +17,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SD=${1:-docs/results/spiking-ppo-sd}
-CUBA=${2:-tests/export/data/cuba_binary}  # binary spikes: NIR has no graded CUBA
+CUBA=${2:-docs/results/spiking-ppo-cuba}
+CUBA_BINARY=tests/export/data/cuba_binary  # binary spikes: NIR has no graded CUBA
+CLOSED_LOOP=${CLOSED_LOOP:-20}
 COUNT=${COUNT:-200}
 ENVS=.consumers
 
@@ -52,21 +57,35 @@ make_env() {
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+# every agreement line also goes to docs/consumers.txt (this script's own file; `make readme`
+# renders it into docs/deploy.md), replaced as a whole once the run finishes
+results=$work/results.txt
+report() { tee -a "$results"; }
 make_env lava "$PY310" "lava-nc==0.10.0" "lava-dl==0.6.0" "torch==2.3.1" "torchvision==0.18.1" \
   "numpy>=1.24.4,<2" "opencv-python-headless>=4.8.1.78,<4.11"
 make_env nir "$PY311" "torch==2.14.1" "torchvision==0.29.1" "snntorch==1.0.0" \
   "norse==1.1.0" "nir==1.0.8" "nirtorch==2.6"
-for model in "$SD" "$CUBA"; do
+for model in "$SD" "$CUBA" "$CUBA_BINARY"; do
   out=$work/$(basename "$model")
   echo "$(basename "$model"): recording $COUNT observations, then Lava, snnTorch and Norse..."
   .venv/bin/python tools/consumers/record.py "$model" "$out" --observations "$COUNT" > /dev/null
   "$ENVS/lava/bin/python" tools/consumers/lava_netx.py "$out" > "$out/lava.log" 2>&1 || {
     echo "lava $(basename "$model"): failed, see below"; tail -5 "$out/lava.log"; continue; }
-  .venv/bin/python tools/consumers/compare.py "$out" lava
+  .venv/bin/python tools/consumers/compare.py "$out" lava | sed "s|^|$model: |" | report
   [ -f "$out/policy.nir" ] || continue
   for consumer in snntorch norse; do
     "$ENVS/nir/bin/python" tools/consumers/nir_torch.py "$out" $consumer > "$out/$consumer.log" 2>&1 || {
       echo "$consumer: failed, see below"; tail -5 "$out/$consumer.log"; continue; }
-    .venv/bin/python tools/consumers/compare.py "$out" $consumer
+    .venv/bin/python tools/consumers/compare.py "$out" $consumer | sed "s|^|$model: |" | report
   done
 done
+if [ "$CLOSED_LOOP" -gt 0 ]; then
+  for model in "$SD" "$CUBA"; do
+    echo "$(basename "$model"): $CLOSED_LOOP closed-loop episodes in Lava (minutes)..."
+    .venv/bin/python tools/consumers/closed_loop.py "$model" --episodes "$CLOSED_LOOP" \
+      --lava "$ENVS/lava/bin/python" | tail -1 | sed "s|^|$model: |" | report
+  done
+fi
+{ echo "# bash tools/check_consumers.sh, $(date -u +%Y-%m-%d), COUNT=$COUNT observations"
+  cat "$results"; } > docs/consumers.txt
+echo "wrote docs/consumers.txt"

@@ -20,6 +20,8 @@ made here from a result file, never typed in:
   ``benchmarks/results/bench_versions.json`` and ``bench_contention.json`` (``make bench``).
 * ``grid``: ``docs/grid`` (``tools/grid_table.py``), in ``docs/results.md`` and in
   ``docs/generalization.md``.
+* ``consumers``: ``docs/consumers.txt`` (``bash tools/check_consumers.sh``), in
+  ``docs/deploy.md``.
 * ``calibration``: ``docs/awareness_calibration.json`` (``tools/calibrate_awareness.py``),
   in ``docs/awareness.md``.
 
@@ -379,6 +381,17 @@ def navigation() -> str | None:
     return "\n".join(table(folder)).strip()
 
 
+def consumers() -> str | None:
+    """The consumers' agreement lines of ``docs/consumers.txt`` (``bash
+    tools/check_consumers.sh`` writes it), as a list under the line that says how they ran."""
+    path = ROOT / "docs/consumers.txt"
+    if not path.exists():
+        return None
+    head, *lines = path.read_text().splitlines()
+    return "\n".join([f"`{head.removeprefix('# ')}`:", "",
+                      *(f"* {line}" for line in lines if line.strip())])
+
+
 #: the runs of the navigation study the README shows (docs/training.md, "Residual on the ORCA
 #: robot"): the residual Spiking-PPO-SD variants
 README_NAVIGATION = "sd_res_"
@@ -409,6 +422,7 @@ TARGETS = {
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},
     "docs/training.md": {"navigation": navigation},
+    "docs/deploy.md": {"consumers": consumers},
     "docs/awareness.md": {"calibration": calibration},
     "docs/threads.md": {"bench_versions": bench_versions,
                         "bench_contention": bench_contention},

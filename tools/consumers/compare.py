@@ -37,7 +37,8 @@ def lava(folder: Path) -> tuple[np.ndarray, np.ndarray]:
     for k, o in enumerate(chip):  # SD: one step of latency per dense layer; CUBA's own
         offset = k + 1 if net.neuron == "sd" else 0  # one-bin delay is the chip's latency
         seg = o[:, offset: offset + t].astype(np.float32)
-        outputs.append((seg / STATE_SCALE if net.neuron == "sd" else seg).transpose(1, 0, 2))
+        graded = net.neuron == "sd" or net.layers[-1].graded  # messages in 1/4096
+        outputs.append((seg / STATE_SCALE if graded else seg).transpose(1, 0, 2))
     means, values = decode(net, outputs[-1], n_valid)
     return means, event_counts([*host, *outputs, values], processed)
 

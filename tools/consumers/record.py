@@ -21,10 +21,11 @@ import numpy as np
 import torch
 
 from sinrl import load_policy
-from sinrl.eval.energy import ObservationRecorder, spiking_counts
+from sinrl.eval.energy import ObservationRecorder
 from sinrl.eval.evaluate import evaluate
 from sinrl.export import export_netx, export_nir, load_netx, run_netx
 from sinrl.export.netx import host_input, input_bins
+from sinrl.policies.counting import spiking_counts
 from sinrl.sim import SimConfig
 from sinrl.snn.blocks import frozen_weights
 from sinrl.snn.quantize import STATE_SCALE
