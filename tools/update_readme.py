@@ -393,8 +393,8 @@ def consumers() -> str | None:
 
 
 #: the runs of the navigation study the README shows (docs/training.md, "Residual on the ORCA
-#: robot"): the residual Spiking-PPO-SD variants
-README_NAVIGATION = "sd_res_"
+#: robot"): the chosen residual Spiking-PPO-SD, every seed
+README_NAVIGATION = "sd_res_safe_c6"
 
 
 def navigation_headline() -> str | None:
