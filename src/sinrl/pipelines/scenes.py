@@ -33,17 +33,21 @@ def scenes_figure(path: str | Path, seed: int = 0, model: str = "orca") -> Path:
 def comparison_figure(path: str | Path, models: dict[str, str | Path], sim: SimConfig,
                       seed: int = 0, episodes: int = 16, reference: str = "orca") -> Path:
     """The same episode of every model in ``models`` (title -> run folder or untrained
-    name) side by side in ``sim``'s scene: the lowest-index of ``episodes`` evaluation
-    episodes (seed ``seed``) in which the ``reference`` model reaches its goal (episode 0
-    when it never does), so the episode is picked by a rule, not by eye."""
+    name) side by side in ``sim``'s scene, picked by a rule, not by eye: the lowest-index of
+    ``episodes`` evaluation episodes (seed ``seed``) in which the ``reference`` model reaches
+    its goal and some model does not; else the first the reference finishes; else 0."""
     runs = {}
     for title, model in {**models, "_reference": reference}.items():
         _, runs[title] = evaluate(load_policy(model), sim, episodes, seed, n_envs=8)
     ref = runs.pop("_reference")
-    index = next((k for k in range(episodes) if ref.outcome[k] == "goal"), 0)
+    finished = [k for k in range(episodes) if ref.outcome[k] == "goal"]
+    differ = [k for k in finished if any(ep.outcome[k] != "goal" for ep in runs.values())]
+    index = (differ or finished or [0])[0]
+    rule = "the first where the {0} robot reaches its goal and another does not" if differ \
+        else "the first the {0} robot finishes"
     panels = [(f"{title}: {ep.outcome[index]} after {int(ep.length[index])} steps", ep, index)
               for title, ep in runs.items()]
     humans = f"{sim.human_model.upper()} humans" if sim.human_model in ("orca", "sfm") else (
         f"recorded pedestrians ({sim.human_model})")
     return plot_episodes(panels, path, suptitle=f"{sim.scenario}, {humans}, evaluation seed "
-                         f"{seed}, episode {index} (the first the {reference} robot finishes)")
+                         f"{seed}, episode {index} ({rule.format(reference)})")
