@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from npy_pipe import receive, send
 
 from sinrl import load_policy
 from sinrl.eval.evaluate import evaluate
@@ -34,20 +35,6 @@ from sinrl.sim import SimConfig
 from sinrl.snn.quantize import STATE_SCALE
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-class Pipe:
-    """A pipe's ``read`` / ``write`` alone: numpy then streams ``.npy`` arrays through it
-    (it would ask a real file object for its position)."""
-
-    def __init__(self, stream) -> None:
-        self.stream = stream
-
-    def read(self, size: int = -1) -> bytes:
-        return self.stream.read(size)
-
-    def write(self, data) -> int:
-        return self.stream.write(data)
 
 
 class NetxPolicy:
@@ -85,9 +72,8 @@ class LavaPolicy(NetxPolicy):
         padded = np.zeros((self.copies, *stream.shape[1:]), np.int64)
         padded[:b] = stream
         try:
-            np.lib.format.write_array(Pipe(self.bridge.stdin), padded)
-            self.bridge.stdin.flush()
-            return [np.lib.format.read_array(Pipe(self.bridge.stdout))[:b]
+            send(self.bridge.stdin, padded)
+            return [receive(self.bridge.stdout)[:b]
                     for _ in self.net.layers[self.net.host_layers:]]
         except (ValueError, BrokenPipeError) as err:
             log = self.log.read_text().splitlines()[-8:]

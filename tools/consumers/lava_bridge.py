@@ -28,19 +28,7 @@ from lava.magma.core.run_conditions import RunSteps  # noqa: E402
 from lava.magma.core.run_configs import Loihi2SimCfg  # noqa: E402
 from lava.proc import io  # noqa: E402
 from lava_netx import SIGMA_SCALE, STATES, graded_neuron_params, netx  # noqa: E402
-
-
-class Pipe:
-    """A pipe's ``read`` / ``write`` alone, for numpy's ``.npy`` streaming."""
-
-    def __init__(self, stream) -> None:
-        self.stream = stream
-
-    def read(self, size: int = -1) -> bytes:
-        return self.stream.read(size)
-
-    def write(self, data) -> int:
-        return self.stream.write(data)
+from npy_pipe import receive, send  # noqa: E402
 
 
 def tiled_file(source: str, copies: int, target: str) -> dict:
@@ -102,7 +90,7 @@ def main() -> None:
     reset(net, meta)
     while True:
         try:
-            stream = np.lib.format.read_array(Pipe(requests))  # (copies, T, F)
+            stream = receive(requests)  # (copies, T, F)
         except ValueError:  # the loop closed its end
             break
         data = np.zeros((copies, steps, width), np.int64)
@@ -111,8 +99,7 @@ def main() -> None:
         net.run(condition=RunSteps(num_steps=steps), run_cfg=config)
         for sink in sinks:
             out = sink.data.get().T.reshape(steps, copies, -1).transpose(1, 0, 2)
-            np.lib.format.write_array(Pipe(protocol), np.ascontiguousarray(out, np.int64))
-        protocol.flush()
+            send(protocol, out.astype(np.int64))
         reset(net, meta)
     net.stop()
 
