@@ -52,15 +52,19 @@ def test_combine_adds_the_scaled_clipped_residual_and_clips():
     np.testing.assert_array_equal(ActionConfig().combine(base, action), action)
 
 
-def test_a_direct_action_is_the_paper_env_bit_for_bit():
-    direct = make_vec_env("circle_crossing", 3, seed=4, action_config=ActionConfig())
+def test_a_residual_drives_the_planners_action_plus_its_own():
+    residual = make_vec_env("circle_crossing", 3, seed=4, obs_config=OBS,
+                            action_config=ActionConfig(base="orca", scale=0.5))
     plain = make_vec_env("circle_crossing", 3, seed=4)
-    a, b = direct.reset(), plain.reset()
-    for k in range(5):
-        np.testing.assert_array_equal(a, b)
-        act = np.full((3, 2), 0.1 * k)
-        (a, ra, *_), (b, rb, *_) = direct.step(act), plain.step(act)
-        np.testing.assert_array_equal(ra, rb)
+    residual.reset(), plain.reset()
+    rng = np.random.default_rng(1)
+    for _ in range(6):
+        act = rng.uniform(-1, 1, (3, 2))
+        base = planned_actions(residual.core.sim.state, residual.core.sim_config)
+        residual.step(act)
+        plain.step(np.clip(base + 0.5 * act, -1, 1))
+        np.testing.assert_allclose(residual.core.sim.state.pos, plain.core.sim.state.pos,
+                                   atol=1e-9)
 
 
 def test_a_residual_without_the_planner_feature_is_refused():

@@ -111,8 +111,13 @@ def main() -> int:
     parser.add_argument("--lava", default=str(ROOT / ".consumers/lava/bin/python"))
     args = parser.parse_args()
     policy = load_policy(args.model)
-    folder = Path(tempfile.mkdtemp())
-    path = export_netx(policy, folder / "policy.net", force=True)
+    with tempfile.TemporaryDirectory() as tmp:  # the export and the bridge's log
+        return run(policy, Path(tmp) / "policy.net", args)
+
+
+def run(policy, path: Path, args: argparse.Namespace) -> int:
+    """Both runs of the loop and their comparison (see the module docstring)."""
+    export_netx(policy, path, force=True)
     net = load_netx(path)
     sim = SimConfig(scenario=args.scenario)
     runs = {}

@@ -60,7 +60,8 @@ def main() -> None:
     path, copies, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     protocol = PROTOCOL
     requests = sys.stdin.buffer
-    target = os.path.join(tempfile.mkdtemp(), "tiled.net")
+    folder = tempfile.TemporaryDirectory()  # the tiled file, removed when the bridge ends
+    target = os.path.join(folder.name, "tiled.net")
     meta = tiled_file(path, copies, target)
     host = meta["host"]
     with h5py.File(target, "r") as f:

@@ -108,8 +108,8 @@ def check_device(name: str) -> str:
     if device.type == "cuda" and not torch.cuda.is_available():
         raise ValueError(f"device {name!r}: this machine has no CUDA GPU torch can use (train "
                          "with --device cpu)")
-    if device.type not in ("cpu", "cuda", "mps"):
-        raise ValueError(f"device {name!r}: sinrl trains on cpu, cuda or mps")
+    if device.type not in ("cpu", "cuda"):  # the PyTorch kernels compare in float64
+        raise ValueError(f"device {name!r}: sinrl trains on cpu or cuda")
     return name
 
 
