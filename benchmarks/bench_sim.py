@@ -9,6 +9,10 @@ Obstacles: ``room`` (the same 10 agents, four walls and four columns, routes aro
 the observation with 4 obstacle slots) beside ``random`` at 256 envs, measured alternately
 in the same run; the cost of obstacles is their ratio.
 
+Residual actions: circle crossing at 16 envs (the training's batch) with the ORCA robot's
+action as the residual's base (``action.base = "orca"``, its action in the observation)
+beside the plain env, alternated; the planner's cost is their ratio.
+
     python benchmarks/bench_sim.py [--json] [--seconds S] [--out FILE]
 """
 
@@ -24,13 +28,16 @@ import numpy as np
 from common import emit, parser
 
 import sinrl
+from sinrl.envs.action import PLANNER_FEATURE
 from sinrl.sim import SimConfig, sample_layout
 
 
 def vec_env_rate(n_envs: int, seconds: float, scenario: str = "random",
-                 max_obstacles: int = 0) -> float:
-    obs = sinrl.envs.ObservationConfig(max_obstacles=max_obstacles)
-    env = sinrl.make_vec_env(scenario, n_envs, seed=0, obs_config=obs)
+                 max_obstacles: int = 0, residual: bool = False) -> float:
+    extra = (PLANNER_FEATURE,) if residual else ()
+    obs = sinrl.envs.ObservationConfig(max_obstacles=max_obstacles, extra=extra)
+    action = sinrl.envs.ActionConfig(base="orca") if residual else None
+    env = sinrl.make_vec_env(scenario, n_envs, seed=0, obs_config=obs, action_config=action)
     env.reset()
     rng = np.random.default_rng(0)
     acts = rng.uniform(-1, 1, (64, n_envs, 2)).astype(np.float32)
@@ -91,16 +98,21 @@ def main(argv: list[str] | None = None) -> dict:
     args = cli.parse_args(argv)
     rates = {str(n): vec_env_rate(n, args.seconds) for n in (1, 16, 256)}
     loop = pyrvo_loop_rate(64, args.seconds)
-    open_floor, walled = [], []
+    open_floor, walled, plain, residual = [], [], [], []
     for _ in range(3):  # alternated, so that a change of machine speed hits both alike
         open_floor.append(vec_env_rate(256, args.seconds))
         walled.append(vec_env_rate(256, args.seconds, "room", 4))
+        plain.append(vec_env_rate(16, args.seconds, "circle_crossing"))
+        residual.append(vec_env_rate(16, args.seconds, "circle_crossing", residual=True))
     result = {"sinrl_env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
               "pyrvo_loop_env_steps_per_s": round(loop, 1),
               "ratio_at_256": round(rates["256"] / loop, 2),
               "room_env_steps_per_s_at_256": round(float(np.median(walled)), 1),
               "random_env_steps_per_s_at_256": round(float(np.median(open_floor)), 1),
-              "obstacle_cost_ratio": round(float(np.median(open_floor) / np.median(walled)), 2)}
+              "obstacle_cost_ratio": round(float(np.median(open_floor) / np.median(walled)), 2),
+              "residual_env_steps_per_s_at_16": round(float(np.median(residual)), 1),
+              "plain_env_steps_per_s_at_16": round(float(np.median(plain)), 1),
+              "residual_cost_ratio": round(float(np.median(plain) / np.median(residual)), 2)}
     machine = f"{platform.machine()}, {os.cpu_count()} cores, numba {numba.__version__}"
     print("| n_envs | sinrl VecEnv env-steps/s | pyrvo loop env-steps/s | ratio |")
     print("|---:|---:|---:|---:|")
@@ -110,6 +122,10 @@ def main(argv: list[str] | None = None) -> dict:
           f"{result['room_env_steps_per_s_at_256']:,.0f} env-steps/s against random's "
           f"{result['random_env_steps_per_s_at_256']:,.0f}: obstacles cost "
           f"{result['obstacle_cost_ratio']:.2f}x the obstacle-free step")
+    print(f"residual on the ORCA robot, circle crossing at 16 envs: "
+          f"{result['residual_env_steps_per_s_at_16']:,.0f} env-steps/s against the plain env's "
+          f"{result['plain_env_steps_per_s_at_16']:,.0f}: the planner costs "
+          f"{result['residual_cost_ratio']:.2f}x the plain step")
     return emit(result, args, saved={**result, "machine": machine})
 
 

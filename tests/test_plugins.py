@@ -49,8 +49,8 @@ PLUGIN = textwrap.dedent('''
         return Device("toy_chip", 1e-12, 2e-12, "neuromorphic")
 
 
-    def standing(state, config, pref, first, out):
-        out[:, first:] = 0.0  # every human stands where it is
+    def standing(state, config, pref, first, last, out):
+        out[:, first:last] = 0.0  # every human stands where it is
 
 
     register(Approach(

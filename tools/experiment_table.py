@@ -70,9 +70,9 @@ def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | N
             get(rnd, "{:.1f}", "goal_rate"), wall, real_cell, low]
 
 
-def rows(folder: Path, prefix: str = "") -> tuple[list[str], set[str]]:
+def rows(folder: Path, prefixes: tuple[str, ...] = ("",)) -> tuple[list[str], set[str]]:
     lines, humans = [], set()
-    for run in sorted(folder.glob(f"{prefix}*/seed_*")):
+    for run in [r for prefix in prefixes for r in sorted(folder.glob(f"{prefix}*/seed_*"))]:
         ev = run / "eval"
         if not ev.is_dir():
             continue
@@ -114,9 +114,10 @@ def references(folder: Path) -> list[str]:
     return lines
 
 
-def table(folder: Path, prefix: str = "") -> list[str]:
-    """The table of the runs ``FOLDER/PREFIX*/seed_K`` and the references."""
-    body, humans = rows(folder, prefix)
+def table(folder: Path, prefixes: tuple[str, ...] = ("",)) -> list[str]:
+    """The table of the runs ``FOLDER/PREFIX*/seed_K`` (each prefix in turn) and the
+    references."""
+    body, humans = rows(folder, prefixes)
     if len(humans) > 1:
         raise SystemExit(f"{folder}: evaluations under different humans: {sorted(humans)}")
     caption = (f"Humans: {humans.pop() if humans else 'none evaluated'} on circle crossing and "

@@ -393,15 +393,15 @@ def consumers() -> str | None:
 
 
 #: the runs of the navigation study the README shows (docs/training.md, "Residual on the ORCA
-#: robot"): the chosen residual Spiking-PPO-SD, every seed
-README_NAVIGATION = "sd_res_safe_c6"
+#: robot"): the chosen residual, every seed, of Spiking-PPO-SD, Spiking-PPO-CUBA and SI-PPO
+README_NAVIGATION = ("sd_res_safe_c6", "cuba_res_safe_c6", "sippo_res_safe_c6")
 
 
 def navigation_headline() -> str | None:
     """The README's navigation table: the residual runs of ``docs/experiments/navigation``
     beside the ORCA robot, the goal-seeker and the paper-reward SD."""
     folder = ROOT / "docs/experiments/navigation"
-    if not any(folder.glob(f"{README_NAVIGATION}*/seed_*/eval")):
+    if not any(any(folder.glob(f"{p}*/seed_*/eval")) for p in README_NAVIGATION):
         return None
     from experiment_table import table
 

@@ -1,5 +1,7 @@
 """Residual actions: the policy's action corrects the ORCA robot's (sinrl.envs.action)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,7 @@ from sinrl.envs import ActionConfig, ObservationConfig, make_vec_env
 from sinrl.envs.action import PLANNER_FEATURE
 from sinrl.eval.rollout import collect_episodes
 from sinrl.policies import ModelBasedPolicy
+from sinrl.sim import SimConfig
 from sinrl.sim.planner import planned_actions
 
 RESIDUAL = ActionConfig(base="orca")
@@ -37,11 +40,13 @@ def test_a_zero_residual_is_the_orca_robot(scenario):
 
 def test_the_observation_carries_the_planners_action():
     env = make_vec_env("circle_crossing", 5, seed=2, obs_config=OBS, action_config=RESIDUAL)
-    obs = env.reset()
-    for _ in range(4):
+    obs, rng, resets = env.reset(), np.random.default_rng(0), 0
+    for _ in range(40):  # through resets, which plan for the new episodes alone
         expected = planned_actions(env.core.sim.state, env.core.sim_config)
         np.testing.assert_allclose(obs[:, 6:8], expected, atol=1e-6)
-        obs, *_ = env.step(np.random.default_rng(0).uniform(-1, 1, (5, 2)))
+        obs, _, dones, _ = env.step(rng.uniform(-1, 1, (5, 2)))
+        resets += int(dones.sum())
+    assert 0 < resets
 
 
 def test_combine_adds_the_scaled_clipped_residual_and_clips():
@@ -76,8 +81,12 @@ def test_a_residual_without_the_planner_feature_is_refused():
         ActionConfig.from_dict({"bsae": "orca"})
 
 
-def test_the_planner_feature_alone_is_the_orca_robots_action():
-    env = sinrl.make_vec_env("random", 3, seed=1, obs_config=OBS)
+def test_the_planner_feature_alone_is_the_orca_robots_action_under_the_envs_settings():
+    # a slower turn than the default's: the feature must plan with the env's own settings
+    config = replace(SimConfig(scenario="random"), max_dtheta=0.2)
+    env = sinrl.make_vec_env("random", 3, seed=1, obs_config=OBS, sim_config=config)
     obs = env.reset()
-    want = ModelBasedPolicy("orca").predict_state(env.core.sim.state, env.core.sim_config)
+    want = ModelBasedPolicy("orca").predict_state(env.core.sim.state, config)
     np.testing.assert_allclose(obs[:, 6:8], want, atol=1e-6)
+    assert not np.allclose(want, ModelBasedPolicy("orca").predict_state(env.core.sim.state,
+                                                                          SimConfig()))

@@ -16,6 +16,7 @@ from sinrl.cli import main
 from sinrl.eval.energy import ObservationRecorder
 from sinrl.eval.evaluate import evaluate
 from sinrl.export import export_netx, load_netx, run_netx
+from sinrl.export.netx import chip_layers, decode, from_chip, host_input, to_chip
 from sinrl.policies.counting import spiking_counts
 from sinrl.sim import SimConfig
 from sinrl.snn.blocks import frozen_weights
@@ -48,6 +49,32 @@ def test_the_simulator_reproduces_actions_and_events_bit_for_bit(algo, tmp_path)
     np.testing.assert_array_equal(means, policy_means(policy, obs))
     np.testing.assert_array_equal(events, spiking_counts(policy, obs).events.sum(-1).numpy())
     assert events.sum() > 0
+
+
+@pytest.mark.parametrize("algo", ["spiking-ppo-sd", "spiking-ppo-cuba"])
+def test_what_the_host_sends_and_reads_back_round_trips_through_a_chip(algo, tmp_path):
+    # a chip emulated as Lava's sinks record it: integer messages, SD's layers one step late
+    policy = load_policy(RESULTS / algo)
+    obs = recorded(policy, ("circle_crossing",), 2)
+    net = load_netx(export_netx(policy, tmp_path / "policy.net"))
+    host, n_valid, _ = host_input(net, obs)
+    sent = to_chip(net, host[-1])
+    graded = net.neuron == "sd" or net.layers[net.host_layers - 1].graded
+    assert sent.dtype == np.int64  # and lossless: the host's events lie on the message grid
+    np.testing.assert_array_equal(sent.transpose(1, 0, 2) / (4096 if graded else 1), host[-1])
+    layers = chip_layers(net, host[-1])
+    bins = host[0].shape[0]
+    messages = []
+    for k, out in enumerate(layers):
+        lag = k + 1 if net.neuron == "sd" else 0
+        late = np.zeros((out.shape[1], bins + len(layers) + 1, out.shape[2]), np.int64)
+        scale = 4096 if net.neuron == "sd" or net.layers[net.host_layers + k].graded else 1
+        late[:, lag: lag + bins] = np.rint(out * scale).transpose(1, 0, 2)
+        messages.append(late)
+    back = from_chip(net, messages, bins)
+    for got, want in zip(back, layers, strict=True):
+        np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(decode(net, back[-1], n_valid)[0], run_netx(net, obs)[0])
 
 
 @pytest.mark.parametrize("algo, neuron", [("spiking-ppo-sd", b"SDNN"),

@@ -9,8 +9,8 @@ from sinrl.sim.motion import MOTION_MODELS, MotionModel, get_model, register
 
 
 def test_a_registered_model_drives_the_humans():
-    def stand_still(state, config, pref, first, out):
-        out[:, first:] = 0.0
+    def stand_still(state, config, pref, first, last, out):
+        out[:, first:last] = 0.0
 
     register(MotionModel("frozen_test", "humans who stand still", stand_still, plans=False))
     try:

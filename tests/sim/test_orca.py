@@ -58,13 +58,14 @@ def pyrvo_velocities(pos, vel, pref, speed, radius):
     return out
 
 
-def sinrl_velocities(pos, vel, pref, speed, radius, first=0, proxemic=0.0, polygons=()):
+def sinrl_velocities(pos, vel, pref, speed, radius, first=0, proxemic=0.0, polygons=(),
+                     last=None):
     n_env, n = pos.shape[:2]
     out = vel.copy()
     walls = packed_obstacles(polygons, n_env) if polygons else no_obstacles(n_env)
     orca_velocities(pos, vel, np.full((n_env, n), radius), np.full((n_env, n), proxemic),
-                    np.full((n_env, n), 0.5), pref, speed, first, NEIGHBOR_DIST, MAX_NEIGHBORS,
-                    HORIZON, DT, out, *walls)
+                    np.full((n_env, n), 0.5), pref, speed, first, n if last is None else last,
+                    NEIGHBOR_DIST, MAX_NEIGHBORS, HORIZON, DT, out, *walls)
     return out
 
 
@@ -185,7 +186,7 @@ def check_against_pyrvo(pos, vel, pref, speed, polygons, records, atol):
     batched = vel.copy()
     n_env, n = pos.shape[:2]
     orca_velocities(pos, vel, np.full((n_env, n), 0.3), np.zeros((n_env, n)),
-                    np.full((n_env, n), 0.5), pref, speed, 0, NEIGHBOR_DIST, MAX_NEIGHBORS,
+                    np.full((n_env, n), 0.5), pref, speed, 0, n, NEIGHBOR_DIST, MAX_NEIGHBORS,
                     HORIZON, DT, batched, *records)
     np.testing.assert_allclose(batched[~tied], ref[~tied], atol=atol)
     # the order of equally distant edges rarely changes the velocity
@@ -260,13 +261,17 @@ def test_matches_pyrvo_when_agents_overlap():
     np.testing.assert_allclose(ours, ref, atol=5e-3)
 
 
-def test_agents_before_first_are_not_moved():
+def test_only_agents_first_to_last_are_moved():
     rng = np.random.default_rng(1)
     pos, vel, pref, speed = random_scenes(rng, 4, 6, min_gap=0.65)
-    ours = sinrl_velocities(pos, vel, pref, speed, 0.3, first=1)
-    np.testing.assert_array_equal(ours[:, 0], vel[:, 0])
     full = sinrl_velocities(pos, vel, pref, speed, 0.3, first=0)
-    np.testing.assert_allclose(ours[:, 1:], full[:, 1:])
+    humans = sinrl_velocities(pos, vel, pref, speed, 0.3, first=1)
+    np.testing.assert_array_equal(humans[:, 0], vel[:, 0])
+    np.testing.assert_allclose(humans[:, 1:], full[:, 1:])
+    robot = sinrl_velocities(pos, vel, pref, speed, 0.3, first=0, last=1)  # the planner's call
+    np.testing.assert_array_equal(robot[:, 1:], vel[:, 1:])
+    np.testing.assert_array_equal(robot[:, 0], full[:, 0])
+    assert not np.allclose(full[:, 0], vel[:, 0])
 
 
 def test_never_faster_than_max_speed():
@@ -300,7 +305,7 @@ def test_proxemic_radius_keeps_humans_farther_from_a_standing_robot():
             pref[0, 1] = d / np.linalg.norm(d)
             out = vel.copy()
             orca_velocities(pos, vel, np.full((1, 2), 0.3), np.array([[0.0, proxemic]]),
-                            np.full((1, 2), 0.5), pref, np.ones((1, 2)), 1, NEIGHBOR_DIST,
+                            np.full((1, 2), 0.5), pref, np.ones((1, 2)), 1, 2, NEIGHBOR_DIST,
                             MAX_NEIGHBORS, HORIZON, DT, out, *no_obstacles(1))
             vel = out
             pos = pos + vel * DT

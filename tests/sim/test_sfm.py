@@ -15,7 +15,7 @@ def test_free_human_relaxes_to_preferred_velocity():
     pref = np.array([[[0.0, 0.0], [0.8, 0.0]]])
     out = vel.copy()
     sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.zeros((1, 2)), np.full((1, 2), 0.5), pref,
-                   np.ones((1, 2)), 1, 0.5, 4.0, 0.3, 0.35, 10.0, 0.25, out, *NO_WALLS)
+                   np.ones((1, 2)), 1, 2, 0.5, 4.0, 0.3, 0.35, 10.0, 0.25, out, *NO_WALLS)
     # beyond neighbor_dist there is no repulsion: v = 0 + (0.8 - 0) / 0.5 * 0.25 = 0.4
     np.testing.assert_allclose(out[0, 1], [0.4, 0.0])
 
@@ -28,7 +28,7 @@ def test_repulsion_points_away_and_grows_with_proxemic_radius():
     def push(proxemic):
         out = vel.copy()
         sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.array([[0.0, proxemic]]),
-                       np.full((1, 2), 0.5), pref, np.full((1, 2), 5.0), 1, 0.5, 4.0, 0.3, 0.35,
+                       np.full((1, 2), 0.5), pref, np.full((1, 2), 5.0), 1, 2, 0.5, 4.0, 0.3, 0.35,
                        10.0, 0.25, out, *NO_WALLS)
         return out[0, 1]
 
@@ -55,6 +55,6 @@ def test_a_wall_repels_with_helbings_exponential():
     pos = np.array([[[9.0, 9.0], [0.0, 0.5]]])
     vel, pref, out = np.zeros((1, 2, 2)), np.zeros((1, 2, 2)), np.zeros((1, 2, 2))
     sfm_velocities(pos, vel, np.full((1, 2), 0.3), np.zeros((1, 2)), np.full((1, 2), 0.5), pref,
-                   np.full((1, 2), 5.0), 1, 0.5, 0.0, 0.3, 0.35, 10.0, 0.25, out, *walls)
+                   np.full((1, 2), 5.0), 1, 2, 0.5, 0.0, 0.3, 0.35, 10.0, 0.25, out, *walls)
     expected = 10.0 * np.exp((0.3 - 0.5) / 0.2) * 0.25
     np.testing.assert_allclose(out[0, 1], [0.0, -expected])

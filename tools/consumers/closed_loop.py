@@ -30,9 +30,8 @@ from npy_pipe import receive, send
 from sinrl import load_policy
 from sinrl.eval.evaluate import evaluate
 from sinrl.export import export_netx, load_netx, run_netx
-from sinrl.export.netx import decode, event_counts, host_input
+from sinrl.export.netx import decode, event_counts, from_chip, host_input, to_chip
 from sinrl.sim import SimConfig
-from sinrl.snn.quantize import STATE_SCALE
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -82,16 +81,7 @@ class LavaPolicy(NetxPolicy):
     def predict(self, obs, state=None, episode_start=None, deterministic=True):
         net = self.net
         host, n_valid, processed = host_input(net, obs)
-        graded = net.neuron == "sd" or net.layers[0].graded  # messages in 1/4096
-        stream = host[-1] * STATE_SCALE if graded else host[-1]
-        chip = self.chip(np.rint(stream).astype(np.int64).transpose(1, 0, 2))
-        t = host[0].shape[0]
-        outputs = []
-        for k, out in enumerate(chip):  # SD: one step of latency per dense layer
-            offset = k + 1 if net.neuron == "sd" else 0
-            seg = out[:, offset: offset + t].astype(np.float32)
-            last_graded = net.neuron == "sd" or net.layers[-1].graded
-            outputs.append((seg / STATE_SCALE if last_graded else seg).transpose(1, 0, 2))
+        outputs = from_chip(net, self.chip(to_chip(net, host[-1])), host[0].shape[0])
         means, values = decode(net, outputs[-1], n_valid)
         self.events.append(event_counts([*host, *outputs, values], processed))
         return means, None

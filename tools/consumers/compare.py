@@ -19,9 +19,8 @@ from pathlib import Path
 import nir
 import numpy as np
 
-from sinrl.export.netx import decode, event_counts, host_input, load_netx
+from sinrl.export.netx import decode, event_counts, from_chip, host_input, load_netx
 from sinrl.export.nir_graph import nir_input, readout, run_nir
-from sinrl.snn.quantize import STATE_SCALE
 
 
 def lava(folder: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -33,12 +32,7 @@ def lava(folder: Path) -> tuple[np.ndarray, np.ndarray]:
     b, t = len(chip[0]), ref["inputs"].shape[1]
     host, n_valid, processed = host_input(net, ref["observations"])  # the recorded layout
     host, n_valid, processed = [h[:, :b] for h in host], n_valid[:b], processed[:b]
-    outputs = []
-    for k, o in enumerate(chip):  # SD: one step of latency per dense layer; CUBA's own
-        offset = k + 1 if net.neuron == "sd" else 0  # one-bin delay is the chip's latency
-        seg = o[:, offset: offset + t].astype(np.float32)
-        graded = net.neuron == "sd" or net.layers[-1].graded  # messages in 1/4096
-        outputs.append((seg / STATE_SCALE if graded else seg).transpose(1, 0, 2))
+    outputs = from_chip(net, chip, t)
     means, values = decode(net, outputs[-1], n_valid)
     return means, event_counts([*host, *outputs, values], processed)
 

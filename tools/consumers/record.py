@@ -24,11 +24,10 @@ from sinrl import load_policy
 from sinrl.eval.energy import ObservationRecorder
 from sinrl.eval.evaluate import evaluate
 from sinrl.export import export_netx, export_nir, load_netx, run_netx
-from sinrl.export.netx import host_input, input_bins
+from sinrl.export.netx import host_input, input_bins, to_chip
 from sinrl.policies.counting import spiking_counts
 from sinrl.sim import SimConfig
 from sinrl.snn.blocks import frozen_weights
-from sinrl.snn.quantize import STATE_SCALE
 
 
 def observations(policy, count: int) -> np.ndarray:
@@ -62,11 +61,8 @@ def main() -> None:
     sim_means, sim_events = run_netx(net, obs)
     assert np.array_equal(sim_means, means) and np.array_equal(sim_events, events)
     x, n_valid, processed = input_bins(net.meta, obs)
-    stream = host_input(net, obs)[0][-1]
-    if net.neuron == "sd" or net.layers[0].graded:
-        stream = stream * STATE_SCALE
     np.savez(args.out / "reference.npz", observations=obs, inputs=x.transpose(1, 0, 2),
-             stream=np.rint(stream).astype(np.int64).transpose(1, 0, 2),
+             stream=to_chip(net, host_input(net, obs)[0][-1]),
              n_valid=n_valid, processed=processed, means=means, events=events,
              neuron=net.neuron, delay=int(net.meta["delay"]))
     print(f"{args.out}: {len(obs)} observations, {policy.spec['algo']}, events per layer "

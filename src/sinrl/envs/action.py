@@ -61,9 +61,10 @@ class ActionConfig:
         return self.base != NO_BASE
 
     def base_actions(self, state: CrowdState, config: SimConfig) -> np.ndarray:
-        """``(E, 2)`` the planner's normalized actions in ``state`` (zeros without a base)."""
+        """``(E, 2)`` the planner's normalized actions in ``state``: the residual's base, or
+        without one the ORCA robot's (its default settings; the ``planner_action`` feature)."""
         if not self.residual:
-            return np.zeros((state.n_envs, 2), np.float32)
+            return planned_actions(state, config)
         return planned_actions(state, config, self.base, self.safety_space,
                                self.responsibility)
 
@@ -74,6 +75,9 @@ class ActionConfig:
         return np.clip(base + self.scale * np.clip(action, -1.0, 1.0), -1.0, 1.0)
 
 
+# the env fills the feature in with its own simulator settings and the residual's planner
+# (:meth:`sinrl.envs.core.CrowdNavCore.observe`); the entry's value is for callers of
+# build_observation without an env, under the default settings
 register_feature(RobotFeature(
     PLANNER_FEATURE, "the ORCA robot's normalized action (v, turn) in this state; a residual "
     "policy's base (action.base) fills in its own planner's", 2,

@@ -115,18 +115,21 @@ class CrowdNavCore:
         ``seeds`` when given (:meth:`CrowdSim.reset`); their frame history restarts."""
         envs = np.arange(self.n_envs) if envs is None else np.asarray(envs, dtype=np.int64)
         self.sim.reset(envs, seeds)
-        self._base = None
+        if self._base is not None:  # the others' base stands: plan for the new episodes only
+            self._base[envs] = self.action_config.base_actions(self.sim.state.subset(envs),
+                                                               self.sim_config)
         frames = current_frames(self.sim.state)[envs]
         self.history[envs] = fresh_history(frames, self.obs_config.history)
 
     def observe(self) -> np.ndarray:
         """``(E, D)`` float32 observations of the current state."""
-        given = {PLANNER_FEATURE: self.base_actions()} if self.action_config.residual else None
+        planner = PLANNER_FEATURE in self.obs_config.extra
+        given = {PLANNER_FEATURE: self.base_actions()} if planner else None
         return build_observation(self.sim.state, self.history, self.obs_config, given)
 
     def base_actions(self) -> np.ndarray:
-        """``(E, 2)`` the residual base's actions in the current state (zeros without one);
-        computed once per state."""
+        """``(E, 2)`` the planner's actions in the current state (the residual's base, else
+        the ORCA robot's); computed once per state."""
         if self._base is None:
             self._base = self.action_config.base_actions(self.sim.state, self.sim_config)
         return self._base

@@ -354,6 +354,28 @@ def host_input(net: NetxNetwork, obs: np.ndarray
     return outputs, n_valid, processed
 
 
+def to_chip(net: NetxNetwork, streamed: np.ndarray) -> np.ndarray:
+    """The host's stream ``(T, B, F)`` (the last of :func:`host_input`) as the chip's input
+    messages ``(B, T, F)`` int64: graded events in units of 1/4096, binary spikes as 0/1."""
+    graded = net.neuron == "sd" or net.layers[net.host_layers - 1].graded  # what it sends
+    stream = streamed * STATE_SCALE if graded else streamed
+    return np.rint(stream).astype(np.int64).transpose(1, 0, 2)
+
+
+def from_chip(net: NetxNetwork, recorded: list[np.ndarray], bins: int) -> list[np.ndarray]:
+    """The chip layers' recorded output messages (one ``(B, S, F)`` per layer the chip runs,
+    as a Lava sink records them) as the host's events ``(T, B, F)`` over ``bins`` bins: SD's
+    layers lag one step each behind their input (CUBA's one-bin delay is the chip's own), and
+    graded messages come in units of 1/4096."""
+    outputs = []
+    for k, (layer, out) in enumerate(zip(net.layers[net.host_layers:], recorded, strict=True)):
+        offset = k + 1 if net.neuron == "sd" else 0
+        seg = out[:, offset: offset + bins].astype(_F32)
+        graded = net.neuron == "sd" or layer.graded
+        outputs.append((seg / STATE_SCALE if graded else seg).transpose(1, 0, 2))
+    return outputs
+
+
 def chip_layers(net: NetxNetwork, streamed: np.ndarray) -> list[np.ndarray]:
     """The outputs ``(T, B, F)`` of the layers the chip runs, on the host's stream (without
     the chip's latency of one step per layer)."""

@@ -179,16 +179,17 @@ def check_command(command: np.ndarray, n_envs: int) -> np.ndarray:
 
 
 def model_velocities(state: CrowdState, config: SimConfig, model: str | None = None,
-                     first: int = 1) -> np.ndarray:
-    """``(E, N, 2)`` new velocities of agents ``first..N-1`` under a motion model (an entry
-    of :data:`~sinrl.sim.motion.MOTION_MODELS`; the config's human model by default); rows
-    below ``first`` keep their current velocity. Each agent heads for its goal at ``v_pref``
-    and keeps ``radius + proxemic`` from the others' bodies and its body from the obstacles;
-    each human yields to the robot by its ``awareness``."""
+                     first: int = 1, last: int | None = None) -> np.ndarray:
+    """``(E, N, 2)`` new velocities of agents ``first..last-1`` (``last``: all) under a
+    motion model (an entry of :data:`~sinrl.sim.motion.MOTION_MODELS`; the config's human
+    model by default); the other rows keep their current velocity. Each agent heads for its
+    goal at ``v_pref`` and keeps ``radius + proxemic`` from the others' bodies and its body
+    from the obstacles; each human yields to the robot by its ``awareness``."""
     pref = np.empty_like(state.pos)
     preferred_velocities(state.pos, state.targets(), state.v_pref, config.dt, pref)
     out = state.vel.copy()
-    get_model(model or config.human_model).velocities(state, config, pref, first, out)
+    last = state.n_agents if last is None else last
+    get_model(model or config.human_model).velocities(state, config, pref, first, last, out)
     return out
 
 

@@ -1,12 +1,13 @@
 """Human motion models: one registry entry each (``orca``, ``sfm``; ``docs/extending.md``).
 
-An entry's ``velocities(state, config, pref, first, out)`` writes the new velocities of
-agents ``first..N-1`` of every environment into ``out`` ``(E, N, 2)`` from the current state
+An entry's ``velocities(state, config, pref, first, last, out)`` writes the new velocities
+of agents ``first..last-1`` of every environment into ``out`` ``(E, N, 2)`` from the current state
 and the preferred velocities ``pref`` ``(E, N, 2)`` (toward each agent's goal at its
 ``v_pref``). The step (:mod:`sinrl.sim.dynamics`) and the model-based robots
-(:mod:`sinrl.policies.model_based`, ``first=0``) call it; nothing else names a model. An
-entry's optional ``update(state, config)`` runs at the end of every step on the new state
-(the replay models put pedestrians who enter or leave the recording in or out of it).
+(:mod:`sinrl.sim.planner`, the robot alone: ``first=0, last=1``) call it; nothing else
+names a model. An entry's optional ``update(state, config)`` runs at the end of every step
+on the new state (the replay models put pedestrians who enter or leave the recording in or
+out of it).
 
 * ``replay``: each human walks its recorded track (:mod:`sinrl.sim.recorded`): its velocity
   is the step to its next recorded position, it enters the scene where its pedestrian
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
     from sinrl.sim.config import SimConfig
     from sinrl.sim.state import CrowdState
 
-Velocities = Callable[["CrowdState", "SimConfig", np.ndarray, int, np.ndarray], None]
+Velocities = Callable[["CrowdState", "SimConfig", np.ndarray, int, int, np.ndarray], None]
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,7 @@ class MotionModel:
         name: ``--human-model`` / ``sim.human_model``.
         summary: one line for the help texts and the docs.
         velocities: see the module docstring.
-        plans: whether a robot may plan with it (the ORCA and SFM robots, ``first=0``).
+        plans: whether a robot may plan with it (the ORCA and SFM robots, ``first=0, last=1``).
     """
 
     name: str
@@ -73,29 +74,30 @@ def _obstacles(state: CrowdState) -> tuple[np.ndarray, ...]:
             state.obstacle_convex, state.obstacle_direction)
 
 
-def _orca(state: CrowdState, config: SimConfig, pref: np.ndarray, first: int,
+def _orca(state: CrowdState, config: SimConfig, pref: np.ndarray, first: int, last: int,
           out: np.ndarray) -> None:
     o = config.orca
     orca_velocities(state.pos, state.vel, state.radius, state.proxemic, state.awareness, pref,
-                    state.v_pref, first, o.neighbor_dist, o.max_neighbors, o.time_horizon,
+                    state.v_pref, first, last, o.neighbor_dist, o.max_neighbors, o.time_horizon,
                     config.dt, out, *_obstacles(state), o.time_horizon_obst)
 
 
-def _sfm(state: CrowdState, config: SimConfig, pref: np.ndarray, first: int,
+def _sfm(state: CrowdState, config: SimConfig, pref: np.ndarray, first: int, last: int,
          out: np.ndarray) -> None:
     s = config.sfm
     sfm_velocities(state.pos, state.vel, state.radius, state.proxemic, state.awareness, pref,
-                   state.v_pref, first, s.tau, s.strength, s.range, s.anisotropy,
+                   state.v_pref, first, last, s.tau, s.strength, s.range, s.anisotropy,
                    s.neighbor_dist, config.dt, out, state.obstacle_vertex, state.obstacle_next,
                    state.obstacle_polygon, state.n_polygons, s.wall_strength, s.wall_range)
 
 
-def _replay(state: CrowdState, config: SimConfig, pref: np.ndarray, first: int,
+def _replay(state: CrowdState, config: SimConfig, pref: np.ndarray, first: int, last: int,
             out: np.ndarray) -> None:
-    _follow_tracks(state, config, max(first, 1), out)
+    _follow_tracks(state, config, max(first, 1), last, out)
 
 
-def _follow_tracks(state: CrowdState, config: SimConfig, first: int, out: np.ndarray) -> None:
+def _follow_tracks(state: CrowdState, config: SimConfig, first: int, last: int,
+                   out: np.ndarray) -> None:
     """Recorded humans (not reacting) step to their next recorded position, or stand."""
     if state.track.shape[2] == 0:
         raise ValueError(f"human model {config.human_model!r} needs a recorded scene "
@@ -104,18 +106,18 @@ def _follow_tracks(state: CrowdState, config: SimConfig, first: int, out: np.nda
     nxt = state.track[np.arange(state.n_envs), :, t]  # (E, N, 2)
     step = (nxt - state.pos) / config.dt
     follow = np.isfinite(nxt[..., 0]) & state.present & ~state.reacting
-    follow[:, :first] = False
+    follow[:, :first] = follow[:, last:] = False
     out[follow] = step[follow]
     still = ~follow & ~state.reacting
-    still[:, :first] = False
+    still[:, :first] = still[:, last:] = False
     out[still] = 0.0
 
 
 def _replay_reactive(state: CrowdState, config: SimConfig, pref: np.ndarray, first: int,
-                     out: np.ndarray) -> None:
+                     last: int, out: np.ndarray) -> None:
     if state.reacting.any():
-        _orca(state, config, pref, max(first, 1), out)
-    _follow_tracks(state, config, max(first, 1), out)
+        _orca(state, config, pref, max(first, 1), last, out)
+    _follow_tracks(state, config, max(first, 1), last, out)
 
 
 def _enter_and_leave(state: CrowdState, config: SimConfig) -> None:

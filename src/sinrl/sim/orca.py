@@ -374,17 +374,18 @@ def agent_velocity(p, v, radius, proxemic, awareness, pref, speed, i, neighbor_d
 
 @njit(cache=True, parallel=True)
 def orca_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, first,
-                    neighbor_dist, max_neighbors, time_horizon, dt, out, vertex, nxt, prv,
+                    last, neighbor_dist, max_neighbors, time_horizon, dt, out, vertex, nxt, prv,
                     convex, direction, time_horizon_obst):
-    """New ORCA velocities of agents ``first..N-1`` of every environment, written to ``out``.
+    """New ORCA velocities of agents ``first..last-1`` of every environment, written to ``out``.
 
     Args:
         pos, vel, pref_vel: ``(E, N, 2)`` positions, current and preferred velocities.
         radius, proxemic, max_speed: ``(E, N)`` body radius, proxemic radius, speed limit.
         awareness: ``(E, N)`` each human's share of the avoidance toward agent 0; column 0:
             agent 0's own share toward the humans.
-        first: agents with a smaller index (the robot, ``first=1``) are avoided, not moved.
-        out: ``(E, N, 2)``; only ``out[:, first:]`` is written.
+        first, last: agents outside ``first..last-1`` are avoided, not moved (the humans'
+            step: ``first=1, last=N``; the robot's planner: ``first=0, last=1``).
+        out: ``(E, N, 2)``; only ``out[:, first:last]`` is written.
         vertex, nxt, prv, convex, direction: ``(E, V, ...)`` obstacle vertex records
             (:mod:`sinrl.sim.obstacles`; ``V = 0``: no obstacles); agents keep their body
             radius from them, looking ``time_horizon_obst`` seconds ahead.
@@ -398,7 +399,7 @@ def orca_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, 
         ob_v = np.empty(n_vert, np.int64)
         lines = np.empty((4, max_neighbors + n_vert))
         scratch = np.empty((4, max_neighbors + n_vert))
-        for i in range(first, n_agents):
+        for i in range(first, min(last, n_agents)):
             speed = max_speed[e, i]
             reach_sq = (time_horizon_obst * speed + radius[e, i]) ** 2
             n_ob = _obstacle_neighbors(vertex[e], nxt[e], pos[e, i, 0], pos[e, i, 1], reach_sq,

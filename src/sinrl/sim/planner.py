@@ -11,7 +11,11 @@ human yields to it: it assumes every human is reciprocal, 0.5).
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import numpy as np
+from numba import njit
 
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.config import SimConfig
@@ -32,12 +36,26 @@ def unicycle_action(velocity: np.ndarray, heading: np.ndarray, v_pref: np.ndarra
     Turn toward ``velocity`` ``(E, 2)`` by at most ``max_dtheta``, then drive the projection
     of ``velocity`` on the new heading (never backwards, at most ``v_pref`` ``(E,)``).
     """
-    speed = np.linalg.norm(velocity, axis=1)
-    turn = wrap_angle(np.arctan2(velocity[:, 1], velocity[:, 0]) - heading)
-    dtheta = np.where(speed > 1e-9, np.clip(turn, -max_dtheta, max_dtheta), 0.0)
-    new = heading + dtheta
-    v = np.clip(velocity[:, 0] * np.cos(new) + velocity[:, 1] * np.sin(new), 0.0, v_pref)
-    return np.stack([2.0 * v / v_pref - 1.0, dtheta / max_dtheta], axis=1).astype(np.float32)
+    out = np.empty((len(velocity), 2), np.float32)
+    _unicycle_actions(np.asarray(velocity, np.float64), np.asarray(heading, np.float64),
+                      np.asarray(v_pref, np.float64), float(max_dtheta), out)
+    return out
+
+
+@njit(cache=True)
+def _unicycle_actions(velocity, heading, v_pref, max_dtheta, out):
+    # one loop instead of a dozen numpy calls on (E,) arrays: the residual's base runs it
+    # every step
+    for e in range(len(velocity)):
+        vx, vy = velocity[e, 0], velocity[e, 1]
+        dtheta = 0.0
+        if math.sqrt(vx * vx + vy * vy) > 1e-9:
+            turn = wrap_angle(math.atan2(vy, vx) - heading[e])
+            dtheta = min(max(turn, -max_dtheta), max_dtheta)
+        new = heading[e] + dtheta
+        v = min(max(vx * math.cos(new) + vy * math.sin(new), 0.0), v_pref[e])
+        out[e, 0] = 2.0 * v / v_pref[e] - 1.0
+        out[e, 1] = dtheta / max_dtheta
 
 
 def observed_state(state: CrowdState, safety_space: float,
@@ -45,14 +63,14 @@ def observed_state(state: CrowdState, safety_space: float,
     """The state as the robot may use it: humans' proxemic radii unknown (0), the robot's
     own margin ``safety_space`` in their place, every human assumed reciprocal (its hidden
     awareness replaced by 0.5), the robot taking ``responsibility`` of each avoidance."""
-    seen = state.copy()
-    seen.proxemic[:] = 0.0
     # the margin as a wider body: kept from humans (r_0 + s + r_j, as a proxemic radius s
-    # would) and from walls alike
-    seen.radius[:, 0] += safety_space
-    seen.awareness[:] = RECIPROCAL
-    seen.awareness[:, 0] = responsibility
-    return seen
+    # would) and from walls alike; the other arrays are shared with ``state``, not copied
+    radius = state.radius.copy()
+    radius[:, 0] += safety_space
+    awareness = np.full_like(state.awareness, RECIPROCAL)
+    awareness[:, 0] = responsibility
+    return replace(state, proxemic=np.zeros_like(state.proxemic), radius=radius,
+                   awareness=awareness)
 
 
 def planned_actions(state: CrowdState, config: SimConfig, model: str = "orca",
@@ -61,5 +79,5 @@ def planned_actions(state: CrowdState, config: SimConfig, model: str = "orca",
     """``(E, 2)`` normalized actions (``[-1, 1]``, the env's action space) of a robot that
     plans with ``model`` toward its goal at ``v_pref``."""
     seen = observed_state(state, safety_space, responsibility)
-    vel = model_velocities(seen, config, model, first=0)
+    vel = model_velocities(seen, config, model, first=0, last=1)  # the robot alone
     return unicycle_action(vel[:, 0], state.heading, state.v_pref[:, 0], config.max_dtheta)

@@ -25,10 +25,10 @@ from sinrl.sim.obstacles import closest_on_segment
 
 
 @njit(cache=True, parallel=True)
-def sfm_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, first, tau,
+def sfm_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, first, last, tau,
                    strength, force_range, anisotropy, neighbor_dist, dt, out, vertex, nxt,
                    polygon, n_polygons, wall_strength, wall_range):
-    """New social-force velocities of agents ``first..N-1``, written to ``out`` ``(E, N, 2)``.
+    """New social-force velocities of agents ``first..last-1``, written to ``out`` ``(E, N, 2)``.
 
     Shapes as in :func:`sinrl.sim.orca.orca_velocities`; ``vertex, nxt, polygon`` the
     obstacle vertex records (``(E, V, ...)``) of ``n_polygons`` polygons at most.
@@ -36,7 +36,7 @@ def sfm_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, f
     n_env, n_agents = pos.shape[0], pos.shape[1]
     for e in prange(n_env):
         best = np.empty((n_polygons, 3))
-        for i in range(first, n_agents):
+        for i in range(first, min(last, n_agents)):
             fx = (pref_vel[e, i, 0] - vel[e, i, 0]) / tau
             fy = (pref_vel[e, i, 1] - vel[e, i, 1]) / tau
             hx, hy = pref_vel[e, i, 0], pref_vel[e, i, 1]

@@ -149,6 +149,10 @@ class CrowdState:
         return CrowdState(**{f.name: getattr(self, f.name) if f.name in SHARED
                              else getattr(self, f.name).copy() for f in fields(self)})
 
+    def subset(self, envs: np.ndarray) -> CrowdState:
+        """The state of environments ``envs`` ``(K,)`` alone (a copy with ``E = K``)."""
+        return CrowdState(**{f.name: getattr(self, f.name)[envs] for f in fields(self)})
+
     def place(self, envs: np.ndarray, layouts: list[Layout], radius: float) -> None:
         """Start new episodes in environments ``envs`` from ``layouts`` (in place)."""
         start = np.stack([lay.start for lay in layouts])

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import torch
 
+from sinrl.snn.kernels import STATE_SCALE  # defined beside the compiled loops that use it
+
 WEIGHT_SCALE = 64
-STATE_SCALE = 4096
 THRESHOLD_SCALE = 64
 WEIGHT_MIN, WEIGHT_MAX = -256 / WEIGHT_SCALE, 254 / WEIGHT_SCALE
 #: Lava's fixed-point sigma-delta state: 1/64 (lava-dl's weight scale) x 1/4096 (its events)

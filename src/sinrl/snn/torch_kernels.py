@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import torch
 
-STATE_SCALE = 4096
+from sinrl.snn.kernels import STATE_SCALE
 
 
 def _fixed(prod: torch.Tensor) -> torch.Tensor:
