@@ -432,3 +432,20 @@ def test_a_run_trains_with_the_kernels_a_gpu_runs(tmp_path, algo):
     obs = sinrl.make_vec_env("circle_crossing", 4, seed=0).reset()
     action = policy.predict(obs, deterministic=True)[0]
     assert action.shape == (4, 2) and np.isfinite(action).all()
+
+
+def test_a_decaying_learning_rate_ends_at_its_fraction(tmp_path):
+    from sinrl.train.runner import build_model, learn
+
+    lr = 3e-4
+    overrides = {**SMALL, "ppo": {**SMALL["ppo"], "learning_rate": lr,
+                                  "lr_final_fraction": 0.25}, "imitation": {"episodes": 0}}
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", overrides)
+    model, remaining = build_model(config, tmp_path)
+    assert model.lr_schedule(1.0) == pytest.approx(lr)
+    assert model.lr_schedule(0.5) == pytest.approx(lr * 0.625)
+    learn(model, config, tmp_path, remaining, progress=False)  # two rollouts of 128 steps
+    # the last update ran with the whole run's steps taken: the final fraction
+    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(lr * 0.25)
+    constant = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", SMALL)
+    assert constant["ppo"]["lr_final_fraction"] == 1.0  # the paper's: a constant rate

@@ -42,10 +42,26 @@ BOUNDS_COEF = 10.0
 
 
 @dataclass(frozen=True)
+class LinearDecay:
+    """A learning rate falling linearly from ``start`` to ``start * final`` over the run (an
+    SB3 schedule: called with the progress remaining, 1 at the first update, 0 at the end;
+    SB3 counts it over the run's whole ``steps``, so a resumed run continues the same line)."""
+
+    start: float
+    final: float
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.start * (self.final + (1.0 - self.final) * progress_remaining)
+
+
+@dataclass(frozen=True)
 class PPOConfig:
-    """PPO hyperparameters (SB3 names)."""
+    """PPO hyperparameters (SB3 names), and ``lr_final_fraction``: where the learning rate
+    ends, as a fraction of ``learning_rate`` (1: constant, the paper's; below: a linear decay,
+    :class:`LinearDecay`)."""
 
     learning_rate: float = 2e-4
+    lr_final_fraction: float = 1.0
     n_steps: int = 256
     batch_size: int = 256
     n_epochs: int = 4
@@ -64,6 +80,7 @@ class PPOConfig:
     def __post_init__(self) -> None:
         check_types(self, "ppo")
         check_range("ppo.learning_rate", self.learning_rate, 0.0, 1.0, low_open=True)
+        check_range("ppo.lr_final_fraction", self.lr_final_fraction, 0.0, 1.0)
         for name, high in (("n_steps", 100_000), ("batch_size", 1_000_000), ("n_epochs", 1000),
                            ("n_envs", MAX_ENVS)):
             check_range(f"ppo.{name}", getattr(self, name), 1, high)
@@ -94,8 +111,11 @@ class PPOConfig:
     def sb3_kwargs(self) -> dict[str, Any]:
         """Keyword arguments for ``stable_baselines3.PPO``."""
         d = asdict(self)
-        for key in ("n_envs", "log_std_init", "action_bias_init", "bounds_coef"):
+        for key in ("n_envs", "log_std_init", "action_bias_init", "bounds_coef",
+                    "lr_final_fraction"):
             d.pop(key)
+        if self.lr_final_fraction < 1.0:
+            d["learning_rate"] = LinearDecay(self.learning_rate, self.lr_final_fraction)
         return d
 
 
