@@ -54,6 +54,19 @@ def test_run_configs_refuse_bad_sections(overrides, message):
         resolve_config("spiking-ppo-sd", "random", 0, 100, None, "orca", overrides)
 
 
+def test_a_spiking_approachs_snn_config_keeps_its_neuron():
+    # an snn_config replaces the approach's whole one: without "neuron" it would be SD's
+    with pytest.raises(ValueError, match=r"runs 'sd' neurons .* not 'cuba': give \"neuron\""):
+        resolve_config("spiking-ppo-cuba", "random", 0, 100, None, "orca",
+                       {"policy": {"snn_config": {"graded_spike": False}}})
+    with pytest.raises(ValueError, match=r"runs 'cuba' neurons .* not 'sd'"):
+        resolve_config("spiking-ppo-sd", "random", 0, 100, None, "orca",
+                       {"policy": {"snn_config": {"neuron": "cuba"}}})
+    config = resolve_config("spiking-ppo-cuba", "random", 0, 100, None, "orca",
+                            {"policy": {"snn_config": {"neuron": "cuba", "graded_spike": False}}})
+    assert config["policy"]["snn_config"] == {"neuron": "cuba", "graded_spike": False}
+
+
 @pytest.mark.parametrize("content, message", [
     ({"sim": {"agents": 3}}, "unknown sim setting(s) 'agents'"),
     ({"ppo": {"n_steps": 256.0}}, "ppo.n_steps must be an integer, got 256.0"),

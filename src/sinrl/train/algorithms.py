@@ -227,6 +227,14 @@ def check_policy_kwargs(algo: Algorithm, kwargs: dict[str, Any]) -> None:
             raise ValueError(f"policy.{key} must be {describe(types[key])}, got {value!r}")
     if algo.check is not None:
         algo.check(kwargs)
+    own = algo.policy_kwargs.get("snn_config")
+    if own is not None and "snn_config" in kwargs:  # the approach's name says its neuron
+        want, got = SNNConfig.from_dict(own).neuron, SNNConfig.from_dict(kwargs["snn_config"])
+        if got.neuron != want:
+            raise ValueError(
+                f"policy.snn_config replaces {algo.name}'s whole snn_config, and this one runs "
+                f"{got.neuron!r} neurons (the default where none is named), not {want!r}: give "
+                f"\"neuron\": \"{want}\" beside the settings it changes")
 
 
 def with_overrides(ppo: PPOConfig, values: dict[str, Any]) -> PPOConfig:
