@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from sinrl.envs.core import to_command
-from sinrl.policies.model_based import ModelBasedPolicy, unicycle_action
+from sinrl.policies.model_based import ModelBasedPolicy
 from sinrl.sim import COLLISION, GOAL, RUNNING, CrowdState, SimConfig, step
+from sinrl.sim.planner import unicycle_action
 
 CONFIG = SimConfig(scenario="circle_crossing", n_agents=2)
 

@@ -16,13 +16,13 @@ import numpy as np
 from sinrl.configs import check_choice, check_range
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.config import SimConfig
-from sinrl.sim.planner import observed_state, planned_actions, robot_models, unicycle_action
+from sinrl.sim.planner import planned_actions, robot_models
 from sinrl.sim.state import CrowdState
 
 #: the motion models a robot may plan with (their entries' ``plans``)
 ROBOT_MODELS = robot_models()
 
-__all__ = ["ROBOT_MODELS", "ModelBasedPolicy", "observed_state", "unicycle_action"]
+__all__ = ["ROBOT_MODELS", "ModelBasedPolicy"]
 
 
 class ModelBasedPolicy:
