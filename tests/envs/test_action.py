@@ -90,3 +90,19 @@ def test_the_planner_feature_alone_is_the_orca_robots_action_under_the_envs_sett
     np.testing.assert_allclose(obs[:, 6:8], want, atol=1e-6)
     assert not np.allclose(want, ModelBasedPolicy("orca").predict_state(env.core.sim.state,
                                                                           SimConfig()))
+
+
+def test_a_recorded_residual_drives_with_its_base():
+    # the energy estimate records the observations a policy acts on: the recorder must
+    # drive the robot as the residual does, not with the residual alone
+    from sinrl.eval.energy import ObservationRecorder
+    from sinrl.eval.evaluate import evaluate
+
+    residual = Zero()
+    residual.action_config = RESIDUAL
+    _, own = evaluate(residual, "circle_crossing", 8, obs_config=OBS)
+    _, recorded = evaluate(ObservationRecorder(residual), "circle_crossing", 8, obs_config=OBS)
+    np.testing.assert_array_equal(recorded.outcome, own.outcome)
+    np.testing.assert_array_equal(np.nan_to_num(recorded.robot_pos), np.nan_to_num(own.robot_pos))
+    _, alone = evaluate(Zero(), "circle_crossing", 8, obs_config=OBS)  # no base: another robot
+    assert not np.array_equal(np.nan_to_num(alone.robot_pos), np.nan_to_num(own.robot_pos))

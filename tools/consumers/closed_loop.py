@@ -41,8 +41,9 @@ class NetxPolicy:
 
     acts_on = "observation"
 
-    def __init__(self, net, observation_config) -> None:
+    def __init__(self, net, observation_config, action_config=None) -> None:
         self.net, self.observation_config = net, observation_config
+        self.action_config = action_config  # a residual's base drives beside the network
         self.events: list[np.ndarray] = []
 
     def predict(self, obs, state=None, episode_start=None, deterministic=True):
@@ -54,8 +55,9 @@ class NetxPolicy:
 class LavaPolicy(NetxPolicy):
     """The same, with the chip layers run by the Lava bridge process."""
 
-    def __init__(self, net, observation_config, path: Path, copies: int, lava: str) -> None:
-        super().__init__(net, observation_config)
+    def __init__(self, net, observation_config, action_config, path: Path, copies: int,
+                 lava: str) -> None:
+        super().__init__(net, observation_config, action_config)
         self.copies = copies
         self.log = path.with_suffix(".bridge.log")
         self.steps = observation_config.max_humans + int(net.meta["delay"]) + len(
@@ -111,9 +113,10 @@ def run(policy, path: Path, args: argparse.Namespace) -> int:
     net = load_netx(path)
     sim = SimConfig(scenario=args.scenario)
     runs = {}
-    for name, make in (("numpy", lambda: NetxPolicy(net, policy.observation_config)),
-                       ("lava", lambda: LavaPolicy(net, policy.observation_config, path,
-                                                   args.n_envs, args.lava))):
+    seen, action = policy.observation_config, getattr(policy, "action_config", None)
+    for name, make in (("numpy", lambda: NetxPolicy(net, seen, action)),
+                       ("lava", lambda: LavaPolicy(net, seen, action, path, args.n_envs,
+                                                   args.lava))):
         driver, start = make(), time.time()
         metrics, episodes = evaluate(driver, sim, args.episodes, args.seed, args.n_envs)
         if isinstance(driver, LavaPolicy):

@@ -119,10 +119,12 @@ def energy_report(counts: OpCounts | EventCounts,
 
 
 class ObservationRecorder:
-    """Wraps a policy and keeps every observation batch it is asked to act on."""
+    """Wraps a policy and keeps every observation batch it is asked to act on; it drives
+    the robot as the policy does (a residual's ``action_config`` is the wrapper's too)."""
 
     def __init__(self, policy) -> None:
         self.policy = policy
+        self.action_config = getattr(policy, "action_config", None)
         self.batches: list[np.ndarray] = []
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
