@@ -106,3 +106,26 @@ def test_a_recorded_residual_drives_with_its_base():
     np.testing.assert_array_equal(np.nan_to_num(recorded.robot_pos), np.nan_to_num(own.robot_pos))
     _, alone = evaluate(Zero(), "circle_crossing", 8, obs_config=OBS)  # no base: another robot
     assert not np.array_equal(np.nan_to_num(alone.robot_pos), np.nan_to_num(own.robot_pos))
+
+
+def test_the_wall_shield_keeps_a_blind_robot_off_the_walls():
+    from sinrl.eval.evaluate import evaluate
+    from sinrl.train import load_policy
+
+    outcomes = {}
+    for walls in (False, True):
+        seeker = load_policy("goal-seeker")
+        seeker.action_config = ActionConfig(walls=walls)
+        _, ep = evaluate(seeker, "doorway", 16)
+        outcomes[walls] = ep.outcome
+    assert np.sum(outcomes[False] == "collision_obstacle") >= 8  # it drives into the wall
+    assert not np.any(outcomes[True] == "collision_obstacle")
+
+
+def test_a_shielded_run_keeps_its_action_section():
+    from sinrl.train import resolve_config
+
+    config = resolve_config("spiking-ppo-sd", "doorway", 0, 100, None, "orca",
+                            {"action": {"walls": True}, "imitation": {"episodes": 0}})
+    assert config["action"]["walls"] and config["action"]["base"] == "none"
+    assert "action" not in resolve_config("spiking-ppo-sd", "doorway", 0, 100, None, "orca", {})

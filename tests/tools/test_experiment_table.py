@@ -24,3 +24,20 @@ def test_every_kept_run_is_a_row_of_its_own_numbers():
         else:  # evaluated elsewhere only (the room run): its circle-crossing cells are empty
             assert row.split(" | ")[1] == "–"
     assert any(line.startswith("| orca (reference) | 94.5 / 5.5 |") for line in lines)
+
+
+def test_the_readmes_navigation_claims_hold_on_every_row():
+    # README: "On every seed in the table: circle crossing >= 97 % goal at DR <= 1.3 within
+    # 1.25 x the ORCA robot's time, random >= 91 %, the recorded crowds above the ORCA robot"
+    readme = (ROOT / "README.md").read_text()
+    block = readme.split("<!-- navigation:start -->")[1].split("<!-- navigation:end -->")[0]
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()
+            if line.startswith("| ") and not line.startswith("| run ")]
+    orca = next(r for r in rows if r[0] == "orca (reference)")
+    runs = [r for r in rows if "reference" not in r[0] and "paper reward" not in r[0]]
+    assert len(runs) >= 5
+    orca_time, orca_real = float(orca[3]), float(orca[7].split()[0])
+    for run, cc, dr, time, _, rnd, _, real, _ in runs:
+        assert float(cc.split(" / ")[0]) >= 97.0 and float(dr) <= 1.3, run
+        assert float(time) <= 1.25 * orca_time and float(rnd) >= 91.0, run
+        assert float(real.split()[0]) > orca_real, run

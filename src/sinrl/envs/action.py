@@ -20,7 +20,7 @@ from sinrl.configs import check_choice, check_range, check_types, from_mapping
 from sinrl.envs.observation import RobotFeature, register_feature
 from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.config import SimConfig
-from sinrl.sim.planner import planned_actions, robot_models
+from sinrl.sim.planner import off_walls, planned_actions, robot_models
 from sinrl.sim.state import CrowdState
 
 #: the robot feature that carries the planner's action ``(E, 2)`` in the observation
@@ -33,12 +33,15 @@ class ActionConfig:
     """The ``action`` section of a run: ``base`` ``none`` (the policy's action is the command,
     the paper's) or a planning motion model (``orca``, ``sfm``) whose action the policy's
     corrects, by ``scale`` times the policy's action; the planner keeps ``safety_space`` from
-    the humans and takes ``responsibility`` of each avoidance (the ORCA robot's settings)."""
+    the humans and takes ``responsibility`` of each avoidance (the ORCA robot's settings).
+    ``walls``: keep the driven action off the walls (:func:`sinrl.sim.planner.off_walls`,
+    with the same ``safety_space``): a shield between the policy and the robot."""
 
     base: str = NO_BASE
     scale: float = 1.0
     safety_space: float = 0.1
     responsibility: float = RECIPROCAL
+    walls: bool = False
 
     def __post_init__(self) -> None:
         check_types(self, "action")
@@ -54,6 +57,11 @@ class ActionConfig:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+    @property
+    def direct(self) -> bool:
+        """Whether the policy's action is the command as it is (the paper's)."""
+        return not self.residual and not self.walls
 
     @property
     def residual(self) -> bool:
@@ -73,6 +81,14 @@ class ActionConfig:
         if not self.residual:
             return action
         return np.clip(base + self.scale * np.clip(action, -1.0, 1.0), -1.0, 1.0)
+
+    def drive(self, base: np.ndarray | None, action: np.ndarray, state: CrowdState,
+              config: SimConfig) -> np.ndarray:
+        """``(E, 2)`` the actions the robot drives in ``state``: the residual's sum
+        (:meth:`combine`; ``base`` the planner's actions, unused without one), kept off the
+        walls where ``walls`` asks."""
+        driven = self.combine(base, action) if self.residual else action
+        return off_walls(state, config, driven, self.safety_space) if self.walls else driven
 
 
 # the env fills the feature in with its own simulator settings and the residual's planner

@@ -137,9 +137,10 @@ class CrowdNavCore:
     def step(self, action: np.ndarray) -> StepResult:
         """One step of every environment with normalized actions ``(E, 2)``; no reset."""
         state = self.sim.state
-        if self.action_config.residual:
-            action = self.action_config.combine(self.base_actions(), check_action(action,
-                                                                                  state.n_envs))
+        if not self.action_config.direct:
+            base = self.base_actions() if self.action_config.residual else None
+            action = self.action_config.drive(base, check_action(action, state.n_envs), state,
+                                              self.sim_config)
         command = to_command(action, state.v_pref[:, 0], self.sim_config.max_dtheta)
         prev_dist = state.goal_distance()
         events = self.sim.step(command)

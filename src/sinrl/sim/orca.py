@@ -410,3 +410,38 @@ def orca_velocities(pos, vel, radius, proxemic, awareness, pref_vel, max_speed, 
                                     time_horizon_obst, ob_v, n_ob, nb_d, nb_j, lines, scratch)
             out[e, i, 0] = rx
             out[e, i, 1] = ry
+
+
+@njit(cache=True)
+def wall_velocities(pos, vel, radius, wanted, max_speed, vertex, nxt, prv, convex, direction,
+                    time_horizon_obst, out):
+    """Agent 0's velocity nearest ``wanted`` that keeps its body off the obstacles for
+    ``time_horizon_obst`` seconds (ORCA's obstacle lines alone, no agent), in every
+    environment; a ``wanted`` that keeps off them is returned as it is.
+
+    Args:
+        pos, vel: ``(E, N, 2)`` positions and current velocities (row 0 is used).
+        radius, max_speed: ``(E, N)`` (column 0).  wanted: ``(E, 2)``.
+        out: ``(E, 2)``, written.
+    """
+    n_vert = vertex.shape[1]
+    ob_d = np.empty(n_vert)
+    ob_v = np.empty(n_vert, np.int64)
+    lines = np.empty((4, n_vert))
+    scratch = np.empty((4, n_vert))
+    for e in range(pos.shape[0]):
+        speed = max_speed[e, 0]
+        reach_sq = (time_horizon_obst * speed + radius[e, 0]) ** 2
+        n_ob = _obstacle_neighbors(vertex[e], nxt[e], pos[e, 0, 0], pos[e, 0, 1], reach_sq,
+                                   ob_d, ob_v)
+        px, py, dx, dy = lines[0], lines[1], lines[2], lines[3]
+        total = _obstacle_lines(vertex[e], nxt[e], prv[e], convex[e], direction[e],
+                                pos[e, 0, 0], pos[e, 0, 1], vel[e, 0, 0], vel[e, 0, 1],
+                                radius[e, 0], 1.0 / time_horizon_obst, ob_v, n_ob, px, py, dx,
+                                dy)
+        fail, rx, ry = _lp2(px, py, dx, dy, total, speed, wanted[e, 0], wanted[e, 1], False)
+        if fail < total:
+            rx, ry = _lp3(px, py, dx, dy, total, total, fail, speed, rx, ry, scratch[0],
+                          scratch[1], scratch[2], scratch[3])
+        out[e, 0] = rx
+        out[e, 1] = ry

@@ -21,6 +21,7 @@ from sinrl.sim.awareness import RECIPROCAL
 from sinrl.sim.config import SimConfig
 from sinrl.sim.dynamics import model_velocities, wrap_angle
 from sinrl.sim.motion import MOTION_MODELS
+from sinrl.sim.orca import wall_velocities
 from sinrl.sim.state import CrowdState
 
 
@@ -71,6 +72,34 @@ def observed_state(state: CrowdState, safety_space: float,
     awareness[:, 0] = responsibility
     return replace(state, proxemic=np.zeros_like(state.proxemic), radius=radius,
                    awareness=awareness)
+
+
+def off_walls(state: CrowdState, config: SimConfig, actions: np.ndarray,
+              safety_space: float = 0.1) -> np.ndarray:
+    """``(E, 2)`` normalized ``actions`` kept off the walls: where driving one would bring
+    the robot's body (``safety_space`` wider) into an obstacle within ORCA's obstacle horizon
+    (``orca.time_horizon_obst``), the action drives the nearest velocity that does not (the
+    ORCA robot's own wall constraints, without the humans); the others are returned as
+    they are. Unchanged without obstacles."""
+    if state.obstacle_vertex.shape[1] == 0:
+        return actions
+    a = np.clip(np.asarray(actions, np.float64), -1.0, 1.0)
+    v_pref = state.v_pref[:, 0]
+    speed = v_pref * (a[:, 0] + 1.0) / 2.0
+    turn = state.heading + config.max_dtheta * a[:, 1]
+    wanted = np.stack([speed * np.cos(turn), speed * np.sin(turn)], axis=1)
+    safe = np.empty_like(wanted)
+    radius = state.radius.copy()
+    radius[:, 0] += safety_space
+    wall_velocities(state.pos, state.vel, radius, wanted, state.v_pref, state.obstacle_vertex,
+                    state.obstacle_next, state.obstacle_prev, state.obstacle_convex,
+                    state.obstacle_direction, config.orca.time_horizon_obst, safe)
+    moved = np.linalg.norm(safe - wanted, axis=1) > 1e-9
+    out = np.array(actions, np.float32, copy=True)
+    if moved.any():
+        out[moved] = unicycle_action(safe[moved], state.heading[moved], v_pref[moved],
+                                     config.max_dtheta)
+    return out
 
 
 def planned_actions(state: CrowdState, config: SimConfig, model: str = "orca",

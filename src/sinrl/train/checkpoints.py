@@ -85,7 +85,8 @@ ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("obs", "max_obstacles"), 0), (("reward", "time"), 0.0),
     (("reward", "proxemic_entry"), 0.0), (("mix",), {"parts": []}),
     (("constraint",), ConstraintConfig().to_dict()), (("reward", "extra"), {}),
-    (("obs", "target"), "goal"), (("obs", "extra"), []), (("ppo", "lr_final_fraction"), 1.0))
+    (("obs", "target"), "goal"), (("obs", "extra"), []), (("ppo", "lr_final_fraction"), 1.0),
+    (("action", "walls"), False))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:

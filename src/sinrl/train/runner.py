@@ -254,7 +254,7 @@ def ppo_sections(algo: Algorithm):
         resolved = {"ppo": asdict(ppo), "policy": policy, "imitation": imitation.to_dict(),
                     "curriculum": curriculum.to_dict(), "mix": mix.to_dict(),
                     "constraint": ConstraintConfig.from_dict(section("constraint")).to_dict()}
-        return {**resolved, "action": action.to_dict()} if action.residual else resolved
+        return resolved if action.direct else {**resolved, "action": action.to_dict()}
 
     return configure
 
