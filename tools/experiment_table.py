@@ -6,7 +6,7 @@ own evaluation files (``tools/experiment_eval.sh``), never typed in.
 Each kept run ``FOLDER/VARIANT/seed_K`` holds ``eval/circle_crossing/metrics.json`` and
 ``eval/random/metrics.json`` (200 episodes each) and the suites ``eval/walls``, ``eval/real``
 and ``eval/generalization`` (``suite.json``). One row per run: circle crossing's goal /
-collision %, distance ratio of the successes, time to goal, turning side; random's goal;
+collision %, distance ratio of the successes, time to goal and path length, turning side; random's goal;
 the walls' three goals; the mean goal over the recorded scenes; the generalization suite's
 lowest condition. Then the references under the same settings: the ORCA robot and the blind
 goal-seeker (the suites' own rows; circle crossing and random from ``FOLDER/references``
@@ -30,7 +30,8 @@ WALLS = ("corridor", "doorway", "room")
 #: the paper-reward grid's references (``tools/grid_table.py``): the same 200 circle-crossing
 #: episodes under the same humans
 GRID_REFERENCES = Path(__file__).resolve().parents[1] / "docs" / "grid_references"
-HEAD = ["run", "CC goal / col. %", "CC DR", "CC time (s)", "CC goal left %", "random goal %",
+HEAD = ["run", "CC goal / col. %", "CC DR", "CC time (s)", "CC path (m)", "CC goal left %",
+        "random goal %",
         "walls: corridor / doorway / room", "real: mean goal % (episodes per condition)",
         "generalization: lowest"]
 
@@ -49,7 +50,7 @@ def _own(suite: dict | None) -> dict | None:
 def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | None,
            general: dict | None) -> list[str]:
     def get(metrics: dict | None, fmt: str, *keys: str) -> str:
-        if metrics is None:
+        if metrics is None or any(metrics.get(k) is None for k in keys):
             return "–"
         return fmt.format(*(metrics[k] for k in keys))
 
@@ -66,7 +67,8 @@ def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | N
         name, worst = min(general.items(), key=lambda kv: kv[1]["goal_rate"])
         low = f"{worst['goal_rate']:.0f} ({name})"
     return [get(cc, "{:.1f} / {:.1f}", "goal_rate", "collision_rate"),
-            get(cc, "{:.2f}", "dr_success_mean"), get(cc, "{:.1f}", "time_to_goal_s"), left,
+            get(cc, "{:.2f}", "dr_success_mean"), get(cc, "{:.1f}", "time_to_goal_s"),
+            get(cc, "{:.1f}", "path_length_success"), left,
             get(rnd, "{:.1f}", "goal_rate"), wall, real_cell, low]
 
 

@@ -36,8 +36,8 @@ def test_the_readmes_navigation_claims_hold_on_every_row():
     orca = next(r for r in rows if r[0] == "orca (reference)")
     runs = [r for r in rows if "reference" not in r[0] and "paper reward" not in r[0]]
     assert len(runs) >= 5
-    orca_time, orca_real = float(orca[3]), float(orca[7].split()[0])
-    for run, cc, dr, time, _, rnd, _, real, _ in runs:
+    orca_time, orca_real = float(orca[3]), float(orca[8].split()[0])
+    for run, cc, dr, time, _, _, rnd, _, real, _ in runs:
         assert float(cc.split(" / ")[0]) >= 97.0 and float(dr) <= 1.3, run
         assert float(time) <= 1.25 * orca_time and float(rnd) >= 91.0, run
         assert float(real.split()[0]) > orca_real, run
