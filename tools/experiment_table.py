@@ -4,14 +4,15 @@ own evaluation files (``tools/experiment_eval.sh``), never typed in.
     python tools/experiment_table.py docs/experiments/navigation
 
 Each kept run ``FOLDER/VARIANT/seed_K`` holds ``eval/circle_crossing/metrics.json`` and
-``eval/random/metrics.json`` (200 episodes each) and the suites ``eval/walls``, ``eval/real``
-and ``eval/generalization`` (``suite.json``). One row per run: circle crossing's goal /
-collision %, distance ratio of the successes, time to goal and path length, turning side;
-random's goal; the walls' three goals; the mean goal over the recorded scenes; the
-generalization suite's lowest condition. Then the references under the same settings: the ORCA robot and the blind
-goal-seeker (the suites' own rows; circle crossing and random from ``FOLDER/references``
-and the generalization suite), and the paper-reward Spiking-PPO-SD of ``docs/results``
-(``FOLDER/references``). A cell a run was not evaluated on is ``–``.
+``eval/random/metrics.json`` (200 episodes each) and the suites ``eval/walls``,
+``eval/real`` and ``eval/generalization`` (``suite.json``). One row per run: circle
+crossing's goal / collision %, distance ratio of the successes, time to goal and path
+length, turning side; random's goal; the walls' three goals; the mean goal over the recorded
+scenes; the generalization suite's lowest condition. Then the references under the same
+settings: the ORCA robot and the blind goal-seeker (the suites' own rows; circle crossing
+and random from ``FOLDER/references`` and the generalization suite), and the paper-reward
+Spiking-PPO-SD of ``docs/results`` (``FOLDER/references``). A cell a run was not evaluated
+on is ``–``.
 """
 
 from __future__ import annotations
