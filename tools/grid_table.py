@@ -92,7 +92,7 @@ def table(folder: Path) -> list[str]:
 
 def headline(folder: Path, paper: dict) -> list[str]:
     """The README's headline: per approach, its circle-crossing seeds' mean goal rate, path
-    efficiency and time to goal, and the goal rate on ``random`` (a scenario it never trained
+    efficiency, time to goal and path length, and the goal rate on ``random`` (a scenario it never trained
     on), beside the paper's numbers (``paper``: ``paper_results.json``) and the blind
     goal-seeker and the ORCA robot under the same humans."""
     rows: dict[str, list[tuple[dict, dict]]] = {}
@@ -112,8 +112,8 @@ def headline(folder: Path, paper: dict) -> list[str]:
     lines = [f"Humans: {humans.pop()}; 200 circle-crossing episodes per seed, 100 on "
              "`random` (deterministic, evaluation seed 0); mean ± std over seeds.", "",
              "| approach | seeds | circle crossing: goal % | DR (successes) | time to goal (s) "
-             "| random (unseen): goal % | paper: circle crossing / random goal % |",
-             "|---|---:|---:|---:|---:|---:|---|"]
+             "| path (m) | random (unseen): goal % | paper: circle crossing / random goal % |",
+             "|---|---:|---:|---:|---:|---:|---:|---|"]
 
     def spread(values: list[float], digits: int = 1) -> str:
         tail = f" ± {np.std(values):.{digits}f}" if len(values) > 1 else ""
@@ -128,6 +128,7 @@ def headline(folder: Path, paper: dict) -> list[str]:
         lines.append(f"| {algo} | {len(cc)} | {spread([m['goal_rate'] for m in cc])} | "
                      f"{spread([m['dr_success_mean'] for m in cc], 2)} | "
                      f"{spread([m['time_to_goal_s'] for m in cc])} | "
+                     f"{spread([m['path_length_success'] for m in cc])} | "
                      f"{spread([m['goal_rate'] for m in rnd])} | {theirs} |")
     for name in ("goal-seeker", "orca"):
         ev = REFERENCES / name / "eval"
@@ -136,6 +137,7 @@ def headline(folder: Path, paper: dict) -> list[str]:
         mixed, _, sim_m, _ = _circle_crossing(ev)
         lines.append(f"| {name} (reference) | | {mixed['goal_rate']:.1f} | "
                      f"{mixed['dr_success_mean']:.2f} | {mixed['time_to_goal_s']:.1f} | "
+                     f"{mixed['path_length_success']:.1f} | "
                      f"{reference[name]['random']['goal_rate']:.1f} | |")
     return lines
 
