@@ -92,9 +92,9 @@ def table(folder: Path) -> list[str]:
 
 def headline(folder: Path, paper: dict) -> list[str]:
     """The README's headline: per approach, its circle-crossing seeds' mean goal rate, path
-    efficiency, time to goal and path length, and the goal rate on ``random`` (a scenario it never trained
-    on), beside the paper's numbers (``paper``: ``paper_results.json``) and the blind
-    goal-seeker and the ORCA robot under the same humans."""
+    efficiency, time to goal and path length, and the goal rate on ``random`` (a scenario it
+    never trained on), beside the paper's numbers (``paper``: ``paper_results.json``) and the
+    blind goal-seeker and the ORCA robot under the same humans."""
     rows: dict[str, list[tuple[dict, dict]]] = {}
     humans = set()
     for run in sorted(folder.glob("*/circle_crossing/seed_*")):
