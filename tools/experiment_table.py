@@ -55,8 +55,8 @@ def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | N
             return "–"
         return fmt.format(*(metrics[k] for k in keys))
 
-    left = "–" if cc is None or cc.get("goal_left_share") is None \
-        else f"{cc['goal_left_share']:.0f}"
+    share = None if cc is None else cc.get("goal_left_share")
+    left = "–" if share is None or np.isnan(share) else f"{share:.0f}"  # NaN: never off goal
     wall = "–" if walls is None else " / ".join(f"{walls[c]['goal_rate']:.0f}" for c in WALLS)
     if real is None:
         real_cell = "–"
