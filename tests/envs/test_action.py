@@ -54,7 +54,8 @@ def test_combine_adds_the_scaled_clipped_residual_and_clips():
     action = np.array([[0.2, 0.4], [0.5, 3.0], [-0.4, 0.0]])
     got = ActionConfig(base="orca", scale=0.5).combine(base, action)
     np.testing.assert_allclose(got, [[0.6, 0.2], [1.0, -0.3], [-1.0, 0.2]])
-    np.testing.assert_array_equal(ActionConfig().combine(base, action), action)
+    # without a base or a shield the policy's action is the command as it is
+    np.testing.assert_array_equal(ActionConfig().drive(None, action, None, None), action)
 
 
 def test_a_residual_drives_the_planners_action_plus_its_own():

@@ -34,8 +34,9 @@ def blame(model: str, scenario: str, episodes: int) -> dict[str, float]:
         gap = ep.human_pos[k, t] - ep.robot_pos[k, t]  # (n, 2), robot to each human
         j = int(np.nanargmin(np.linalg.norm(gap, axis=1)))
         unit = gap[j] / max(np.linalg.norm(gap[j]), 1e-9)
-        robot_closing = float(ep.robot_vel[k, t - 1] @ unit)
-        human_closing = float(-ep.human_vel[k, t - 1, j] @ unit)
+        # index t holds the velocities of the last step (the one that ended in the contact)
+        robot_closing = float(ep.robot_vel[k, t] @ unit)
+        human_closing = float(-ep.human_vel[k, t, j] @ unit)
         blind += int(ep.awareness[k, j] == 0.0)
         driven += int(human_closing > robot_closing)
     n = max(len(hits), 1)

@@ -77,9 +77,7 @@ class ActionConfig:
                                self.responsibility)
 
     def combine(self, base: np.ndarray, action: np.ndarray) -> np.ndarray:
-        """``(E, 2)`` the actions the robot drives: ``clip(base + scale * clip(action))``."""
-        if not self.residual:
-            return action
+        """``(E, 2)`` a residual's sum: ``clip(base + scale * clip(action))``."""
         return np.clip(base + self.scale * np.clip(action, -1.0, 1.0), -1.0, 1.0)
 
     def drive(self, base: np.ndarray | None, action: np.ndarray, state: CrowdState,

@@ -89,8 +89,7 @@ def off_walls(state: CrowdState, config: SimConfig, actions: np.ndarray,
     turn = state.heading + config.max_dtheta * a[:, 1]
     wanted = np.stack([speed * np.cos(turn), speed * np.sin(turn)], axis=1)
     safe = np.empty_like(wanted)
-    radius = state.radius.copy()
-    radius[:, 0] += safety_space
+    radius = observed_state(state, safety_space).radius  # the planner's margin, as its base's
     wall_velocities(state.pos, state.vel, radius, wanted, state.v_pref, state.obstacle_vertex,
                     state.obstacle_next, state.obstacle_prev, state.obstacle_convex,
                     state.obstacle_direction, config.orca.time_horizon_obst, safe)
