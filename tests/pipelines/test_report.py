@@ -6,7 +6,8 @@ import pytest
 from sinrl.eval.aggregate import aggregate
 from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
 from sinrl.eval.suite import GENERALIZATION, REAL, WALLS, get_suite
-from sinrl.pipelines.report import find_runs, report
+from sinrl.pipelines.report import cached_evaluation, find_runs, named_run, report
+from sinrl.sim import SimConfig
 from sinrl.train import resolve_config, train_run
 from sinrl.viz.tables import latex, markdown
 
@@ -162,3 +163,16 @@ def test_the_numbers_do_not_depend_on_the_evaluation_processes(tmp_path):
     with pytest.raises(ValueError, match="jobs must be a positive integer"):
         report(tmp_path / "runs", tmp_path / "never", jobs=0)
     assert not (tmp_path / "never").exists()
+
+
+def test_a_cached_cell_without_a_required_metric_is_evaluated_again(tmp_path):
+    sim = SimConfig(scenario="circle_crossing", n_agents=3)
+    run = named_run("goal-seeker")
+    first = cached_evaluation(run, sim, 2, 0, tmp_path)
+    (path,) = (tmp_path / "goal-seeker").glob("*.json")
+    old = {k: v for k, v in first.items() if k != "path_length_success"}
+    path.write_text(json.dumps(old))  # a cell from before the metric existed
+    assert "path_length_success" not in cached_evaluation(run, sim, 2, 0, tmp_path)
+    again = cached_evaluation(run, sim, 2, 0, tmp_path, required=("path_length_success",))
+    assert again["goal_rate"] == first["goal_rate"]
+    assert "path_length_success" in json.loads(path.read_text())

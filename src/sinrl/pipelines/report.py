@@ -50,6 +50,7 @@ from sinrl.viz import plot_training_curves
 from sinrl.viz.curves import plot_density, plot_efficiency
 from sinrl.viz.energy import plot_energy
 from sinrl.viz.tables import (
+    EFFICIENCY,
     human_settings,
     latex,
     markdown,
@@ -131,15 +132,19 @@ def named_run(name: str) -> Run:
 
 
 def cached_evaluation(run: Run, sim: SimConfig, episodes: int, seed: int,
-                      cache: Path) -> dict[str, Any]:
+                      cache: Path, required: Sequence[str] = ()) -> dict[str, Any]:
     """The metrics of ``run`` under ``sim``, from the cache when the model and settings are
-    unchanged (``cache``: the folder of a named policy's cells)."""
+    unchanged (``cache``: the folder of a named policy's cells) and the cached cell has every
+    metric in ``required`` (a cell evaluated before a metric existed is evaluated again by
+    the tables that show it)."""
     settings = {**sim.to_dict(), "n_agents": sim.agents}  # the default count, spelt out
     key = hashlib.sha256(json.dumps([run.sha256, settings, episodes, seed]).encode())
     folder = run.path / "eval_cache" if run.path is not None else cache / run.algo
     path = folder / f"{sim.scenario}_{key.hexdigest()[:16]}.json"
     try:
-        return read_json(path)
+        cached = read_json(path)
+        if all(k in cached for k in required):
+            return cached
     except ValueError:  # missing, or torn: evaluate again
         pass
     policy = load_policy(run.path if run.path is not None else run.algo)
@@ -156,12 +161,14 @@ def _headline(metrics: dict[str, Any]) -> dict[str, Any]:
 
 def _evaluate_grid(runs: list[Run], cells: list[tuple[dict[str, Any], SimConfig]],
                    episodes: int, seed: int, cache: Path, desc: str,
-                   progress: bool, mapper: Callable = map) -> list[dict[str, Any]]:
+                   progress: bool, mapper: Callable = map,
+                   required: Sequence[str] = ()) -> list[dict[str, Any]]:
     """Every run under every cell's simulator; ``cells``: (labels of the result, sim);
     ``mapper``: ``map`` or a process pool's (:func:`evaluation_pool`), the results in the
-    same order either way."""
+    same order either way; ``required``: see :func:`cached_evaluation`."""
     jobs = [(run, labels, sim) for run in runs for labels, sim in cells]
-    metrics = mapper(_evaluate_cell, [(run, sim, episodes, seed, cache) for run, _, sim in jobs])
+    metrics = mapper(_evaluate_cell, [(run, sim, episodes, seed, cache, required)
+                                      for run, _, sim in jobs])
     results = []
     for (run, labels, _), m in zip(jobs, tqdm(metrics, desc=desc, total=len(jobs),
                                               disable=not progress), strict=True):
@@ -172,7 +179,7 @@ def _evaluate_grid(runs: list[Run], cells: list[tuple[dict[str, Any], SimConfig]
     return results
 
 
-def _evaluate_cell(job: tuple[Run, SimConfig, int, int, Path]) -> dict[str, Any]:
+def _evaluate_cell(job: tuple[Run, SimConfig, int, int, Path, Sequence[str]]) -> dict[str, Any]:
     return cached_evaluation(*job)
 
 
@@ -244,7 +251,8 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
         return SimConfig(scenario=scenario, awareness=preset, **kw)
 
     per_run = _evaluate_grid(everyone, [({"eval_scenario": sc}, sim(sc)) for sc in PAPER_SCENARIOS],
-                             episodes, seed, cache, "cross-validation", progress, mapper)
+                             episodes, seed, cache, "cross-validation", progress, mapper,
+                             required=tuple(EFFICIENCY.values()))
     write_json(out / "runs.json", [{k: v for k, v in r.items() if k != "metrics"}
                                    | _headline(r["metrics"]) for r in per_run])
     main = aggregate(per_run)
