@@ -17,10 +17,15 @@ RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 #: a Spiking-PPO-CUBA with binary spikes (the paper's network, December 16): NIR's CubaLIF
 #: has no graded spike, so the graded default has no NIR form (docs/deploy.md)
 BINARY_CUBA = Path(__file__).resolve().parent / "data" / "cuba_binary"
+#: the kept binary-spike CUBA that navigates: a residual on the ORCA robot, whose observation
+#: has the planner's action as an extra robot feature (a string list in the graph's metadata)
+TRAINED_BINARY = (Path(__file__).resolve().parents[2] / "docs" / "experiments" / "navigation"
+                  / "cuba_binary_res_safe_c6" / "seed_0")
 
 
-def test_the_read_graph_gives_the_policys_actions(tmp_path):
-    policy = load_policy(BINARY_CUBA)
+@pytest.mark.parametrize("model", [BINARY_CUBA, TRAINED_BINARY], ids=["fixture", "trained"])
+def test_the_read_graph_gives_the_policys_actions(model, tmp_path):
+    policy = load_policy(model)
     graph = nir.read(str(export_nir(policy, tmp_path / "policy.nir")))
     kinds = [type(node).__name__ for node in graph.nodes.values()]
     # only nodes snnTorch's and Norse's importers map; the readout is the host's

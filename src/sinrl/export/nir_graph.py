@@ -34,6 +34,7 @@ primitive, so Spiking-PPO-SD cannot be written as NIR.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import nir
 import numpy as np
@@ -133,12 +134,20 @@ def _order(graph: nir.NIRGraph) -> list[str]:
     return order
 
 
+def _json_value(value: Any) -> Any:
+    """A metadata value as written: NIR's HDF5 turns a list into an array (an empty one
+    into floats) and strings into bytes."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, list):
+        return [_json_value(v) for v in value]
+    return value.decode() if isinstance(value, bytes) else value
+
+
 def nir_input(graph: nir.NIRGraph, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The graph's input ``(T, B, R + F)`` for observations ``(B, D)`` (no delay bins) and
     the valid humans ``(B,)``."""
-    # NIR's HDF5 turns a list into an array (an empty one into floats): back to JSON values
-    obs_config = {k: v.tolist() if isinstance(v, np.ndarray) else v
-                  for k, v in graph.metadata["obs_config"].items()}
+    obs_config = {k: _json_value(v) for k, v in graph.metadata["obs_config"].items()}
     x, n_valid, _ = input_bins({**graph.metadata, "obs_config": obs_config, "delay": 0}, obs)
     return x, n_valid
 
