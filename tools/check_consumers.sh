@@ -3,22 +3,27 @@
 # (docs/deploy.md). One line per consumer: the agreement with the policy.
 #   bash tools/check_consumers.sh [MODEL_SD] [MODEL_CUBA]
 # (default: the kept docs/results/spiking-ppo-sd and -cuba, graded spikes; then the
-# binary-spike CUBA of tests/export/data, whose NIR snnTorch and Norse run), and then the
-# closed loop: CLOSED_LOOP episodes (default 20; 0 skips it) of each model driven by the
-# network in Lava against the file's numpy reference (tools/consumers/closed_loop.py).
+# binary-spike CUBAs, whose NIR snnTorch and Norse run: CUBA_BINARY, default the trained
+# residual of docs/experiments/navigation/cuba_binary_res_safe_c6, and the test fixture of
+# tests/export/data), and then the closed loop: CLOSED_LOOP episodes (default 20; 0 skips
+# it) of the SD, the CUBA and CUBA_BINARY driven by the network in Lava against the file's
+# numpy reference (tools/consumers/closed_loop.py).
 # Environments under .consumers/ (built once, kept; delete the folder to rebuild):
 #   lava  Python 3.10 (lava-nc 0.10 / lava-dl 0.6 support only 3.10; lava-dl pins torch 2.3,
 #         whose PyPI build brings CUDA libraries: ~5 GB, kept out of `make test`)
 #   nir   Python 3.11 with snnTorch 1.0 and Norse 1.1 (Norse needs torchvision: torch 2.14.1)
 # COUNT observations per policy (default 200; ~1 s per inference in Lava's CPU simulation).
-# Needs: sinrl's .venv (`make .venv/.installed`), a Python 3.10 and a 3.11 (PY310 / PY311 name
+# Needs: sinrl's .venv (built here with `make .venv/.installed` when missing), a Python 3.10 and a 3.11 (PY310 / PY311 name
 # them; else the first of python3.X on PATH and ~/.pyenv/versions/3.X.* that runs), about
 # 11 GB of disk for the two environments and, the first time, ~20 minutes of pip.
+{  # read whole before it runs: an edit during its ~hour must not change the running copy
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SD=${1:-docs/results/spiking-ppo-sd}
 CUBA=${2:-docs/results/spiking-ppo-cuba}
-CUBA_BINARY=tests/export/data/cuba_binary  # binary spikes: NIR has no graded CUBA
+# binary spikes: NIR has no graded CUBA
+CUBA_BINARY=${CUBA_BINARY:-docs/experiments/navigation/cuba_binary_res_safe_c6/seed_0}
+FIXTURE=tests/export/data/cuba_binary
 CLOSED_LOOP=${CLOSED_LOOP:-20}
 COUNT=${COUNT:-200}
 ENVS=.consumers
@@ -39,7 +44,10 @@ find_python() {
   exit 2
 }
 
-[ -x .venv/bin/python ] || { echo "check_consumers: no .venv; run make .venv/.installed" >&2; exit 2; }
+if [ ! -f .venv/.installed ]; then
+  echo "check_consumers: building sinrl's .venv first (make .venv/.installed)..."
+  make .venv/.installed
+fi
 PY310=${PY310:-$(find_python 3.10)}
 PY311=${PY311:-$(find_python 3.11)}
 mkdir -p "$ENVS"
@@ -65,12 +73,12 @@ make_env lava "$PY310" "lava-nc==0.10.0" "lava-dl==0.6.0" "torch==2.3.1" "torchv
   "numpy>=1.24.4,<2" "opencv-python-headless>=4.8.1.78,<4.11"
 make_env nir "$PY311" "torch==2.14.1" "torchvision==0.29.1" "snntorch==1.0.0" \
   "norse==1.1.0" "nir==1.0.8" "nirtorch==2.6"
-for model in "$SD" "$CUBA" "$CUBA_BINARY"; do
-  out=$work/$(basename "$model")
-  echo "$(basename "$model"): recording $COUNT observations, then Lava, snnTorch and Norse..."
+for model in "$SD" "$CUBA" "$CUBA_BINARY" "$FIXTURE"; do
+  out=$work/$(echo "$model" | tr / _)
+  echo "$model: recording $COUNT observations, then Lava, snnTorch and Norse..."
   .venv/bin/python tools/consumers/record.py "$model" "$out" --observations "$COUNT" > /dev/null
   "$ENVS/lava/bin/python" tools/consumers/lava_netx.py "$out" > "$out/lava.log" 2>&1 || {
-    echo "lava $(basename "$model"): failed, see below"; tail -5 "$out/lava.log"; continue; }
+    echo "lava $model: failed, see below"; tail -5 "$out/lava.log"; continue; }
   .venv/bin/python tools/consumers/compare.py "$out" lava | sed "s|^|$model: |" | report
   [ -f "$out/policy.nir" ] || continue
   for consumer in snntorch norse; do
@@ -80,8 +88,8 @@ for model in "$SD" "$CUBA" "$CUBA_BINARY"; do
   done
 done
 if [ "$CLOSED_LOOP" -gt 0 ]; then
-  for model in "$SD" "$CUBA"; do
-    echo "$(basename "$model"): $CLOSED_LOOP closed-loop episodes in Lava (minutes)..."
+  for model in "$SD" "$CUBA" "$CUBA_BINARY"; do
+    echo "$model: $CLOSED_LOOP closed-loop episodes in Lava (minutes)..."
     .venv/bin/python tools/consumers/closed_loop.py "$model" --episodes "$CLOSED_LOOP" \
       --lava "$ENVS/lava/bin/python" | tail -1 | sed "s|^|$model: |" | report
   done
@@ -89,3 +97,5 @@ fi
 { echo "# bash tools/check_consumers.sh, $(date -u +%Y-%m-%d), COUNT=$COUNT observations"
   cat "$results"; } > docs/consumers.txt
 echo "wrote docs/consumers.txt"
+exit
+}
