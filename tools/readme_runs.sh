@@ -40,10 +40,9 @@ SEEDS=${SEEDS:-0 1 2}
 JOBS=${JOBS:-2}
 REPORT=${REPORT:-1}
 KEEP_EVERY=${KEEP_EVERY:-1800}
-mkdir -p runs/grid runs/grid_report/eval_cache
+mkdir -p runs/grid
 [ -d docs/grid_partial ] && cp -rn docs/grid_partial/. runs/grid/
 cp -rn docs/grid/. runs/grid/
-[ -d docs/grid_references/eval_cache ] && cp -rn docs/grid_references/eval_cache/. runs/grid_report/eval_cache/
 # Breadth first: seed 0 of every cell (scenario x approach) before any seed 1, so a grid stopped
 # part-way has every cell, and more seeds where it went further.
 jobs=()
@@ -74,7 +73,9 @@ if [ ${#jobs[@]} -gt 0 ]; then
   if [ "$KEEP_EVERY" -gt 0 ]; then kill "$keeper" 2>/dev/null || true; fi
 fi
 if [ "$REPORT" = 1 ]; then
-  $SINRL report runs/grid --out runs/grid_report --robustness-on circle_crossing --jobs "$JOBS" --no-progress
+  references=(); [ -d docs/grid_references/eval_cache ] && references=(--reference-cache docs/grid_references/eval_cache)
+  $SINRL report runs/grid --out runs/grid_report --robustness-on circle_crossing --jobs "$JOBS" \
+    --no-progress "${references[@]}"
   bash tools/keep_run.sh runs/grid/*/*/seed_*
   mkdir -p docs/grid_references/eval_cache
   cp -r runs/grid_report/eval_cache/. docs/grid_references/eval_cache/

@@ -197,7 +197,7 @@ def _report(args: argparse.Namespace) -> int:
     path = report(args.runs, args.out, args.episodes, args.seed, progress=not args.no_progress,
                   baselines=args.baselines, awareness=args.awareness,
                   robustness=not args.no_robustness, robustness_on=args.robustness_on,
-                  jobs=args.jobs)
+                  jobs=args.jobs, reference_cache=args.reference_cache)
     print(f"wrote {path}")
     return 0
 
@@ -404,6 +404,10 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--jobs", type=_positive_int, default=1,
                     help="worker processes evaluating the cells, one thread each (the "
                          "numbers do not depend on it; default 1)")
+    rp.add_argument("--reference-cache", metavar="DIR",
+                    help="kept evaluations of the reference policies (a report's "
+                         "eval_cache, copied elsewhere), read where the report's own cache "
+                         "lacks a cell")
     rp.add_argument("--devices", nargs="+", metavar="FILE", help=DEVICES_HELP)
     rp.add_argument("--no-progress", action="store_true")
     rp.set_defaults(func=_report)

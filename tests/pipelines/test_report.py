@@ -160,6 +160,17 @@ def test_the_numbers_do_not_depend_on_the_evaluation_processes(tmp_path):
                baselines=["goal-seeker"], robustness=False, jobs=jobs)
         tables.append((out / "runs.json").read_text())
     assert tables[0] == tables[1]
+    # a copy of the references' cells kept elsewhere is read where the new report lacks them
+    kept = tmp_path / "kept"
+    shutil.copytree(tmp_path / "report_1" / "eval_cache", kept)
+    for cell in (kept / "goal-seeker").glob("*.json"):
+        cell.write_text(json.dumps({**json.loads(cell.read_text()), "goal_rate": 123.0}))
+    report(tmp_path / "runs", tmp_path / "again", episodes=2, energy_episodes=1,
+           progress=False, baselines=["goal-seeker"], robustness=False, reference_cache=kept)
+    rows = json.loads((tmp_path / "again" / "runs.json").read_text())
+    assert {r["goal_rate"] for r in rows if r["algo"] == "goal-seeker"} == {123.0}
+    with pytest.raises(FileNotFoundError, match="reference cache"):
+        report(tmp_path / "runs", tmp_path / "never", reference_cache=tmp_path / "none")
     with pytest.raises(ValueError, match="jobs must be a positive integer"):
         report(tmp_path / "runs", tmp_path / "never", jobs=0)
     assert not (tmp_path / "never").exists()

@@ -22,6 +22,7 @@ import hashlib
 import json
 import multiprocessing
 import os
+import shutil
 from collections import defaultdict
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -208,7 +209,7 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
            energy_episodes: int = 50, progress: bool = True,
            baselines: Sequence[str] | None = None, awareness: str = "mixed",
            robustness: bool = True, robustness_on: Sequence[str] | None = None,
-           jobs: int = 1) -> Path:
+           jobs: int = 1, reference_cache: str | Path | None = None) -> Path:
     """Evaluate, aggregate and write every artefact under ``out``; returns ``report.md``.
 
     ``baselines``: untrained reference policies evaluated beside the runs;
@@ -217,21 +218,36 @@ def report(root: str | Path, out: str | Path, episodes: int = 200, seed: int = 0
     training scenarios whose runs take part in those three (``None``: every run; the
     reference policies always do). Each run costs about 20 evaluation cells there against 3
     in the cross-validation, so a large grid may limit them to one group; ``jobs``: worker
-    processes evaluating the cells (the numbers do not depend on it).
+    processes evaluating the cells (the numbers do not depend on it); ``reference_cache``:
+    a copy of an earlier report's ``eval_cache`` (the references' cells), put into this
+    report's own cache where it lacks them (its cells are the same files: a cell's name is
+    the hash of the model, the settings, the episodes and the seed).
     """
     resolve_awareness(awareness)
     unknown = sorted(set(robustness_on or ()) - set(SCENARIOS))
     if unknown:
         raise ValueError(f"robustness_on: unknown training scenario(s) {unknown}; valid: "
                          f"{list(SCENARIOS)}")
+    if reference_cache is not None and not Path(reference_cache).is_dir():
+        raise FileNotFoundError(f"reference cache {reference_cache} is not a folder")
     with evaluation_pool(jobs) as mapper:
         return _report(root, out, episodes, seed, energy_episodes, progress, baselines,
-                       awareness, robustness, robustness_on, mapper)
+                       awareness, robustness, robustness_on, mapper, reference_cache)
+
+
+def _seed_cache(source: Path, cache: Path) -> None:
+    """Copy the cells of ``source`` (``NAME/CELL.json``) that ``cache`` lacks into it."""
+    for cell in sorted(source.glob("*/*.json")):
+        target = cache / cell.parent.name / cell.name
+        if not target.exists():
+            make_folder(target.parent)
+            shutil.copyfile(cell, target)
 
 
 def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_episodes: int,
             progress: bool, baselines: Sequence[str] | None, awareness: str,
-            robustness: bool, robustness_on: Sequence[str] | None, mapper: Callable) -> Path:
+            robustness: bool, robustness_on: Sequence[str] | None, mapper: Callable,
+            reference_cache: str | Path | None = None) -> Path:
     """:func:`report`'s work, its cells evaluated through ``mapper``."""
     skipped: list[tuple[Path, str]] = []
     runs = find_runs(root, skipped)
@@ -241,6 +257,8 @@ def _report(root: str | Path, out: str | Path, episodes: int, seed: int, energy_
         raise FileNotFoundError(f"no readable trained runs (policy.json) under {str(root)!r}"
                                 + (f"; skipped {len(skipped)}" if skipped else ""))
     out = output_folder(out, "report", None)
+    if reference_cache is not None:
+        _seed_cache(Path(reference_cache), out / "eval_cache")
     baselines = untrained() if baselines is None else tuple(baselines)
     everyone = runs + [named_run(name) for name in baselines]
     detailed = [r for r in everyone if robustness_on is None or r.path is None
