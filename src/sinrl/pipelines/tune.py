@@ -333,6 +333,8 @@ def write_outputs(study: optuna.Study, out: Path) -> Path:
     if len(complete) >= 2:
         try:
             importances = optuna.visualization.matplotlib.plot_param_importances(study)
+            importances.figure.set_size_inches(8, 5)
+            importances.figure.tight_layout()  # dotted parameter names are long
             save_figure(importances.figure, out / "param_importances.png")
         except (RuntimeError, ValueError):  # e.g. every trial with the same parameters
             pass
