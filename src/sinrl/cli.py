@@ -182,7 +182,7 @@ def _tune(args: argparse.Namespace) -> int:
     sim = training_sim(args, args.algo, overrides)
     best = tune(args.algo, args.scenario, args.trials, args.study, args.out, args.budget, sim,
                 args.storage, args.space, overrides, args.episodes, args.seed, args.pruner,
-                args.heartbeat, args.threads, progress=not args.no_progress)
+                args.heartbeat, args.threads, progress=not args.no_progress, seeds=args.seeds)
     print(f"wrote {best} (sinrl train --config {best} ...)")
     return 0
 
@@ -368,6 +368,9 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--episodes", type=_positive_int, default=100,
                     help="scoring episodes per trial (their own seeds)")
     tu.add_argument("--seed", type=_seed, default=0)
+    tu.add_argument("--seeds", type=_positive_int, default=1,
+                    help="training runs per trial, seeds SEED..SEED+K-1; the trial scores "
+                         "its worst (default 1)")
     tu.add_argument("--pruner", choices=list(PRUNERS), default="median")
     tu.add_argument("--heartbeat", type=_positive_int, default=60, metavar="SECONDS",
                     help="a killed worker's trial is failed after 2x this (database storage)")

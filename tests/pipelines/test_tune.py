@@ -208,3 +208,15 @@ def test_a_bad_space_is_refused_before_any_trial(tmp_path, spec, message):
     path.write_text(json.dumps({"ppo.gamma": spec}))
     with pytest.raises(ValueError, match=message):
         load_space(path)
+
+
+def test_a_trial_of_several_seeds_scores_its_worst(files, tmp_path):
+    out = tmp_path / "out"
+    assert main(tune_args(files, out, trials=1, extra=("--seeds", "2", "--pruner", "none"))) == 0
+    (trial,) = study_of(files).get_trials(states=(TrialState.COMPLETE,))
+    assert len(trial.user_attrs["scores"]) == 2 and trial.value == min(trial.user_attrs["scores"])
+    runs = [json.loads((out / "trials" / "trial_0" / f"seed_{k}" / "config.json").read_text())
+            for k in (0, 1)]
+    assert [r["seed"] for r in runs] == [0, 1]
+    assert runs[0]["ppo"] == runs[1]["ppo"]  # the same suggested settings
+    assert json.loads((out / "tune_config.json").read_text())["seeds"] == 2

@@ -7,11 +7,17 @@ same study and storage.
   layer's other parameters stay the paper's).
 * **Trial:** ``sinrl train`` of the approach for ``budget`` steps with the suggested
   settings (in ``OUT/trials/trial_<n>/``), reporting goal % - collision % of the last
-  training episodes after every rollout to the pruner; a pruned trial stops there.
+  training episodes after every rollout to the pruner; a pruned trial stops there. With
+  ``seeds`` K > 1 the trial trains K runs, training seeds ``seed .. seed + K - 1``, one after
+  another (``trial_<n>/seed_<k>``), and reports run k's progress at ``k x budget + steps``,
+  so trials are compared run for run. A single seed's take-off is luck as much as settings
+  (``docs/training.md``, "Training in minutes": the best single-seed trial failed on one
+  of two fresh seeds).
 * **Objective:** a deterministic evaluation on ``episodes`` episodes of their own seeds
   (``sinrl.seeds.tune_seed``: disjoint from training, from SARL's validation and from
   ``sinrl eval``'s seeds, the same for every trial): goal % - collision %, PV per episode
-  / 100 as a tie-breaker.
+  / 100 as a tie-breaker; with several training seeds, the lowest of their scores (a
+  setting is as good as its worst seed).
 * **Pruner:** Optuna's median pruner by default (a trial is stopped when its score falls
   below the median of earlier trials at the same step, after 2 complete trials and a quarter
   of the budget); ``hyperband`` or ``none``.
@@ -46,7 +52,7 @@ from optuna.study import MaxTrialsCallback
 from optuna.trial import TrialState
 from sqlalchemy.exc import SQLAlchemyError
 
-from sinrl import seeds
+from sinrl import seeds as run_seeds
 from sinrl.configs import check_mapping
 from sinrl.eval.evaluate import evaluate
 from sinrl.files import parse_json, write_json, write_text
@@ -242,9 +248,12 @@ def tune(algo: str, scenario: str, trials: int, study_name: str, out: str | Path
          budget: int, sim: SimConfig, storage: str | None = None,
          space: str | Path | None = None, overrides: dict[str, Any] | None = None,
          episodes: int = 100, seed: int = 0, pruner: str = "median", heartbeat: int = 60,
-         threads: int | None = None, progress: bool = True) -> Path:
+         threads: int | None = None, progress: bool = True, seeds: int = 1) -> Path:
     """Join (or start) study ``study_name`` and run trials until it holds ``trials``
-    finished ones; write the outputs under ``out``; returns ``best.json``'s path."""
+    finished ones; write the outputs under ``out``; returns ``best.json``'s path.
+    ``seeds``: training runs per trial (see the module docstring)."""
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise ValueError(f"seeds must be a positive integer, got {seeds!r}")
     if not study_name or not study_name.strip():
         raise ValueError("--study is empty; give the study a name")
     approach = get_approach(algo)
@@ -261,7 +270,8 @@ def tune(algo: str, scenario: str, trials: int, study_name: str, out: str | Path
     resolve_config(algo, scenario, seed, budget, None, sim.human_model, base, threads)
     write_json(out / "tune_config.json", {
         "algo": algo, "scenario": scenario, "trials": trials, "study": study_name,
-        "budget": budget, "episodes": episodes, "seed": seed, "pruner": pruner,
+        "budget": budget, "episodes": episodes, "seed": seed, "seeds": seeds,
+        "pruner": pruner,
         "storage": storage or "sqlite (OUT/study.db)", "space": parameters, "base": base})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
@@ -277,21 +287,29 @@ def tune(algo: str, scenario: str, trials: int, study_name: str, out: str | Path
             set_path(config_overrides, path, value)
         trial.set_user_attr("config", config_overrides)
         trial.set_user_attr("worker", str(out))
-        config = resolve_config(algo, scenario, seed, budget, None, sim.human_model,
-                                config_overrides, threads)
+        folder = out / "trials" / f"trial_{trial.number}"
+        scored = []
+        for k in range(seeds):
+            config = resolve_config(algo, scenario, seed + k, budget, None, sim.human_model,
+                                    config_overrides, threads)
 
-        def report(steps: int, value: float) -> None:
-            trial.report(value, steps)
-            if trial.should_prune():
-                raise optuna.TrialPruned(f"pruned at {steps:,} of {budget:,} steps")
+            def report(steps: int, value: float, k: int = k) -> None:
+                trial.report(value, k * budget + steps)
+                if trial.should_prune():
+                    raise optuna.TrialPruned(f"pruned at {steps:,} of {budget:,} steps"
+                                             + (f" of seed {seed + k}" if seeds > 1 else ""))
 
-        run = train_run(config, out / "trials" / f"trial_{trial.number}", force=True,
-                        progress=False, report=report)
-        metrics, _ = evaluate(load_policy(run), plain, episodes,
-                              env_seed=seeds.tune_seed(seed))
-        trial.set_user_attr("metrics", {k: metrics[k] for k in (
-            "goal_rate", "collision_rate", "timeout_rate", "pv", "episodes")})
-        return score(metrics)
+            run = train_run(config, folder / f"seed_{seed + k}" if seeds > 1 else folder,
+                            force=True, progress=False, report=report)
+            metrics, _ = evaluate(load_policy(run), plain, episodes,
+                                  env_seed=run_seeds.tune_seed(seed))
+            scored.append((score(metrics), {key: metrics[key] for key in (
+                "goal_rate", "collision_rate", "timeout_rate", "pv", "episodes")}))
+        worst, metrics = min(scored, key=lambda item: item[0])
+        trial.set_user_attr("metrics", metrics)
+        if seeds > 1:
+            trial.set_user_attr("scores", [value for value, _ in scored])
+        return worst
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
