@@ -51,12 +51,11 @@ def _own(suite: dict | None) -> dict | None:
 def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | None,
            general: dict | None) -> list[str]:
     def get(metrics: dict | None, fmt: str, *keys: str) -> str:
-        if metrics is None or any(metrics.get(k) is None for k in keys):
+        values = [None if metrics is None else metrics.get(k) for k in keys]
+        if any(v is None or v != v for v in values):  # missing, or NaN: nothing to measure
             return "–"
         return fmt.format(*(metrics[k] for k in keys))
 
-    share = None if cc is None else cc.get("goal_left_share")
-    left = "–" if share is None or np.isnan(share) else f"{share:.0f}"  # NaN: never off goal
     wall = "–" if walls is None else " / ".join(f"{walls[c]['goal_rate']:.0f}" for c in WALLS)
     if real is None:
         real_cell = "–"
@@ -69,7 +68,7 @@ def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | N
         low = f"{worst['goal_rate']:.0f} ({name})"
     return [get(cc, "{:.1f} / {:.1f}", "goal_rate", "collision_rate"),
             get(cc, "{:.2f}", "dr_success_mean"), get(cc, "{:.1f}", "time_to_goal_s"),
-            get(cc, "{:.1f}", "path_length_success"), left,
+            get(cc, "{:.1f}", "path_length_success"), get(cc, "{:.0f}", "goal_left_share"),
             get(rnd, "{:.1f}", "goal_rate"), wall, real_cell, low]
 
 

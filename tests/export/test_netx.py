@@ -13,12 +13,10 @@ import torch
 
 from sinrl import load_policy
 from sinrl.cli import main
-from sinrl.eval.energy import ObservationRecorder
-from sinrl.eval.evaluate import evaluate
+from sinrl.eval.evaluate import recorded_observations
 from sinrl.export import export_netx, load_netx, run_netx
 from sinrl.export.netx import chip_layers, decode, from_chip, host_input, to_chip
 from sinrl.policies.counting import spiking_counts
-from sinrl.sim import SimConfig
 from sinrl.snn.blocks import frozen_weights
 
 RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
@@ -26,13 +24,7 @@ RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 
 def recorded(policy, scenarios=("circle_crossing", "random"), episodes=4) -> np.ndarray:
     """Observations the policy acted on in a few evaluation episodes (1 to 9 humans)."""
-    batches = []
-    for scenario in scenarios:
-        recorder = ObservationRecorder(policy)
-        evaluate(recorder, SimConfig(scenario=scenario), episodes, 0,
-                 obs_config=policy.observation_config)
-        batches.append(recorder.observations())
-    return np.concatenate(batches)
+    return recorded_observations(policy, episodes, scenarios)
 
 
 def policy_means(policy, obs: np.ndarray) -> np.ndarray:

@@ -21,24 +21,16 @@ import numpy as np
 import torch
 
 from sinrl import load_policy
-from sinrl.eval.energy import ObservationRecorder
-from sinrl.eval.evaluate import evaluate
+from sinrl.eval.evaluate import recorded_observations
 from sinrl.export import export_netx, export_nir, load_netx, run_netx
 from sinrl.export.netx import host_input, input_bins, to_chip
 from sinrl.policies.counting import spiking_counts
-from sinrl.sim import SimConfig
 from sinrl.snn.blocks import frozen_weights
 
 
 def observations(policy, count: int) -> np.ndarray:
     """``count`` observations the policy acted on, from circle crossing and random."""
-    batches, episodes = [], max(2, count // 40)
-    for scenario in ("circle_crossing", "random"):
-        recorder = ObservationRecorder(policy)
-        evaluate(recorder, SimConfig(scenario=scenario), episodes, 0,
-                 obs_config=policy.observation_config, progress=False)
-        batches.append(recorder.observations())
-    obs = np.concatenate(batches)
+    obs = recorded_observations(policy, max(2, count // 40))
     pick = np.random.default_rng(0).choice(len(obs), min(count, len(obs)), replace=False)
     return obs[np.sort(pick)]
 

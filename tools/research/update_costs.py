@@ -19,9 +19,7 @@ import torch
 
 from sinrl import load_policy
 from sinrl.envs.observation import split_observation
-from sinrl.eval.energy import ObservationRecorder
-from sinrl.eval.evaluate import evaluate
-from sinrl.sim import SimConfig
+from sinrl.eval.evaluate import recorded_observations
 from sinrl.snn import kernels
 from sinrl.snn.inference import SDInference, Trace
 
@@ -56,13 +54,7 @@ def products_and_kernels(bins: int, batch: int, width: int = 128) -> None:
 
 def event_density(model: str, episodes: int = 2) -> None:
     policy = load_policy(model)
-    batches = []
-    for scenario in ("circle_crossing", "random"):
-        recorder = ObservationRecorder(policy)
-        evaluate(recorder, SimConfig(scenario=scenario), episodes, 0,
-                 obs_config=policy.observation_config)
-        batches.append(recorder.observations())
-    obs = torch.as_tensor(np.concatenate(batches))
+    obs = torch.as_tensor(recorded_observations(policy, episodes))
     extractor = policy.features_extractor
     robot, humans, mask = split_observation(obs, extractor.obs_config)
     plan = SDInference.from_blocks(extractor.sfe.blocks, policy.mlp_extractor.san.blocks)

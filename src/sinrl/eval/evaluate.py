@@ -6,6 +6,8 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sinrl import seeds
 from sinrl.configs import check_seed
 from sinrl.envs import ActionConfig, ObservationConfig, make_vec_env
@@ -76,6 +78,21 @@ def evaluate_with_energy(policy: Any, sim: SimConfig, episodes: int, seed: int =
                            progress)
     obs = recorder.observations()
     return metrics, ep, energy_of_counts(approach.count_ops(policy, obs), len(obs))
+
+
+def recorded_observations(policy: Any, episodes: int,
+                          scenarios: tuple[str, ...] = ("circle_crossing", "random"),
+                          seed: int = 0) -> np.ndarray:
+    """``(B, D)`` the observations ``policy`` acted on in ``episodes`` deterministic
+    evaluation episodes of each scenario (its default humans), in the order it saw them:
+    the inputs an export's consumer must reproduce the policy on."""
+    batches = []
+    for scenario in scenarios:
+        recorder = ObservationRecorder(policy)
+        evaluate(recorder, SimConfig(scenario=scenario), episodes, seed,
+                 obs_config=observation_config(policy))
+        batches.append(recorder.observations())
+    return np.concatenate(batches)
 
 
 def write_results(out: str | Path, metrics: dict[str, Any], ep: Episodes,

@@ -59,15 +59,22 @@ def _unicycle_actions(velocity, heading, v_pref, max_dtheta, out):
         out[e, 1] = dtheta / max_dtheta
 
 
+def robot_margin(radius: np.ndarray, safety_space: float) -> np.ndarray:
+    """``(E, N)`` radii with the robot's (agent 0) ``safety_space`` wider: the margin as a
+    wider body, kept from humans (``r_0 + s + r_j``, as a proxemic radius ``s`` would) and
+    from walls alike."""
+    wider = radius.copy()
+    wider[:, 0] += safety_space
+    return wider
+
+
 def observed_state(state: CrowdState, safety_space: float,
                    responsibility: float = RECIPROCAL) -> CrowdState:
     """The state as the robot may use it: humans' proxemic radii unknown (0), the robot's
     own margin ``safety_space`` in their place, every human assumed reciprocal (its hidden
     awareness replaced by 0.5), the robot taking ``responsibility`` of each avoidance."""
-    # the margin as a wider body: kept from humans (r_0 + s + r_j, as a proxemic radius s
-    # would) and from walls alike; the other arrays are shared with ``state``, not copied
-    radius = state.radius.copy()
-    radius[:, 0] += safety_space
+    # the other arrays are shared with ``state``, not copied
+    radius = robot_margin(state.radius, safety_space)
     awareness = np.full_like(state.awareness, RECIPROCAL)
     awareness[:, 0] = responsibility
     return replace(state, proxemic=np.zeros_like(state.proxemic), radius=radius,
@@ -89,7 +96,7 @@ def off_walls(state: CrowdState, config: SimConfig, actions: np.ndarray,
     turn = state.heading + config.max_dtheta * a[:, 1]
     wanted = np.stack([speed * np.cos(turn), speed * np.sin(turn)], axis=1)
     safe = np.empty_like(wanted)
-    radius = observed_state(state, safety_space).radius  # the planner's margin, as its base's
+    radius = robot_margin(state.radius, safety_space)  # the planner's margin, as its base's
     wall_velocities(state.pos, state.vel, radius, wanted, state.v_pref, state.obstacle_vertex,
                     state.obstacle_next, state.obstacle_prev, state.obstacle_convex,
                     state.obstacle_direction, config.orca.time_horizon_obst, safe)
