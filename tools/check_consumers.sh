@@ -19,6 +19,7 @@
 {  # read whole before it runs: an edit during its ~hour must not change the running copy
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1  # exact agreement needs one summation order (docs/deploy.md)
 SD=${1:-docs/results/spiking-ppo-sd}
 CUBA=${2:-docs/results/spiking-ppo-cuba}
 # binary spikes: NIR has no graded CUBA

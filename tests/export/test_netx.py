@@ -10,6 +10,7 @@ import h5py
 import numpy as np
 import pytest
 import torch
+from threadpoolctl import threadpool_limits
 
 from sinrl import load_policy
 from sinrl.cli import main
@@ -34,11 +35,22 @@ def policy_means(policy, obs: np.ndarray) -> np.ndarray:
 
 @pytest.mark.parametrize("algo", ["spiking-ppo-sd", "spiking-ppo-cuba"])
 def test_the_simulator_reproduces_actions_and_events_bit_for_bit(algo, tmp_path):
+    # Bit for bit under one summation order: a graded CUBA layer's sums need ~29 bits, more
+    # than float32 holds, so numpy's and torch's products agree exactly only when both run
+    # single-threaded (docs/deploy.md, "Exactness"); the test pins both, whatever the caller's
+    # environment sets.
     policy = load_policy(RESULTS / algo)
     obs = recorded(policy)
     net = load_netx(export_netx(policy, tmp_path / "policy.net"))
-    means, events = run_netx(net, obs)
-    np.testing.assert_array_equal(means, policy_means(policy, obs))
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with threadpool_limits(1):
+            means, events = run_netx(net, obs)
+            want = policy_means(policy, obs)
+    finally:
+        torch.set_num_threads(threads)
+    np.testing.assert_array_equal(means, want)
     np.testing.assert_array_equal(events, spiking_counts(policy, obs).events.sum(-1).numpy())
     assert events.sum() > 0
 
