@@ -215,7 +215,7 @@ def report_results() -> str | None:
     cross-validation beside the references, robustness, density, the paper's claims and the
     behaviour figure, then the paper's own table."""
     root = ROOT / "runs/grid_report"
-    if not (root / "results.md").exists():
+    if not (root / "report.json").exists():  # written last: a report stopped part-way is skipped
         return None
     from sinrl.eval.paper import PAPER_SCENARIOS as SCENARIOS
 
