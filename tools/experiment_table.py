@@ -132,6 +132,50 @@ def table(folder: Path, prefixes: tuple[str, ...] = ("",)) -> list[str]:
             *body, *references(folder)]
 
 
+CONFIRM_HEAD = ["run", "PPO steps", "training goal at the end", "first 95 % (training)",
+                "goal / col. / TO %", "DR", "time to goal (s)"]
+
+
+def _confirm_cells(metrics: dict | None) -> list[str]:
+    if metrics is None:
+        return ["–"] * 3
+    dr, time = metrics.get("dr_success_mean"), metrics.get("time_to_goal_s")
+    return [f"{metrics['goal_rate']:.1f} / {metrics['collision_rate']:.1f} / "
+            f"{metrics['timeout_rate']:.1f}",
+            "–" if dr is None or dr != dr else f"{dr:.2f}",
+            "–" if time is None or time != time else f"{time:.1f}"]
+
+
+def confirm_table(folder: Path) -> list[str]:
+    """A confirmation of training settings on fresh seeds (docs/training.md, "Training in
+    minutes"): per run ``FOLDER/seed_K`` its training curve (the rolling goal rate of the last
+    100 training episodes: at the end, and the step it first reached 95 %) and its
+    deterministic circle-crossing evaluation, beside the ORCA robot and the goal-seeker."""
+    from sinrl.train.callbacks import read_curve
+
+    lines, humans = [], set()
+    for run in sorted(folder.glob("seed_*"), key=lambda p: int(p.name.split("_")[1])):
+        curve = read_curve(run / "training_curve.csv")
+        hits = (curve["goal_rate"] >= 0.95).nonzero()[0]
+        first = f"{curve['timesteps'][hits[0]] / 1e6:.2f}M" if len(hits) else "never"
+        config = _read(run / "eval" / "circle_crossing" / "config.json")
+        if config is not None:
+            humans.add(human_settings(SimConfig.from_dict(config["sim"])))
+        lines.append(f"| {run.name} | {curve['timesteps'][-1] / 1e6:.2f}M | "
+                     f"{100 * curve['goal_rate'][-1]:.0f} % | {first} | " + " | ".join(
+                         _confirm_cells(_read(run / "eval/circle_crossing/metrics.json"))) + " |")
+    for name in ("orca", "goal-seeker"):
+        cells = _confirm_cells(_read(GRID_REFERENCES / name / "eval" / "cc_mixed.json"))
+        lines.append(f"| {name} (reference) | – | – | – | " + " | ".join(cells) + " |")
+    caption = (f"Humans: {humans.pop() if len(humans) == 1 else 'none evaluated'} "
+               "on circle crossing; 200 deterministic evaluation episodes, evaluation seed 0; "
+               "DR and time to goal over the successes; the training goal rate is the last "
+               "100 (stochastic) training episodes of the training distribution.")
+    return [caption, "", "| " + " | ".join(CONFIRM_HEAD) + " |",
+            "|---|" + "---:|" * (len(CONFIRM_HEAD) - 1), *lines]
+
+
 if __name__ == "__main__":
     for arg in sys.argv[1:]:
-        print("\n".join(table(Path(arg))))
+        make = confirm_table if Path(arg).name.startswith("confirm") else table
+        print("\n".join(make(Path(arg))))

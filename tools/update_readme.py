@@ -408,6 +408,16 @@ def navigation_headline() -> str | None:
     return "\n".join(table(folder, README_NAVIGATION)).strip()
 
 
+def fast_confirm() -> str | None:
+    """docs/training.md's confirmation of the study's settings on fresh seeds."""
+    folder = ROOT / "docs/experiments/fast/confirm_trial_20"
+    if not folder.is_dir():
+        return None
+    from experiment_table import confirm_table
+
+    return "\n".join(confirm_table(folder)).strip()
+
+
 def in_docs(body: str | None) -> str | None:
     """A section made for the README, with its links made relative to ``docs/``."""
     return None if body is None else body.replace("](docs/", "](").replace("(docs/", "(")
@@ -421,7 +431,7 @@ TARGETS = {
                            "bench_train": bench_train, "bench_baselines": bench_baselines,
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},
-    "docs/training.md": {"navigation": navigation},
+    "docs/training.md": {"navigation": navigation, "fast_confirm": fast_confirm},
     "docs/deploy.md": {"consumers": consumers},
     "docs/awareness.md": {"calibration": calibration},
     "docs/threads.md": {"bench_versions": bench_versions,

@@ -41,3 +41,18 @@ def test_the_readmes_navigation_claims_hold_on_every_row():
         assert float(cc.split(" / ")[0]) >= 97.0 and float(dr) <= 1.3, run
         assert float(time) <= 1.25 * orca_time and float(rnd) >= 91.0, run
         assert float(real.split()[0]) > orca_real, run
+
+
+def test_a_confirmation_row_is_its_runs_curve_and_evaluation(tmp_path):
+    run = tmp_path / "confirm" / "seed_3"
+    (run / "eval" / "circle_crossing").mkdir(parents=True)
+    (run / "training_curve.csv").write_text(
+        "timesteps,episodes,goal_rate,wall_time_s\n"
+        "500000,10,0.50,1.0\n1000000,20,0.96,2.0\n1500000,30,0.90,3.0\n")
+    (run / "eval" / "circle_crossing" / "metrics.json").write_text(json.dumps(
+        {"goal_rate": 97.5, "collision_rate": 2.0, "timeout_rate": 0.5,
+         "dr_success_mean": 1.234, "time_to_goal_s": float("nan")}))
+    lines = experiment_table.confirm_table(tmp_path / "confirm")
+    row = next(line for line in lines if line.startswith("| seed_3 |"))
+    assert row == "| seed_3 | 1.50M | 90 % | 1.00M | 97.5 / 2.0 / 0.5 | 1.23 | – |"
+    assert any(line.startswith("| orca (reference) |") for line in lines)
