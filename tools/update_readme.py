@@ -266,6 +266,10 @@ def report_results() -> str | None:
         out += ["Generalization (`sinrl eval --suite generalization`, docs/generalization.md): "
                 f"conditions no training scenario shows, {detailed}, Goal / Col. / TO (%), the "
                 "goal's std over seeds:", "", (root / "generalization.md").read_text().strip(), ""]
+    for title in ("Walls", "Recorded crowds"):  # the suites' sections of report.md, whole
+        body = report_section((root / "report.md").read_text(), title)
+        if body:
+            out += [f"{title}. {body}", ""]
     if "efficiency.png" in figures:
         out += ["Success against path efficiency (goal rate against the distance ratio and "
                 f"the time to goal): ![success vs efficiency]({figures['efficiency.png']})", ""]
@@ -289,6 +293,12 @@ def report_results() -> str | None:
                 chosen.items())) + " (`sinrl.load_policy(\"docs/results/spiking-ppo-sd\")`).",
             ""]
     return "\n".join([*out, paper_table()])
+
+
+def report_section(markdown: str, title: str) -> str | None:
+    """The text of ``## title`` in a report's Markdown, up to the next section."""
+    match = re.search(rf"^## {re.escape(title)}\n(.*?)(?=^## |\Z)", markdown, re.S | re.M)
+    return match.group(1).strip() if match else None
 
 
 def paper_table() -> str:

@@ -1,4 +1,4 @@
-from sinrl.viz.tables import latex, markdown
+from sinrl.viz.tables import latex, markdown, suite_details_markdown
 
 
 def row(train, algo, ev, seeds=3):
@@ -57,3 +57,14 @@ def test_time_to_goal_and_path_length_stand_beside_the_distance_ratio():
             " | circle crossing: goal left (%)") in head
     assert sarl.endswith("| 13.3 | 8.4 | 3.9 |") and sippo.endswith("| – | – | – |")
     assert "time to goal" not in latex(rows)  # the paper's layout stays the paper's
+
+
+def test_a_suite_detail_with_nothing_to_measure_shows_a_dash_not_nan():
+    row = {"algo": "orca", "train_scenario": "none (model-based)", "condition": "alone_0",
+           "goal_mean": 100.0, "collision_human_mean": 0.0, "collision_obstacle_mean": 0.0,
+           "timeout_mean": 0.0, "pv_mean": 0.0, "dr_mean": 1.012, "time_to_goal_s": 10.7,
+           "path_length_success": 7.8, "goal_left_share": float("nan")}
+    table = suite_details_markdown([row], {"alone_0": "alone, 0°"})
+    assert table.splitlines()[-1] == ("| orca | alone, 0° | 100.0 | 0.0 | 0.0 | 0.0 | 0 | 1.01 | "
+                                      "10.7 | 7.8 | – |")
+    assert "nan" not in table

@@ -50,13 +50,23 @@ def suite_details_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str
     for r in sorted(rows, key=lambda r: (r["train_scenario"].startswith("none"), r["algo"],
                                          list(labels).index(r["condition"]))):
         label = run_label(r["algo"], r["train_scenario"])
-        lines.append(
-            f"| {label} | {labels[r['condition']]} | {r['goal_mean']:.1f} | "
-            f"{r['collision_human_mean']:.1f} | {r['collision_obstacle_mean']:.1f} | "
-            f"{r['timeout_mean']:.1f} | {r['pv_mean']:.0f} | {r['dr_mean']:.2f} | "
-            f"{r['time_to_goal_s']:.1f} | {r.get('path_length_success', float('nan')):.1f} | "
-            f"{r.get('goal_left_share', float('nan')):.0f} |")
+        cells = [_number(r, key, fmt) for key, fmt in DETAILS]
+        lines.append(f"| {label} | {labels[r['condition']]} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+#: the columns of :func:`suite_details_markdown` after the policy and the condition
+DETAILS = (("goal_mean", ".1f"), ("collision_human_mean", ".1f"),
+           ("collision_obstacle_mean", ".1f"), ("timeout_mean", ".1f"), ("pv_mean", ".0f"),
+           ("dr_mean", ".2f"), ("time_to_goal_s", ".1f"), ("path_length_success", ".1f"),
+           ("goal_left_share", ".0f"))
+
+
+def _number(row: dict[str, Any], key: str, fmt: str) -> str:
+    """``row[key]`` formatted, ``–`` where missing or NaN (nothing to measure: no success,
+    no step off the goal's direction)."""
+    value = row.get(key, float("nan"))
+    return "–" if value != value else format(value, fmt)
 
 
 def suite_humans(conditions: Sequence[Condition], base: SimConfig) -> str:
