@@ -12,6 +12,7 @@ model's median rate and the median of its per-round ratio to the MLP measured in
 round.
 
     python benchmarks/bench_train.py [--json] [--steps N] [--rounds R] [--out FILE]
+                                     [--config FILE] [--threads N] [--algos A ...]
 
 ``--contention`` measures how trainings share the machine instead: Spiking-PPO-SD trains
 ``--steps`` steps in a subprocess alone, then two identical trainings at once, then one
@@ -43,6 +44,7 @@ from stable_baselines3.common.vec_env import VecMonitor
 
 import sinrl
 from sinrl.train import ALGORITHMS, resolve_config
+from sinrl.train.algorithms import with_overrides
 from sinrl.train.runner import build_model, learn
 
 
@@ -51,11 +53,13 @@ def silent_logger() -> Logger:
     return Logger(folder=None, output_formats=[])
 
 
-def sinrl_trainer(algo: str, root: Path) -> Callable[[int], int]:
-    """A warmed-up ``sinrl`` run of ``algo``; calling it trains ``steps`` more (whole
-    rollouts) and returns the steps it took."""
+def sinrl_trainer(algo: str, root: Path, overrides: dict | None = None,
+                  threads: int | None = None) -> Callable[[int], int]:
+    """A warmed-up ``sinrl`` run of ``algo`` (its config sections replaced by
+    ``overrides``, ``threads`` its budget); calling it trains ``steps`` more (whole rollouts)
+    and returns the steps it took."""
     config = resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca",
-                            {"imitation": {"episodes": 0}})
+                            {**(overrides or {}), "imitation": {"episodes": 0}}, threads)
     out = root / algo
     model, _ = build_model(config, out)
     model.set_logger(silent_logger())  # SB3's default makes an SB3-<date> folder in /tmp
@@ -69,9 +73,10 @@ def sinrl_trainer(algo: str, root: Path) -> Callable[[int], int]:
     return train
 
 
-def mlp_trainer() -> Callable[[int], int]:
-    """SB3's ``PPO("MlpPolicy")`` on the same env with the SD hyperparameters, warmed up."""
-    ppo = ALGORITHMS["spiking-ppo-sd"].ppo
+def mlp_trainer(ppo_overrides: dict | None = None) -> Callable[[int], int]:
+    """SB3's ``PPO("MlpPolicy")`` on the same env with the SD hyperparameters (and the
+    ``ppo`` section of ``--config``), warmed up."""
+    ppo = with_overrides(ALGORITHMS["spiking-ppo-sd"].ppo, ppo_overrides or {})
     torch.set_num_threads(1)
     env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
     model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
@@ -146,7 +151,13 @@ def main(argv: list[str] | None = None) -> dict:
     cli.add_argument("--rounds", type=int, default=5)
     cli.add_argument("--contention", action="store_true",
                      help="alone / two at once / beside a busy loop (Spiking-PPO-SD)")
-    cli.add_argument("--threads", type=int, help="--contention: each training's budget")
+    cli.add_argument("--threads", type=int,
+                     help="each sinrl training's thread budget (its updates' torch threads; "
+                          "the MLP stays on one)")
+    cli.add_argument("--config", type=Path,
+                     help="JSON config sections for every sinrl training (the MLP takes its "
+                          "ppo section)")
+    cli.add_argument("--algos", nargs="+", choices=list(ALGORITHMS), default=list(ALGORITHMS))
     cli.add_argument("--single", action="store_true", help=argparse.SUPPRESS)
     cli.add_argument("--barrier", type=Path, help=argparse.SUPPRESS)
     args = cli.parse_args(argv)
@@ -165,11 +176,13 @@ def main(argv: list[str] | None = None) -> dict:
                     args)
     with tempfile.TemporaryDirectory() as tmp:
         # the MLP first in every round, right before the spiking SD run it is compared with
-        trainers = {"sb3-mlp": mlp_trainer()}
-        trainers.update({algo: sinrl_trainer(algo, Path(tmp)) for algo in ALGORITHMS})
+        overrides = json.loads(args.config.read_text()) if args.config else {}
+        trainers = {"sb3-mlp": mlp_trainer(overrides.get("ppo"))}
+        trainers.update({algo: sinrl_trainer(algo, Path(tmp), overrides, args.threads)
+                         for algo in args.algos})
         rounds = [{name: rate(train, args.steps) for name, train in trainers.items()}
                   for _ in range(args.rounds)]
-    names = [*ALGORITHMS, "sb3-mlp"]
+    names = [*args.algos, "sb3-mlp"]
     rates = {name: statistics.median(r[name] for r in rounds) for name in names}
     ratios = {name: statistics.median(r[name] / r["sb3-mlp"] for r in rounds) for name in names}
     print("| algorithm | env-steps/s | vs sb3-mlp |")
@@ -178,7 +191,8 @@ def main(argv: list[str] | None = None) -> dict:
         print(f"| {name} | {v:,.0f} | {ratios[name]:.2f}x |")
     result = {"env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
               "vs_sb3_mlp": {k: round(v, 3) for k, v in ratios.items()},
-              "steps": args.steps, "rounds": args.rounds,
+              "steps": args.steps, "rounds": args.rounds, "threads": args.threads,
+              "config": overrides,
               "per_round": [{k: round(v, 1) for k, v in r.items()} for r in rounds]}
     return emit(result, args)
 

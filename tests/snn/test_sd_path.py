@@ -7,7 +7,7 @@ import torch
 from sinrl.snn.blocks import frozen_weights
 from sinrl.snn.config import SNNConfig
 from sinrl.snn.networks import SpikingActor
-from sinrl.snn.sd_path import fused_blocks, sd_path
+from sinrl.snn.sd_path import backward_precision, fused_blocks, sd_path
 from tests.snn.test_inference import OBS, make_policy, reference, trained_like_actor
 
 
@@ -44,6 +44,30 @@ def test_fused_path_equals_the_blocks(batch, config, dense_exponent):
         assert scale > 0, name  # every parameter is exercised
         # float rounding: the decoders' gradients are summed in another order
         torch.testing.assert_close(got[name], g, atol=2e-6 * scale, rtol=1e-5, msg=name)
+
+
+def test_bfloat16_backward_keeps_the_forward_and_the_gradients_direction(batch):
+    net = trained_like_actor()
+    with torch.no_grad():
+        net.san.blocks[-1].synapse.weight.uniform_(-1, 1)
+    sfe, san = list(net.sfe.blocks), list(net.san.blocks)
+    full = sd_path(sfe, san, *batch)
+    upstream = [torch.randn_like(o) for o in full]
+    want = gradients(net, full, upstream)
+    with backward_precision("bfloat16"):
+        low = sd_path(sfe, san, *batch)
+    got = gradients(net, low, upstream)  # the context is read in the forward, kept for backward
+    for a, b in zip(low, full, strict=True):
+        torch.testing.assert_close(a, b, atol=0, rtol=0)  # the forward stays float32
+    differ = False
+    for name, g in want.items():
+        assert got[name].dtype == torch.float32, name
+        cosine = torch.nn.functional.cosine_similarity(got[name].flatten(), g.flatten(), dim=0)
+        assert cosine > 0.999, (name, cosine)  # bfloat16 keeps 8 bits: ~0.4 % per factor
+        rel = (got[name] - g).norm() / g.norm()
+        assert rel < 0.02, (name, rel)
+        differ |= bool(rel > 0)
+    assert differ  # the products did run in bfloat16
 
 
 def test_fused_path_ignores_padding_slots(batch):

@@ -449,3 +449,27 @@ def test_a_decaying_learning_rate_ends_at_its_fraction(tmp_path):
     assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(lr * 0.25)
     constant = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", SMALL)
     assert constant["ppo"]["lr_final_fraction"] == 1.0  # the paper's: a constant rate
+
+
+def test_a_bfloat16_update_runs_its_backward_in_bfloat16(tmp_path, monkeypatch):
+    from sinrl.snn import sd_path
+    from sinrl.train.runner import build_model, learn
+
+    overrides = {**SMALL, "ppo": {**SMALL["ppo"], "update_precision": "bfloat16"},
+                 "imitation": {"episodes": 0}}
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", overrides)
+    model, remaining = build_model(config, tmp_path)
+    seen = []
+    real = sd_path._SDPath.forward
+
+    def forward(ctx, *args):
+        seen.append(sd_path._BACKWARD_DTYPE[-1])
+        return real(ctx, *args)
+
+    monkeypatch.setattr(sd_path._SDPath, "forward", staticmethod(forward))
+    learn(model, config, tmp_path, remaining, progress=False)
+    assert seen and set(seen) == {torch.bfloat16}  # every update's minibatch
+    assert sd_path._BACKWARD_DTYPE == [torch.float32]  # and back to float32 after it
+    with pytest.raises(ValueError, match="update_precision"):
+        resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca",
+                       {"ppo": {"update_precision": "float16"}})

@@ -12,11 +12,20 @@ layer the neuron kernel's gradient, the bias gradient and the two products. Agai
 blocks: the same events (exact), outputs and gradients equal to float rounding
 (``tests/snn/test_sd_path.py``).
 
+The backward's products can run in bfloat16 (:func:`backward_precision`, the PPO setting
+``ppo.update_precision``): on a CPU with AVX512-BF16 a product is 4x faster there, and the
+backward holds two of every layer's three products; the forward stays float32, so the
+events, the action means and PPO's first-epoch ratios stay the rollout's exactly. Measured
+in ``docs/benchmarks.md`` ("bfloat16 updates").
+
 Shapes: observations come in as robot ``(B, 6)``, humans ``(B, H, F)``, mask ``(B, H)``;
 inside, every signal is time-first ``(T, B, width)`` with ``T`` the most humans present.
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 import torch
@@ -26,6 +35,20 @@ from sinrl.snn.inference import SDInference, Trace, sd_layout
 from sinrl.snn.neurons import sd_grad
 
 _OPTIONS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+#: the dtype of the backward's products (the innermost :func:`backward_precision`)
+_BACKWARD_DTYPE = [torch.float32]
+PRECISIONS = {"float32": torch.float32, "bfloat16": torch.bfloat16}
+
+
+@contextmanager
+def backward_precision(name: str) -> Iterator[None]:
+    """Inside, the fused path's backward multiplies in ``name`` (a key of
+    :data:`PRECISIONS`), accumulating in float32; its gradients come back float32."""
+    _BACKWARD_DTYPE.append(PRECISIONS[name])
+    try:
+        yield
+    finally:
+        _BACKWARD_DTYPE.pop()
 
 
 @njit(**_OPTIONS)
@@ -59,6 +82,7 @@ class _SDPath(torch.autograd.Function):
         mean, decoded = plan(robot, humans, mask, trace)
         dense = [*sfe[1:], *san[:-1]]
         ctx.scales = [2.0 ** d.synapse.weight_exponent for d in dense]
+        ctx.dtype = _BACKWARD_DTYPE[-1]
         ctx.out_scale = 2.0 ** san[-1].synapse.weight_exponent
         ctx.n_sfe, ctx.out_bias = plan.n_sfe, san[-1].bias is not None
         steps = trace.inputs[0].shape[0]
@@ -87,9 +111,11 @@ class _SDPath(torch.autograd.Function):
             vec = None
             flat = gz.reshape(-1, gz.shape[-1])
             grads[2 * layer + 1] = gz[0].sum(0)
-            grads[2 * layer] = (flat.t() @ x.reshape(-1, x.shape[-1])) * ctx.scales[layer]
+            low = flat.to(ctx.dtype)  # once for both products
+            grads[2 * layer] = (low.t() @ x.reshape(-1, x.shape[-1]).to(ctx.dtype)).float() * (
+                ctx.scales[layer])
             if layer:
-                g = (flat @ weights_t[layer].t()).reshape(x.shape)
+                g = (low @ weights_t[layer].t().to(ctx.dtype)).float().reshape(x.shape)
         return None, None, None, None, *grads, *out_grads
 
 
@@ -106,4 +132,4 @@ def sd_path(sfe: list, san: list, robot: torch.Tensor, humans: torch.Tensor,
     return _SDPath.apply(robot, humans, mask, (sfe, san), *params)
 
 
-__all__ = ["fused_blocks", "sd_path"]
+__all__ = ["PRECISIONS", "backward_precision", "fused_blocks", "sd_path"]

@@ -17,6 +17,7 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from sinrl.configs import check_choice, check_keys, check_range, check_types, describe, fits
 from sinrl.policies import LSTMFeaturesExtractor, SIPPOPolicy, SpikingActorCriticPolicy
 from sinrl.snn.config import SNNConfig
+from sinrl.snn.sd_path import PRECISIONS
 
 #: the training distribution of the PPO approaches: half the episodes the scenario's own, half
 #: varied as the generalization suite probes (``docs/generalization.md``)
@@ -58,7 +59,9 @@ class LinearDecay:
 class PPOConfig:
     """PPO hyperparameters (SB3 names), and ``lr_final_fraction``: where the learning rate
     ends, as a fraction of ``learning_rate`` (1: constant, the paper's; below: a linear decay,
-    :class:`LinearDecay`)."""
+    :class:`LinearDecay`). ``update_precision``: the dtype of the SD update's backward
+    products (``float32``, the default; ``bfloat16``: faster on CPUs with AVX512-BF16, the
+    forward and the saved policy unchanged, :func:`sinrl.snn.sd_path.backward_precision`)."""
 
     learning_rate: float = 2e-4
     lr_final_fraction: float = 1.0
@@ -76,9 +79,11 @@ class PPOConfig:
     log_std_init: tuple[float, ...] = (-1.0, -3.0)
     action_bias_init: tuple[float, ...] = (1.0, 0.0)
     bounds_coef: float = BOUNDS_COEF
+    update_precision: str = "float32"
 
     def __post_init__(self) -> None:
         check_types(self, "ppo")
+        check_choice("ppo.update_precision", self.update_precision, tuple(PRECISIONS))
         check_range("ppo.learning_rate", self.learning_rate, 0.0, 1.0, low_open=True)
         check_range("ppo.lr_final_fraction", self.lr_final_fraction, 0.0, 1.0)
         for name, high in (("n_steps", 100_000), ("batch_size", 1_000_000), ("n_epochs", 1000),
@@ -112,7 +117,7 @@ class PPOConfig:
         """Keyword arguments for ``stable_baselines3.PPO``."""
         d = asdict(self)
         for key in ("n_envs", "log_std_init", "action_bias_init", "bounds_coef",
-                    "lr_final_fraction"):
+                    "lr_final_fraction", "update_precision"):
             d.pop(key)
         if self.lr_final_fraction < 1.0:
             d["learning_rate"] = LinearDecay(self.learning_rate, self.lr_final_fraction)

@@ -43,6 +43,7 @@ from sinrl.envs.vec_env import ACTION_SPACE, observation_space
 from sinrl.files import write_json
 from sinrl.sim import SimConfig
 from sinrl.snn.blocks import frozen_weights
+from sinrl.snn.sd_path import backward_precision
 from sinrl.train import checkpoints
 from sinrl.train.algorithms import (
     Algorithm,
@@ -81,8 +82,12 @@ class SinrlPPO(PPO):
         with frozen_weights(self.policy), unchecked_distributions():
             return super().collect_rollouts(*args, **kwargs)
 
+    #: ``ppo.update_precision`` of the run (set by :func:`build_model`)
+    update_precision = "float32"
+
     def train(self) -> None:
-        with torch_threads(batch_threads()), unchecked_distributions():
+        with torch_threads(batch_threads()), unchecked_distributions(), backward_precision(
+                self.update_precision):
             super().train()
         check_finite(self.policy, self.num_timesteps)
 
@@ -139,6 +144,7 @@ def build_model(config: dict[str, Any], out: str | Path, resume: bool = False,
     model = SinrlPPO(spec.policy, env, policy_kwargs=kwargs, seed=config["seed"],
                      device=check_device(config.get("device", "cpu")),
                      tensorboard_log=str(out / "tb"), verbose=0, **ppo.sb3_kwargs())
+    model.update_precision = ppo.update_precision
     if found is not None:
         state, _, _ = checkpoints.load_newest(found.parent, {"policy": model.policy},
                                               {"policy": model.policy.optimizer}, config)
