@@ -14,6 +14,12 @@ round.
     python benchmarks/bench_train.py [--json] [--steps N] [--rounds R] [--out FILE]
                                      [--config FILE] [--threads N] [--algos A ...]
 
+``--update`` times the PPO update alone (``SinrlPPO.train``: its epochs over one fixed
+rollout, from the same weights and optimizer state each time) of Spiking-PPO-SD with
+``--config``'s settings, at each ``ppo.update_precision`` and 1 and 2 threads, the cases
+taking turns over ``--rounds``; the table gives each case's median seconds per update and its
+speed-up over float32 on one thread measured in the same round.
+
 ``--contention`` measures how trainings share the machine instead: Spiking-PPO-SD trains
 ``--steps`` steps in a subprocess alone, then two identical trainings at once, then one
 beside a plain CPU-bound process (a Python busy loop), each process warmed up before a
@@ -144,11 +150,43 @@ def contention(steps: int, threads: int | None) -> dict:
             for name, rs in cases.items()}
 
 
+def update_times(overrides: dict, rounds: int) -> dict[str, list[float]]:
+    """Seconds of each ``(precision, threads)`` case's update per round (``--update``)."""
+    import copy
+
+    from sinrl.snn.sd_path import PRECISIONS
+    from sinrl.train.threads import set_threads
+
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 10**9, None, "orca",
+                            {**overrides, "imitation": {"episodes": 0}}, 1)
+    with tempfile.TemporaryDirectory() as tmp:
+        model, _ = build_model(config, Path(tmp))
+    model.set_logger(silent_logger())
+    model.learn(model.n_steps * model.n_envs)  # a rollout to update on, kernels compiled
+    start = copy.deepcopy(model.policy.state_dict())
+    optimizer = copy.deepcopy(model.policy.optimizer.state_dict())
+    cases = {f"{p}, {t} thread{'s' * (t > 1)}": (p, t) for p in PRECISIONS for t in (1, 2)}
+    times: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(rounds):
+        for name, (precision, threads) in cases.items():
+            model.policy.load_state_dict(start)
+            model.policy.optimizer.load_state_dict(optimizer)
+            model.update_precision = precision
+            set_threads(threads)  # the budget SinrlPPO.train gives torch (and numba)
+            begin = time.perf_counter()
+            model.train()
+            times[name].append(time.perf_counter() - begin)
+    set_threads(1)
+    return times
+
+
 def main(argv: list[str] | None = None) -> dict:
     cli = parser(__doc__)
     cli.add_argument("--steps", type=int, default=32_768,
                      help="steps per model per round (8 SD rollouts of 256 x 16)")
     cli.add_argument("--rounds", type=int, default=5)
+    cli.add_argument("--update", action="store_true",
+                     help="the PPO update alone: float32/bfloat16 x 1/2 threads")
     cli.add_argument("--contention", action="store_true",
                      help="alone / two at once / beside a busy loop (Spiking-PPO-SD)")
     cli.add_argument("--threads", type=int,
@@ -164,6 +202,16 @@ def main(argv: list[str] | None = None) -> dict:
     if args.single:
         single(args.steps, args.threads, args.barrier)
         return {}
+    if args.update:
+        overrides = json.loads(args.config.read_text()) if args.config else {}
+        times = update_times(overrides, args.rounds)
+        base = times["float32, 1 thread"]
+        print("| update | s per update | speed-up |")
+        print("|---|---:|---:|")
+        for name, t in times.items():
+            ratio = statistics.median(b / x for b, x in zip(base, t, strict=True))
+            print(f"| {name} | {statistics.median(t):.3f} | {ratio:.2f}x |")
+        return emit({"update_s": times, "config": overrides, "rounds": args.rounds}, args)
     if args.contention:
         result = contention(args.steps, args.threads)
         print("| case | training | threads | env-steps/s | fraction of alone |")
