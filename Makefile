@@ -31,6 +31,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sim.py --out benchmarks/results/bench_sim.json
 	$(PY) benchmarks/bench_snn.py --out benchmarks/results/bench_snn.json
 	$(PY) benchmarks/bench_train.py --out benchmarks/results/bench_train.json
+	$(PY) benchmarks/bench_train.py --update --out benchmarks/results/bench_update.json
 	$(PY) benchmarks/bench_baselines.py --out benchmarks/results/bench_baselines.json
 	$(PY) benchmarks/bench_train.py --contention --out benchmarks/results/bench_contention.json
 	$(PY) benchmarks/bench_versions.py --against 7cacb70 --rounds 7 \

@@ -173,6 +173,22 @@ def bench_train() -> str | None:
     return "\n".join(rows)
 
 
+def bench_update() -> str | None:
+    """``bench_train.py --update``: the SD update at each precision and thread count."""
+    path = ROOT / "benchmarks/results/bench_update.json"
+    if not path.exists():
+        return None
+    import statistics
+
+    times = json.loads(path.read_text())["update_s"]
+    base = times["float32, 1 thread"]
+    rows = ["| update | s per update | speed-up |", "|---|---:|---:|"]
+    for name, t in times.items():
+        ratio = statistics.median(b / x for b, x in zip(base, t, strict=True))
+        rows.append(f"| {name} | {statistics.median(t):.3f} | {ratio:.2f}x |")
+    return "\n".join(rows)
+
+
 def bench_versions() -> str | None:
     path = ROOT / "benchmarks/results/bench_versions.json"
     if not path.exists():
@@ -438,7 +454,8 @@ TARGETS = {
     "README.md": {"demo": demo, "headline": headline, "navigation": navigation_headline},
     "docs/results.md": {"grid": grid, "report_results": lambda: in_docs(report_results())},
     "docs/benchmarks.md": {"bench_sim": bench_sim, "bench_snn": bench_snn,
-                           "bench_train": bench_train, "bench_baselines": bench_baselines,
+                           "bench_train": bench_train, "bench_update": bench_update,
+                           "bench_baselines": bench_baselines,
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},
     "docs/training.md": {"navigation": navigation, "fast_confirm": fast_confirm},
