@@ -444,6 +444,22 @@ def fast_confirm() -> str | None:
     return "\n".join(confirm_table(folder)).strip()
 
 
+def fast_variants() -> str | None:
+    """The variants of trial 20's settings tried since (``confirm_trial_20_<variant>``, the
+    settings in ``trial_20_<variant>.json``), a table each."""
+    folders = sorted((ROOT / "docs/experiments/fast").glob("confirm_trial_20_*"))
+    if not folders:
+        return None
+    from experiment_table import confirm_table
+
+    out = []
+    for folder in folders:
+        variant = folder.name.removeprefix("confirm_")
+        table = confirm_table(folder)
+        out += [f"`{variant}.json`:", "", *table[2:], ""]  # the caption is the one above
+    return "\n".join(out).strip()
+
+
 def in_docs(body: str | None) -> str | None:
     """A section made for the README, with its links made relative to ``docs/``."""
     return None if body is None else body.replace("](docs/", "](").replace("(docs/", "(")
@@ -458,7 +474,8 @@ TARGETS = {
                            "bench_baselines": bench_baselines,
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},
-    "docs/training.md": {"navigation": navigation, "fast_confirm": fast_confirm},
+    "docs/training.md": {"navigation": navigation, "fast_confirm": fast_confirm,
+                         "fast_variants": fast_variants},
     "docs/deploy.md": {"consumers": consumers},
     "docs/awareness.md": {"calibration": calibration},
     "docs/threads.md": {"bench_versions": bench_versions,
