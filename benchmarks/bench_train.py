@@ -180,6 +180,17 @@ def update_times(overrides: dict, rounds: int) -> dict[str, list[float]]:
     return times
 
 
+def update_markdown(times: dict[str, list[float]]) -> str:
+    """``--update``'s table: each case's median seconds and its median per-round speed-up
+    over float32 on one thread."""
+    base = times["float32, 1 thread"]
+    rows = ["| update | s per update | speed-up |", "|---|---:|---:|"]
+    for name, t in times.items():
+        ratio = statistics.median(b / x for b, x in zip(base, t, strict=True))
+        rows.append(f"| {name} | {statistics.median(t):.3f} | {ratio:.2f}x |")
+    return "\n".join(rows)
+
+
 def main(argv: list[str] | None = None) -> dict:
     cli = parser(__doc__)
     cli.add_argument("--steps", type=int, default=32_768,
@@ -205,12 +216,7 @@ def main(argv: list[str] | None = None) -> dict:
     if args.update:
         overrides = json.loads(args.config.read_text()) if args.config else {}
         times = update_times(overrides, args.rounds)
-        base = times["float32, 1 thread"]
-        print("| update | s per update | speed-up |")
-        print("|---|---:|---:|")
-        for name, t in times.items():
-            ratio = statistics.median(b / x for b, x in zip(base, t, strict=True))
-            print(f"| {name} | {statistics.median(t):.3f} | {ratio:.2f}x |")
+        print(update_markdown(times))
         return emit({"update_s": times, "config": overrides, "rounds": args.rounds}, args)
     if args.contention:
         result = contention(args.steps, args.threads)

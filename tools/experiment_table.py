@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from sinrl.sim import SimConfig
-from sinrl.viz.tables import human_settings
+from sinrl.viz.tables import human_settings, number
 
 WALLS = ("corridor", "doorway", "room")
 #: the paper-reward grid's references (``tools/grid_table.py``): the same 200 circle-crossing
@@ -48,14 +48,16 @@ def _own(suite: dict | None) -> dict | None:
     return next(v for k, v in suite.items() if k not in ("goal-seeker", "orca"))
 
 
+def get(metrics: dict | None, fmt: str, *keys: str) -> str:
+    """``fmt`` of ``metrics``' values at ``keys``; ``–`` where one is missing or NaN."""
+    values = [None if metrics is None else metrics.get(k) for k in keys]
+    if any(number(v, "") == "–" for v in values):  # missing, or NaN: nothing to measure
+        return "–"
+    return fmt.format(*values)
+
+
 def _cells(cc: dict | None, rnd: dict | None, walls: dict | None, real: dict | None,
            general: dict | None) -> list[str]:
-    def get(metrics: dict | None, fmt: str, *keys: str) -> str:
-        values = [None if metrics is None else metrics.get(k) for k in keys]
-        if any(v is None or v != v for v in values):  # missing, or NaN: nothing to measure
-            return "–"
-        return fmt.format(*(metrics[k] for k in keys))
-
     wall = "–" if walls is None else " / ".join(f"{walls[c]['goal_rate']:.0f}" for c in WALLS)
     if real is None:
         real_cell = "–"
@@ -137,13 +139,9 @@ CONFIRM_HEAD = ["run", "PPO steps", "training goal at the end", "first 95 % (tra
 
 
 def _confirm_cells(metrics: dict | None) -> list[str]:
-    if metrics is None:
-        return ["–"] * 3
-    dr, time = metrics.get("dr_success_mean"), metrics.get("time_to_goal_s")
-    return [f"{metrics['goal_rate']:.1f} / {metrics['collision_rate']:.1f} / "
-            f"{metrics['timeout_rate']:.1f}",
-            "–" if dr is None or dr != dr else f"{dr:.2f}",
-            "–" if time is None or time != time else f"{time:.1f}"]
+    return [get(metrics, "{:.1f} / {:.1f} / {:.1f}", "goal_rate", "collision_rate",
+                "timeout_rate"),
+            get(metrics, "{:.2f}", "dr_success_mean"), get(metrics, "{:.1f}", "time_to_goal_s")]
 
 
 def confirm_table(folder: Path) -> list[str]:

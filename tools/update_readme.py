@@ -178,15 +178,10 @@ def bench_update() -> str | None:
     path = ROOT / "benchmarks/results/bench_update.json"
     if not path.exists():
         return None
-    import statistics
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_train import update_markdown
 
-    times = json.loads(path.read_text())["update_s"]
-    base = times["float32, 1 thread"]
-    rows = ["| update | s per update | speed-up |", "|---|---:|---:|"]
-    for name, t in times.items():
-        ratio = statistics.median(b / x for b, x in zip(base, t, strict=True))
-        rows.append(f"| {name} | {statistics.median(t):.3f} | {ratio:.2f}x |")
-    return "\n".join(rows)
+    return update_markdown(json.loads(path.read_text())["update_s"])
 
 
 def bench_versions() -> str | None:

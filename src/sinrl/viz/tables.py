@@ -50,7 +50,7 @@ def suite_details_markdown(rows: Sequence[dict[str, Any]], labels: dict[str, str
     for r in sorted(rows, key=lambda r: (r["train_scenario"].startswith("none"), r["algo"],
                                          list(labels).index(r["condition"]))):
         label = run_label(r["algo"], r["train_scenario"])
-        cells = [_number(r, key, fmt) for key, fmt in DETAILS]
+        cells = [number(r.get(key, float("nan")), fmt) for key, fmt in DETAILS]
         lines.append(f"| {label} | {labels[r['condition']]} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -62,11 +62,10 @@ DETAILS = (("goal_mean", ".1f"), ("collision_human_mean", ".1f"),
            ("goal_left_share", ".0f"))
 
 
-def _number(row: dict[str, Any], key: str, fmt: str) -> str:
-    """``row[key]`` formatted, ``–`` where missing or NaN (nothing to measure: no success,
-    no step off the goal's direction)."""
-    value = row.get(key, float("nan"))
-    return "–" if value != value else format(value, fmt)
+def number(value: float | None, fmt: str) -> str:
+    """``value`` formatted, ``–`` where it is missing or NaN (nothing to measure: no
+    success, no step off the goal's direction)."""
+    return "–" if value is None or value != value else format(value, fmt)
 
 
 def suite_humans(conditions: Sequence[Condition], base: SimConfig) -> str:
@@ -86,8 +85,7 @@ def suite_humans(conditions: Sequence[Condition], base: SimConfig) -> str:
 def _cell(entry: dict[str, Any], key: str, latex: bool = False) -> str:
     pm = r" $\pm$ " if latex else " ± "
     if key in EFFICIENCY:
-        value = entry.get(EFFICIENCY[key], float("nan"))
-        return "–" if value != value else f"{value:.1f}"  # NaN: nothing to measure
+        return number(entry.get(EFFICIENCY[key]), ".1f")
     mean, std = entry[f"{key}_mean"], entry[f"{key}_std"]
     if key == "pv":
         return f"{mean:.0f}" + (f"{pm}{std:.0f}" if entry["seeds"] > 1 else "")
