@@ -14,8 +14,13 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q --no-deps pyrvo==0.4.3
 	touch $(STAMP)
 
+# when make started (read before any prerequisite is built): the demo's results.md says its
+# time in all, the installation included
+START := $(shell date +%s)
+
 demo: $(STAMP)
-	$(PY) -m sinrl.cli demo --out runs/demo --ready docs/results/spiking-ppo-sd
+	$(PY) -m sinrl.cli demo --out runs/demo --ready docs/results/spiking-ppo-sd \
+		--started-at $(START)
 
 # two pytest workers, each single-threaded (threads of two processes would fight over 2 cores)
 test: $(STAMP)

@@ -1,4 +1,6 @@
 import json
+import re
+import time
 from pathlib import Path
 
 import numpy as np
@@ -30,11 +32,14 @@ def test_unknown_scenario_names_the_choices(capsys):
 
 def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
     small = tmp_path / "small.json"
-    small.write_text(json.dumps({"imitation": {"episodes": 3, "epochs": 1}}))
+    small.write_text(json.dumps({"imitation": {"episodes": 3, "epochs": 1, "dagger_episodes": 2,
+                                               "dagger_epochs": 1}}))
     out = tmp_path / "demo"  # a folder of its own: tmp_path holds the user's small.json
     shipped = Path(__file__).parents[1] / "docs/results/spiking-ppo-sd"
+    started = time.time() - 120  # as make demo gives it: two minutes of installation before
     assert main(["demo", "--out", str(out), "--steps", "256", "--episodes", "3",
-                 "--config", str(small), "--no-progress", "--ready", str(shipped)]) == 0
+                 "--config", str(small), "--no-progress", "--ready", str(shipped),
+                 "--started-at", str(started)]) == 0
     ready = (out / "ready/results.md").read_text()  # the shipped policy, before the training
     assert "shipped policy" in ready and "| spiking-ppo-sd |" in ready and "loihi" in ready
     assert (out / "ready/trajectory.png").exists() and "PPO phase" not in ready
@@ -47,6 +52,11 @@ def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
     assert "Goal (%)" in text and "loihi" in text
     assert "awareness `mixed`" in text and "| goal-seeker |" in text
     assert "PPO phase:" in text and "env-steps/s on this machine" in text  # the time it took
+    spent = re.search(r"Demo: ([\d.]+) min in all \(from `make demo`'s start, installation "
+                      r"included\) on .+, \d+ cores: shipped policy [\d.]+ min, imitation", text)
+    assert spent and 2.0 <= float(spent.group(1)) <= (time.time() - started) / 60 + 0.05
+    config = json.loads((tmp_path / "model/config.json").read_text())
+    assert config["preset"] == "fast"  # Spiking-PPO-SD's default settings
 
 
 def test_eval_with_awareness_and_sim_overrides_records_them(tmp_path):

@@ -7,16 +7,16 @@
 #   bash tools/readme_runs.sh [APPROACH ...]        (default: all four)
 #   SCENARIOS="circle_interaction circle_crossing random" bash tools/readme_runs.sh
 #                                                   (the paper's three row groups)
-# Spiking-PPO-SD: seeds 0-4, the other approaches seeds 0-2, each PPO approach the imitation
-# of the cautious ORCA robot + STEPS PPO steps on its training distribution
-# (docs/generalization.md) on circle crossing, CI_STEPS on circle interaction and RANDOM_STEPS
-# on random (the paper's 6e6 and 1e7: a curve of each still climbs at 4e6, docs/training.md,
-# "The step budget of the grid"); SARL: 3,000 imitation episodes + SARL_STEPS RL steps. JOBS
-# trainings run at once, each on one thread (two single-threaded runs on two cores beat one
-# two-threaded run). Started runs resume (a run stopped before its first checkpoint starts
-# again), finished ones are skipped and those trained for fewer steps than their budget are
-# resumed to it: rerun to continue. REPORT=0 trains without the
-# report, DRY_RUN=1 lists the trainings still to run. The run folders:
+# The paper's settings (--preset paper). Spiking-PPO-SD: seeds 0-4, the other approaches
+# seeds 0-2, each PPO approach the imitation of the cautious ORCA robot + STEPS PPO steps on
+# its training distribution (docs/generalization.md) on circle crossing, CI_STEPS on circle
+# interaction and RANDOM_STEPS on random (the paper's 6e6 and 1e7: a curve of each still
+# climbs at 4e6, docs/training.md, "The step budget of the grid"); SARL: 3,000 imitation
+# episodes + SARL_STEPS RL steps. JOBS trainings run at once, each on one thread (two
+# single-threaded runs on two cores beat one two-threaded run). Started runs resume (a run
+# stopped before its first checkpoint starts again), finished ones are skipped and those
+# trained for fewer steps than their budget are resumed to it: rerun to continue. REPORT=0
+# trains without the report, DRY_RUN=1 lists the trainings still to run. The run folders:
 # runs/grid/APPROACH/SCENARIO/seed_K. The kept runs of docs/grid (tools/keep_run.sh) and the
 # runs kept in training (docs/grid_partial, `keep_run.sh --partial`: newer than their
 # docs/grid copy, so they go first) are put back first, without overwriting anything under
@@ -58,7 +58,7 @@ for s in $(printf '%s\n' $SD_SEEDS $SEEDS | sort -nu); do
       run="runs/grid/$a/$sc/seed_$s"
       run_done "$run" "$steps" && continue
       resume=""; [ -f "$run/config.json" ] && resume="--resume"
-      jobs+=("$SINRL train --algo $a --scenario $sc --seed $s --steps $steps --out $run $resume --no-progress && bash tools/keep_run.sh $run")
+      jobs+=("$SINRL train --algo $a --scenario $sc --seed $s --steps $steps --preset paper --out $run $resume --no-progress && bash tools/keep_run.sh $run")
     done
   done
 done

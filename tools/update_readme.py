@@ -34,6 +34,7 @@ import json
 import re
 import shutil
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -429,14 +430,17 @@ def navigation_headline() -> str | None:
     return "\n".join(table(folder, README_NAVIGATION)).strip()
 
 
-def fast_confirm() -> str | None:
-    """docs/training.md's confirmation of the study's settings on fresh seeds."""
-    folder = ROOT / "docs/experiments/fast/confirm_trial_20"
-    if not folder.is_dir():
-        return None
-    from experiment_table import confirm_table
+def fast_confirm(name: str) -> Callable[[], str | None]:
+    """docs/training.md's confirmation of one study's settings on fresh seeds (the runs of
+    ``docs/experiments/fast/confirm_<name>``)."""
+    def section() -> str | None:
+        folder = ROOT / f"docs/experiments/fast/confirm_{name}"
+        if not folder.is_dir():
+            return None
+        from experiment_table import confirm_table
 
-    return "\n".join(confirm_table(folder)).strip()
+        return "\n".join(confirm_table(folder)).strip()
+    return section
 
 
 def fast_variants() -> str | None:
@@ -469,7 +473,8 @@ TARGETS = {
                            "bench_baselines": bench_baselines,
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},
-    "docs/training.md": {"navigation": navigation, "fast_confirm": fast_confirm,
+    "docs/training.md": {"navigation": navigation, "fast_confirm": fast_confirm("trial_20"),
+                         "fast_confirm_seeds2": fast_confirm("seeds2_trial_7"),
                          "fast_variants": fast_variants},
     "docs/deploy.md": {"consumers": consumers},
     "docs/awareness.md": {"calibration": calibration},

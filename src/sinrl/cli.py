@@ -30,7 +30,7 @@ from sinrl.sim.awareness import AWARENESS_PRESETS
 from sinrl.sim.config import with_overrides
 from sinrl.sim.motion import MOTION_MODELS
 from sinrl.train import get_approach, parse_seeds, trainable, untrained
-from sinrl.train.approaches import export_formats
+from sinrl.train.approaches import APPROACHES, export_formats
 from sinrl.train.threads import set_threads, thread_budget
 
 DEVICES_HELP = ("JSON files of more devices for the energy estimate, in devices.json's "
@@ -86,10 +86,11 @@ def _demo(args: argparse.Namespace) -> int:
     if args.scripted:
         scripted_demo(args.out, sim_config(args, args.scenario), args.seed)
         return 0
-    overrides = read_config(args.config)
+    overrides = read_config(args.config, args.preset)
     sim = sim_config(args, args.scenario, overrides.get("sim"))
     result = demo(args.out, sim, args.seed, args.steps, args.episodes, overrides,
-                  args.threads, progress=not args.no_progress, ready=args.ready)
+                  args.threads, progress=not args.no_progress, ready=args.ready,
+                  started=args.started_at)
     metrics, energy = result["metrics"], result["energy"]
     print(f"goal {metrics['goal_rate']:.1f} %, collisions {metrics['collision_rate']:.1f} %; "
           f"Loihi {energy['devices']['loihi']['energy_uj_mean']:.2f} µJ per inference; "
@@ -97,14 +98,27 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def read_config(path: str | None) -> dict:
-    """The overrides of a ``--config`` JSON file (none without one)."""
-    if not path:
-        return {}
-    if not Path(path).exists():
-        raise FileNotFoundError(f"config file {path} does not exist")
-    data = read_json(path, f"config file {path}")
-    return dict(check_mapping(data, "config"))
+def read_config(path: str | None, preset: str | None = None) -> dict:
+    """The overrides of a ``--config`` JSON file (none without one), with ``preset`` (the
+    ``--preset`` flag) as its ``preset`` key."""
+    data: dict = {}
+    if path:
+        if not Path(path).exists():
+            raise FileNotFoundError(f"config file {path} does not exist")
+        data = dict(check_mapping(read_json(path, f"config file {path}"), "config"))
+    if preset is not None:
+        if data.get("preset", preset) != preset:
+            raise ValueError(f"--preset {preset} and the config file's preset "
+                             f"{data['preset']!r} differ; give one of them")
+        data["preset"] = preset
+    return data
+
+
+def _add_preset_arg(parser: argparse.ArgumentParser) -> None:
+    own = "; ".join(f"{n}: {', '.join(p for p in a.presets if p != 'paper')} (default "
+                    f"{a.default_preset})" for n, a in APPROACHES.items() if len(a.presets) > 1)
+    parser.add_argument("--preset", help="named training settings under --config: paper (the "
+                                         f"paper's) or an approach's own ({own})")
 
 
 def training_sim(args: argparse.Namespace, algo: str, overrides: dict) -> SimConfig:
@@ -115,7 +129,7 @@ def training_sim(args: argparse.Namespace, algo: str, overrides: dict) -> SimCon
 
 
 def _train(args: argparse.Namespace) -> int:
-    overrides = read_config(args.config)
+    overrides = read_config(args.config, args.preset)
     if args.address and args.executor == "local":
         raise ValueError(f"--address {args.address} joins a Ray cluster; it needs --executor "
                          "ray (the local executor trains here)")
@@ -178,7 +192,7 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _tune(args: argparse.Namespace) -> int:
-    overrides = read_config(args.config)
+    overrides = read_config(args.config, args.preset)
     sim = training_sim(args, args.algo, overrides)
     best = tune(args.algo, args.scenario, args.trials, args.study, args.out, args.budget, sim,
                 args.storage, args.space, overrides, args.episodes, args.seed, args.pruner,
@@ -290,6 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--episodes", type=_positive_int, default=200)
     demo.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy/"
                                         "imitation/curriculum of the training")
+    _add_preset_arg(demo)
     demo.add_argument("--scripted", action="store_true",
                       help="only run a goal-seeking robot and draw its trajectory")
     demo.add_argument("--no-progress", action="store_true")
@@ -297,6 +312,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="a shipped trained run evaluated and drawn first, in seconds "
                            "(into OUT/ready), before the demo trains its own ('make demo': "
                            "docs/results/spiking-ppo-sd)")
+    demo.add_argument("--started-at", type=float, metavar="UNIX_TIME",
+                      help="when the whole command began (make demo: before installing), "
+                           "so that results.md says the time in all")
     demo.set_defaults(func=_demo)
 
     train = command("train", help="train a policy (PPO algorithms or SARL)")
@@ -309,6 +327,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--n-envs", type=_positive_int)
     train.add_argument("--config", help="JSON file overriding ppo/sim/reward/obs/policy/"
                                          "imitation/curriculum (sarl: sarl/sarl_train/...)")
+    _add_preset_arg(train)
     _add_human_args(train)
     train.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     train.add_argument("--checkpoint-every", type=_positive_int, metavar="STEPS",
@@ -365,6 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="training steps per trial (default 500,000)")
     tu.add_argument("--space", help="search space JSON (default: the packaged one)")
     tu.add_argument("--config", help="JSON file of settings every trial starts from")
+    _add_preset_arg(tu)
     tu.add_argument("--episodes", type=_positive_int, default=100,
                     help="scoring episodes per trial (their own seeds)")
     tu.add_argument("--seed", type=_seed, default=0)

@@ -16,7 +16,7 @@ from sinrl.pipelines.executors import Job, execute, run_ray
 pytest.importorskip("ray")
 
 TINY = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-        "imitation": {"episodes": 4, "epochs": 1}}
+        "imitation": {"episodes": 4, "epochs": 1, "dagger_episodes": 2, "dagger_epochs": 1}}
 
 
 def test_reproduce_on_ray_reports_what_the_local_executor_reports(tmp_path):

@@ -35,7 +35,7 @@ def test_aggregate_over_seeds_on_synthetic_metrics():
 
 def test_report_on_a_tiny_grid_writes_every_file(tmp_path):
     small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-             "imitation": {"episodes": 2, "epochs": 1}}
+             "imitation": {"episodes": 2, "epochs": 1, "dagger_episodes": 2, "dagger_epochs": 1}}
     for algo, seeds in (("spiking-ppo-sd", (0, 1)), ("si-ppo", (0,))):
         for seed in seeds:
             config = resolve_config(algo, "circle_crossing", seed, 128, None, "orca", small)
@@ -148,7 +148,7 @@ def test_the_best_seed_of_each_training_group_is_scored_on_its_own_scenario():
 
 def test_the_numbers_do_not_depend_on_the_evaluation_processes(tmp_path):
     small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-             "imitation": {"episodes": 2, "epochs": 1}}
+             "imitation": {"episodes": 2, "epochs": 1, "dagger_episodes": 2, "dagger_epochs": 1}}
     config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 128, None, "orca", small)
     train_run(config, tmp_path / "runs" / "sd", progress=False)
     tables = []

@@ -18,7 +18,7 @@ from sinrl.pipelines import tune as tune_module
 from sinrl.pipelines.tune import load_space, make_storage, set_path
 
 TINY = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-        "imitation": {"episodes": 4, "epochs": 1}}
+        "imitation": {"episodes": 4, "epochs": 1, "dagger_episodes": 2, "dagger_epochs": 1}}
 SPACE = {"ppo.learning_rate": {"type": "float", "low": 1e-5, "high": 1e-3, "log": True},
          "ppo.log_std_init.1": {"type": "float", "low": -4.0, "high": -2.0}}
 

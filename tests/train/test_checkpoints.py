@@ -16,7 +16,7 @@ from sinrl.train import checkpoints, resolve_config, train_run
 from sinrl.train.checkpoints import load_checkpoint, save_checkpoint
 
 SMALL = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-         "imitation": {"episodes": 2, "epochs": 1}}
+         "imitation": {"episodes": 2, "epochs": 1, "dagger_episodes": 2, "dagger_epochs": 1}}
 
 
 def test_round_trip_restores_weights_optimizer_and_generators(tmp_path):
@@ -131,7 +131,7 @@ def test_resume_refuses_fewer_steps_than_trained(tmp_path):
 def test_a_kill_during_the_imitation_resumes_it(tmp_path):
     """Killed in the middle of the imitation's fit (before any PPO checkpoint): --resume
     continues the fit from its last epoch and gives the run an uninterrupted one gives."""
-    slow = {**SMALL, "imitation": {"episodes": 30, "epochs": 40}}
+    slow = {**SMALL, "imitation": {"episodes": 30, "epochs": 40, "dagger_rounds": 0}}
     out = tmp_path / "killed"
     def cmd_for(folder):
         return [sys.executable, "-m", "sinrl.cli", "train", "--algo", "spiking-ppo-sd",

@@ -41,7 +41,7 @@ def test_the_fit_brings_the_policy_to_the_teacher(tmp_path):
 
 def test_runs_imitate_when_asked(tmp_path):
     small = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 2},
-             "imitation": {"episodes": 3, "epochs": 2}}
+             "imitation": {"episodes": 3, "epochs": 2, "dagger_episodes": 2, "dagger_epochs": 1}}
     config = resolve_config("si-ppo", "random", 0, 64, None, "orca", small)
     assert config["imitation"]["episodes"] == 3 and config["imitation"]["teacher"] == "orca"
     build_model(config, tmp_path / "a")

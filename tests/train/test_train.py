@@ -1,6 +1,8 @@
 """Training runs end to end: smoke, save/load, statelessness, resume, bad arguments."""
 
 import json
+from dataclasses import asdict
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,15 +12,20 @@ import sinrl
 from sinrl.cli import main
 from sinrl.eval.energy import devices
 from sinrl.eval.evaluate import evaluate
-from sinrl.train import load_policy, parse_seeds, resolve_config, train_run
+from sinrl.train import Approach, checkpoints, load_policy, parse_seeds, resolve_config, train_run
+from sinrl.train.algorithms import FAST, PPOConfig
+
+ROOT = Path(__file__).resolve().parents[2]
 
 ALGOS = ["spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo"]
+#: small runs; SD's default DAgger round on as few episodes as its imitation
 SMALL = {"ppo": {"n_steps": 32, "batch_size": 64, "n_envs": 4},
-         "imitation": {"episodes": 4, "epochs": 1}}
+         "imitation": {"episodes": 4, "epochs": 1, "dagger_episodes": 4, "dagger_epochs": 1}}
 
 
-def small_run(tmp_path, algo, steps=512, scenario="circle_crossing", resume=False, out=None):
-    config = resolve_config(algo, scenario, 0, steps, None, "orca", SMALL)
+def small_run(tmp_path, algo, steps=512, scenario="circle_crossing", resume=False, out=None,
+              overrides=SMALL):
+    config = resolve_config(algo, scenario, 0, steps, None, "orca", overrides)
     return train_run(config, out or tmp_path / algo, resume=resume, progress=False,
                      checkpoint_every=256)
 
@@ -318,12 +325,16 @@ def test_a_batch_size_sb3_would_only_warn_about_is_refused(ppo, message):
 def test_a_resumed_run_agrees_up_to_its_checkpoint_then_meets_other_episodes(tmp_path):
     """What docs/runs.md says a resume keeps: up to the checkpoint the run is the
     uninterrupted one (the same weights there); after it the environments start fresh
-    episodes, so the final weights differ."""
+    episodes, so the final weights differ. (A constant learning rate: a decaying one runs
+    over the run's steps, which the resume changes here.)"""
     from safetensors.torch import load_file
 
-    whole = small_run(tmp_path, "spiking-ppo-sd", steps=1024, out=tmp_path / "whole")
-    half = small_run(tmp_path, "spiking-ppo-sd", steps=512, out=tmp_path / "resumed")
-    small_run(tmp_path, "spiking-ppo-sd", steps=1024, out=half, resume=True)
+    constant = {**SMALL, "ppo": {**SMALL["ppo"], "lr_final_fraction": 1.0}}
+    whole = small_run(tmp_path, "spiking-ppo-sd", steps=1024, out=tmp_path / "whole",
+                      overrides=constant)
+    half = small_run(tmp_path, "spiking-ppo-sd", steps=512, out=tmp_path / "resumed",
+                     overrides=constant)
+    small_run(tmp_path, "spiking-ppo-sd", steps=1024, out=half, resume=True, overrides=constant)
 
     def weights(path):
         return load_file(str(path))
@@ -410,6 +421,45 @@ def test_a_direct_action_run_keeps_the_papers_config():
     assert "action" not in config and tuple(config["ppo"]["action_bias_init"]) == (1, 0)
 
 
+def test_a_preset_lies_between_the_defaults_and_the_overrides():
+    def resolve(algo, overrides):
+        return resolve_config(algo, "circle_crossing", 0, 256, None, "orca", overrides)
+
+    paper = resolve("spiking-ppo-sd", {"preset": "paper"})
+    assert paper["preset"] == "paper" and paper["ppo"] == asdict(PPOConfig())
+    assert paper["imitation"]["dagger_rounds"] == 0
+    fast = resolve("spiking-ppo-sd", {})  # SD's default: the confirmed study settings
+    assert fast["preset"] == "fast"
+    trial = json.loads((ROOT / "docs/experiments/fast/seeds2_trial_7.json").read_text())
+    for name, values in trial.items():
+        assert {k: fast[name][k] for k in values} == values, name
+    mine = resolve("spiking-ppo-sd", {"ppo": {"n_epochs": 3}})
+    assert mine["ppo"]["n_epochs"] == 3 and mine["ppo"]["n_envs"] == FAST["ppo"]["n_envs"]
+    for other in ("spiking-ppo-cuba", "si-ppo", "sarl"):  # no study of theirs: the paper's
+        assert resolve(other, {})["preset"] == "paper"
+    with pytest.raises(ValueError, match="spiking-ppo-cuba preset.*'quick'.*paper"):
+        resolve("spiking-ppo-cuba", {"preset": "quick"})
+
+
+def test_a_preset_sets_only_its_approach_s_own_sections():
+    with pytest.raises(ValueError, match="preset 'x' sets \\['sim'\\]"):
+        Approach("a", "b", "observation", lambda spec: None, sections=("ppo",),
+                 presets={"paper": {}, "x": {"sim": {"scenario": "random"}}})
+    with pytest.raises(ValueError, match="presets need 'paper'"):
+        Approach("a", "b", "observation", lambda spec: None, presets={"x": {}})
+
+
+def test_a_run_saved_before_presets_resumes_as_the_paper_s(tmp_path):
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca",
+                            {"preset": "paper"})
+    old = {k: v for k, v in config.items() if k != "preset"}
+    assert checkpoints.config_differences(checkpoints.without_added(old),
+                                          checkpoints.without_added(config)) == []
+    fast = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", {})
+    assert "preset (None -> 'fast')" in checkpoints.config_differences(
+        checkpoints.without_added(old), checkpoints.without_added(fast))
+
+
 @pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU")
 def test_a_gpu_this_machine_lacks_is_refused_before_training():
     with pytest.raises(ValueError, match="no CUDA GPU"):
@@ -447,7 +497,8 @@ def test_a_decaying_learning_rate_ends_at_its_fraction(tmp_path):
     learn(model, config, tmp_path, remaining, progress=False)  # two rollouts of 128 steps
     # the last update ran with the whole run's steps taken: the final fraction
     assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(lr * 0.25)
-    constant = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca", SMALL)
+    constant = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 256, None, "orca",
+                              {**SMALL, "preset": "paper"})
     assert constant["ppo"]["lr_final_fraction"] == 1.0  # the paper's: a constant rate
 
 

@@ -11,6 +11,8 @@ draw a trajectory and estimate its energy per inference, all under one folder.
 
 from __future__ import annotations
 
+import time
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -27,22 +29,27 @@ from sinrl.policies import GoalSeekingPolicy
 from sinrl.sim import SimConfig
 from sinrl.train import get_approach, load_policy, resolve_config, train_run
 from sinrl.train.callbacks import read_curve
+from sinrl.train.runs import machine
 from sinrl.viz import plot_episode
 from sinrl.viz.energy import plot_energy
 from sinrl.viz.tables import human_settings, markdown
 
-#: PPO steps of the demo: Spiking-PPO-SD takes off between 2M and 2.5M steps on most seeds
-#: of the training distribution, and every circle-crossing seed of the grid trains at
-#: >= 96 % goal by 3M (docs/training.md, "Faster to a trained policy")
-DEMO_STEPS = 3_000_000
+#: PPO steps of the demo: with Spiking-PPO-SD's default settings (the preset ``fast``) every
+#: seed of their confirmation reached a 95 % training goal rate by 0.6M steps and a
+#: deterministic goal rate of >= 97 % at 1M (docs/training.md, "Training in minutes")
+DEMO_STEPS = 1_000_000
 
 
 def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS,
          episodes: int = 200, overrides: dict[str, Any] | None = None,
          threads: int | None = None, progress: bool = True,
-         ready: str | Path | None = None) -> dict[str, Any]:
+         ready: str | Path | None = None, started: float | None = None) -> dict[str, Any]:
     """The whole demo under ``out`` (see the module docstring); returns the SD policy's
-    metrics and its energy report. ``ready``: a shipped run folder evaluated first."""
+    metrics, its energy report and the seconds each phase took. ``ready``: a shipped run
+    folder evaluated first; ``started``: when the whole command began (``time.time()``;
+    ``make demo``: before the installation), so that the results say the time in all."""
+    begun = time.time()
+    clock = [("start", time.monotonic())]
     out = output_folder(out, "demo", None)
     if ready is not None:
         print(f"[0/4] a shipped Spiking-PPO-SD ({ready}) on {episodes} {sim.scenario} episodes")
@@ -59,20 +66,43 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
                             sim.human_model,
                             {**overrides, "sim": {**sim.to_dict(), "variation": variation}},
                             threads)
-    print(f"[1/4] training spiking-ppo-sd on {sim.scenario} for {steps:,} steps")
+    clock.append(("shipped policy", time.monotonic()))
+    print(f"[1/4] training spiking-ppo-sd on {sim.scenario} for {steps:,} steps "
+          f"(preset {config['preset']})")
     run = train_run(config, out / "model", progress=progress, force=True)
+    clock.append(("training", time.monotonic()))
     policy = load_policy(run)
     print(f"[2/4] evaluating on {episodes} {sim.scenario} episodes, drawing a trajectory "
           "and estimating the energy per inference")
     metrics, energy = _evaluate_and_draw(out, policy, sim, seed, episodes, progress,
                                          {"command": "demo", "train": config})
     reference, _ = evaluate(load_policy("goal-seeker"), sim, episodes, seed)
+    clock.append(("evaluation", time.monotonic()))
     print("[3/4] the results table")
     title = f"{steps:,} training steps, seed {seed}"
-    write_text(out / "results.md", results_markdown(metrics, reference, energy, sim, seed,
-                                                    title, read_curve(run / "training_curve.csv")))
-    print("[4/4] done")
-    return {"metrics": metrics, "energy": energy}
+    phases = {name: end - begin for (_, begin), (name, end) in pairwise(clock)}
+    phases["in all"] = clock[-1][1] - clock[0][1] + begun - (started or begun)
+    curve = read_curve(run / "training_curve.csv")
+    write_text(out / "results.md", results_markdown(
+        metrics, reference, energy, sim, seed, title, curve,
+        timing_line(phases, curve, started is not None)))
+    print(f"[4/4] done in {phases['in all'] / 60:.1f} min")
+    return {"metrics": metrics, "energy": energy, "seconds": phases}
+
+
+def timing_line(phases: dict[str, float], curve: dict[str, np.ndarray],
+                installation: bool) -> str:
+    """How long the demo took, phase by phase (seconds in ``phases``: ``shipped policy``,
+    ``training``, ``evaluation``, ``in all``), on which machine; the training split into
+    the imitation and the PPO phase (its ``curve``)."""
+    ppo = float(curve["spent_s"][-1]) if len(curve["timesteps"]) else 0.0
+    parts = [f"shipped policy {phases['shipped policy'] / 60:.1f} min",
+             f"imitation {max(phases['training'] - ppo, 0.0) / 60:.1f} min",
+             f"PPO {ppo / 60:.1f} min", f"evaluation {phases['evaluation'] / 60:.1f} min"]
+    since = "from `make demo`'s start, installation included" if installation else \
+        "the `sinrl demo` command"
+    return (f"Demo: {phases['in all'] / 60:.1f} min in all ({since}) on {machine()}: "
+            f"{', '.join(parts)}.")
 
 
 def show_policy(out: Path, policy: Any, sim: SimConfig, seed: int, episodes: int, title: str,
@@ -103,10 +133,11 @@ def _evaluate_and_draw(out: Path, policy: Any, sim: SimConfig, seed: int, episod
 
 def results_markdown(metrics: dict[str, Any], reference: dict[str, Any],
                      energy: dict[str, Any], sim: SimConfig, seed: int, title: str,
-                     curve: dict[str, np.ndarray] | None = None) -> str:
-    """``results.md``: how long the PPO phase took (from its training ``curve``, columns of
-    :func:`~sinrl.train.callbacks.read_curve`), the SD row beside the goal-seeker's, then the
-    energy per device."""
+                     curve: dict[str, np.ndarray] | None = None, timing: str | None = None
+                     ) -> str:
+    """``results.md``: how long the demo (``timing``, :func:`timing_line`) and its PPO phase
+    took (from its training ``curve``, columns of :func:`~sinrl.train.callbacks.read_curve`),
+    the SD row beside the goal-seeker's, then the energy per device."""
     cell = {"eval_scenario": sim.scenario, "seed": seed}
     rows = aggregate([{"algo": "spiking-ppo-sd", "train_scenario": sim.scenario,
                        "metrics": metrics, **cell},
@@ -116,7 +147,7 @@ def results_markdown(metrics: dict[str, Any], reference: dict[str, Any],
         f"| {k} | {v['energy_uj_mean']:.3f} ± {v['energy_uj_std']:.3f} |"
         for k, v in energy["devices"].items()]
     return "\n".join([
-        f"# SINRL demo ({title})", "",
+        f"# SINRL demo ({title})", "", *([timing, ""] if timing else []),
         *([_training_line(curve), ""] if curve is not None and len(curve["timesteps"]) else []),
         f"Humans: {human_settings(sim)}; the blind goal-seeker is the reference row.", "",
         markdown(rows), "", "![trajectory](trajectory.png)", "", *energy_rows, "",

@@ -18,6 +18,7 @@ from sinrl.eval.paper import PAPER_APPROACHES, PAPER_SCENARIOS
 from sinrl.outputs import refuse_special
 from sinrl.pipelines.executors import Job, execute
 from sinrl.pipelines.report import report
+from sinrl.train.approaches import PAPER
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,8 @@ BUDGETS = {
 
 
 def grid(budget: str, out: str | Path) -> list[Job]:
-    """The runs of budget ``budget``'s grid, under ``out/runs/<algo>/<scenario>/seed_<k>``."""
+    """The runs of budget ``budget``'s grid, under ``out/runs/<algo>/<scenario>/seed_<k>``,
+    each with the paper's settings (the preset ``paper``, whatever an approach's default)."""
     if budget not in BUDGETS:
         raise ValueError(f"unknown budget {budget!r}; valid: {', '.join(BUDGETS)}")
     b = BUDGETS[budget]
@@ -76,7 +78,7 @@ def grid(budget: str, out: str | Path) -> list[Job]:
         for scenario in PAPER_SCENARIOS:
             jobs += [Job(algo, scenario, seed, plan.steps[scenario],
                          Path(out) / "runs" / algo / scenario / f"seed_{seed}",
-                         plan.overrides or {})
+                         {"preset": PAPER, **(plan.overrides or {})})
                      for seed in range(plan.seeds)]
     return jobs
 

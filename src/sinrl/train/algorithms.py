@@ -153,7 +153,9 @@ class Algorithm:
     ``kwargs(settings, obs_config)`` turns the resolved ``policy`` section into the policy
     class's own SB3 ``policy_kwargs`` (beside the common log-std, action bias and bounds);
     ``types`` gives each ``policy`` setting's type and ``check(settings)`` refuses bad values
-    (both before training). Its approach
+    (both before training). ``presets``: named settings beside ``paper`` (the defaults), and
+    ``default_preset`` the one a run gets when its config names none
+    (:attr:`sinrl.train.approaches.Approach.presets`). Its approach
     entry (:func:`sinrl.train.approaches.register_ppo`) adds what it can do: its energy
     counter and its exporters.
     """
@@ -168,6 +170,8 @@ class Algorithm:
     check: Callable[[dict[str, Any]], None] | None = None
     curriculum: dict[str, Any] = field(default_factory=dict)
     imitation: dict[str, Any] = field(default_factory=dict)
+    presets: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(default_factory=dict)
+    default_preset: str = "paper"
 
 
 #: every PPO approach starts from an imitation of the cautious ORCA robot (PD, measured:
@@ -189,12 +193,23 @@ def check_builtin_policy(kwargs: dict[str, Any]) -> None:
 
 IMITATION = {"episodes": 1000}
 
+#: Spiking-PPO-SD's default, ``fast``: the best trial of the two-seed Optuna study
+#: ``fast-seeds2``, confirmed on five fresh seeds (first 95 % training goal rate by 0.6M PPO
+#: steps on each, where the paper's settings took 1.4-2.4M; docs/training.md, "Training in
+#: minutes"). The paper's settings stay the preset ``paper`` (``sinrl reproduce``).
+#: The values are the trial's own, digit for digit (docs/experiments/fast/seeds2_trial_7.json).
+FAST = {"ppo": {"n_envs": 8, "n_epochs": 5, "learning_rate": 0.0007755416150965826,
+                "lr_final_fraction": 0.3412587403486802, "ent_coef": 0.001533996529574752,
+                "clip_range": 0.08290826811687778, "gae_lambda": 0.8022561277169714},
+        "imitation": {"episodes": 1000, "dagger_rounds": 1, "value_weight": 0.0}}
+
 ALGORITHMS = {
     "spiking-ppo-sd": Algorithm(
         "spiking-ppo-sd", "PPO with a sigma-delta spiking actor and an ANN critic",
         SpikingActorCriticPolicy, {"snn_config": {"neuron": "sd", "fixed_point": True},
                                    "critic_arch": [128, 128]},
-        PPOConfig(), check=check_builtin_policy, imitation=IMITATION),
+        PPOConfig(), check=check_builtin_policy, imitation=IMITATION,
+        presets={"fast": FAST}, default_preset="fast"),
     "spiking-ppo-cuba": Algorithm(
         "spiking-ppo-cuba", "PPO with a CUBA-LIF spiking actor and an ANN critic",
         SpikingActorCriticPolicy, {"snn_config": CUBA_SNN, "critic_arch": [128, 128]},

@@ -46,6 +46,8 @@ from sinrl.train.threads import set_threads, thread_budget
 
 #: a function that reads one config section of the overrides (``{}`` when absent)
 Section = Callable[..., dict[str, Any]]
+#: the preset every approach has: its defaults, the paper's settings
+PAPER = "paper"
 
 
 @dataclass(frozen=True)
@@ -78,6 +80,11 @@ class Approach:
         training_sim: defaults of the ``sim`` section of its training runs, under the
             user's (the training distribution, e.g. a ``variation``; evaluation never
             sees them).
+        presets: named sets of training settings, ``name -> {section: {key: value}}`` of its
+            own sections, lying between the defaults and the user's overrides; ``paper``
+            (the defaults themselves, the paper's settings) is always one of them. A config's
+            ``preset`` key names one (``sinrl train --preset``).
+        default_preset: the preset of a config that names none.
     """
 
     name: str
@@ -92,6 +99,19 @@ class Approach:
     exporters: Mapping[str, Callable[[Any, Path, bool], Path]] = field(default_factory=dict)
     training_sim: Mapping[str, Any] = field(default_factory=dict)
     spec_keys: tuple[str, ...] = ()
+    presets: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(
+        default_factory=lambda: {PAPER: {}})
+    default_preset: str = PAPER
+
+    def __post_init__(self) -> None:
+        if PAPER not in self.presets or self.presets[PAPER]:
+            raise ValueError(f"{self.name}: presets need {PAPER!r}, the defaults themselves")
+        check_choice(f"{self.name} default preset", self.default_preset, tuple(self.presets))
+        for name, preset in self.presets.items():
+            foreign = set(preset) - set(self.sections)
+            if foreign:
+                raise ValueError(f"{self.name} preset {name!r} sets {sorted(foreign)}, not "
+                                 f"sections of its own ({', '.join(self.sections)})")
 
     @property
     def trainable(self) -> bool:
@@ -157,7 +177,9 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
 
     ``overrides`` maps config sections (the common ``sim``, ``reward``, ``obs`` and the
     approach's own) to the settings that replace the defaults; unknown sections and keys
-    and wrong types are ``ValueError`` naming them.
+    and wrong types are ``ValueError`` naming them. Its ``preset`` key names the
+    :attr:`Approach.presets` entry whose settings lie between the defaults and the overrides
+    (default: the approach's ``default_preset``); the resolved config records it.
     """
     check_choice("algo", algo, trainable())
     check_choice("scenario", scenario, SCENARIOS)
@@ -166,19 +188,23 @@ def resolve_config(algo: str, scenario: str, seed: int, steps: int, n_envs: int 
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
     approach = APPROACHES[algo]
     sections = {"sim", "reward", "obs", *approach.sections}
-    overrides = check_mapping(overrides or {}, "config")
+    overrides = dict(check_mapping(overrides or {}, "config"))
+    preset_name = overrides.pop("preset", approach.default_preset)
+    check_choice(f"{algo} preset", preset_name, tuple(approach.presets))
+    preset = approach.presets[preset_name]
     unknown = set(overrides) - sections
     if unknown:
         raise ValueError(f"unknown config section(s) {sorted(unknown)} for {algo}; valid: "
-                         f"{', '.join(sorted(sections))}")
+                         f"{', '.join(sorted(sections | {'preset'}))}")
 
     def section(name: str, defaults: Mapping[str, Any] | None = None) -> dict[str, Any]:
-        return {**(defaults or {}), **check_mapping(overrides.get(name, {}), name)}
+        return {**(defaults or {}), **preset.get(name, {}),
+                **check_mapping(overrides.get(name, {}), name)}
 
     sim = SimConfig.from_dict({**SimConfig(scenario=scenario, human_model=human_model).to_dict(),
                                **section("sim", approach.training_sim), "scenario": scenario})
     common = {"algo": algo, "scenario": scenario, "seed": seed, "steps": steps,
-              "threads": thread_budget(threads), "sim": sim.to_dict(),
+              "preset": preset_name, "threads": thread_budget(threads), "sim": sim.to_dict(),
               "reward": resolve_reward(section("reward")).to_dict(),
               "obs": asdict(ObservationConfig.from_dict(section("obs"))),
               "versions": versions()}
@@ -325,8 +351,8 @@ def register_ppo(algo: Algorithm, count_ops: Callable[[Any, np.ndarray], OpCount
         sections=("ppo", "policy", "imitation", "curriculum", "mix", "constraint", "action"),
         configure=runner.ppo_sections(algo), train=runner.train_ppo,
         module=lambda policy: policy, count_ops=count_ops, exporters=dict(exporters or {}),
-        training_sim={"variation": NAVIGATION}, spec_keys=("ppo", "policy", "action")),
-        replace)
+        training_sim={"variation": NAVIGATION}, spec_keys=("ppo", "policy", "action"),
+        presets={PAPER: {}, **algo.presets}, default_preset=algo.default_preset), replace)
 
 
 SPIKING_EXPORTS = {"netx": export_netx, "nir": export_nir}

@@ -86,7 +86,7 @@ ADDED_SETTINGS: tuple[tuple[tuple[str, ...], Any], ...] = (
     (("reward", "proxemic_entry"), 0.0), (("mix",), {"parts": []}),
     (("constraint",), ConstraintConfig().to_dict()), (("reward", "extra"), {}),
     (("obs", "target"), "goal"), (("obs", "extra"), []), (("ppo", "lr_final_fraction"), 1.0),
-    (("action", "walls"), False))
+    (("action", "walls"), False), (("preset",), "paper"))
 
 
 def without_added(config: dict[str, Any], since: int = 0) -> dict[str, Any]:

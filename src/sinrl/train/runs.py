@@ -30,6 +30,21 @@ def versions() -> dict[str, str]:
             "python": platform.python_version()}
 
 
+def machine() -> str:
+    """This machine in a few words: the CPU's model name (Linux) or architecture, and the
+    cores this process may use."""
+    name = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                name = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return f"{name}, {cores} cores"
+
+
 #: the most seeds one command trains
 MAX_SEEDS = 10_000
 
