@@ -2,8 +2,10 @@
 reaches 90 % and 95 %, per approach and seed, on ``circle_crossing`` under ``mixed`` humans.
 
 Each run is a plain ``sinrl train`` (the approach's defaults: its imitation, its training
-distribution, its PPO hyperparameters) in ``--runs DIR/<approach>/circle_crossing/seed_<k>``
-(the layout of ``tools/readme_runs.sh``, whose grid it can read), ``--jobs``
+distribution, its PPO hyperparameters; ``--preset`` names other settings, and each row says
+the preset its run's ``config.json`` records) in
+``--runs DIR/<approach>/circle_crossing/seed_<k>`` (the layout of ``tools/readme_runs.sh``,
+whose grid it can read), ``--jobs``
 single-threaded runs at a time; a run already there is resumed or, when finished, only read
 again, so the benchmark continues where it stopped. The rate is the training curve's
 ``goal_rate``: the last 100 (stochastic) training episodes, of the training distribution.
@@ -12,11 +14,12 @@ Wall-clock is the PPO phase's time up to that row, after the imitation, summed o
 of the steps. Runs trained two at a time share the two cores, as the grid's do.
 
     python benchmarks/bench_learn.py [--steps N] [--seeds K-L] [--algos A B] [--runs DIR]
-                                     [--jobs 2] [--json] [--out FILE]
+                                     [--jobs 2] [--preset NAME] [--json] [--out FILE]
 """
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -32,15 +35,22 @@ ALGOS = ("spiking-ppo-sd", "spiking-ppo-cuba", "si-ppo")
 LEVELS = (90.0, 95.0)
 
 
-def train(algo: str, seed: int, steps: int, folder: Path) -> None:
+def train(algo: str, seed: int, steps: int, folder: Path, preset: str | None = None) -> None:
     if (folder / "policy.json").exists():
         return
     resume = ["--resume"] if (folder / "config.json").is_file() else []  # any started run
+    named = ["--preset", preset] if preset else []
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     subprocess.run([sys.executable, "-m", "sinrl.cli", "train", "--algo", algo, "--scenario",
                     "circle_crossing", "--seed", str(seed), "--steps", str(steps), "--out",
-                    str(folder), "--threads", "1", "--no-progress", *resume],
+                    str(folder), "--threads", "1", "--no-progress", *named, *resume],
                    check=True, env=env, stdout=subprocess.DEVNULL)
+
+
+def preset_of(folder: Path) -> str:
+    """The preset a run trained with (its ``config.json``; a run from before presets
+    trained the paper's settings)."""
+    return json.loads((folder / "config.json").read_text()).get("preset", "paper")
 
 
 def first_reach(columns: dict) -> dict[str, dict[str, float] | None]:
@@ -62,15 +72,16 @@ def seeds_of(algo: str, seeds: str | None) -> list[int]:
 
 
 def markdown(result: dict) -> str:
-    rows = ["| approach | seed | steps trained | final goal % | to 90 %: steps / wall | "
-            "to 95 %: steps / wall |", "|---|---:|---:|---:|---|---|"]
+    rows = ["| approach | preset | seed | steps trained | final goal % | to 90 %: steps / wall | "
+            "to 95 %: steps / wall |", "|---|---|---:|---:|---:|---|---|"]
     for r in result["runs"]:
         cells = []
         for level in ("90", "95"):
             hit = r["reach"][level]
             cells.append("not reached" if hit is None else
                          f"{hit['env_steps'] / 1e6:.2f}M / {hit['wall_s'] / 60:.0f} min")
-        rows.append(f"| {r['algo']} | {r['seed']} | {r['steps'] / 1e6:.1f}M | "
+        rows.append(f"| {r['algo']} | {r.get('preset', 'paper')} | {r['seed']} | "
+                    f"{r['steps'] / 1e6:.1f}M | "
                     f"{r['final_goal']:.0f} | {cells[0]} | {cells[1]} |")
     return "\n".join(rows)
 
@@ -82,15 +93,18 @@ def main() -> None:
     p.add_argument("--algos", nargs="+", default=list(ALGOS))
     p.add_argument("--runs", default="runs/grid")
     p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--preset", help="the runs' training settings (default: each approach's)")
     args = p.parse_args()
     jobs = [(a, s, Path(args.runs) / a / "circle_crossing" / f"seed_{s}") for a in args.algos
             for s in seeds_of(a, args.seeds)]
     with ThreadPoolExecutor(args.jobs) as pool:
-        list(pool.map(lambda job: train(job[0], job[1], args.steps, job[2]), jobs))
+        list(pool.map(lambda job: train(job[0], job[1], args.steps, job[2], args.preset),
+                      jobs))
     runs = []
     for algo, seed, folder in jobs:
         columns = read_curve(folder / "training_curve.csv")
-        runs.append({"algo": algo, "seed": seed, "steps": int(columns["timesteps"][-1]),
+        runs.append({"algo": algo, "preset": preset_of(folder), "seed": seed,
+                     "steps": int(columns["timesteps"][-1]),
                      "final_goal": 100 * float(columns["goal_rate"][-1]),
                      "reach": first_reach(columns)})
     result = {"scenario": "circle_crossing", "awareness": "mixed", "levels": list(LEVELS),

@@ -332,13 +332,17 @@ def paper_table() -> str:
 
 
 def bench_learn() -> str | None:
-    path = ROOT / "benchmarks/results/bench_learn.json"
-    if not path.exists():
+    """One table of ``bench_learn_fast.json`` (Spiking-PPO-SD's default settings, its
+    confirmation seeds) and ``bench_learn.json`` (the grid: the paper's settings)."""
+    paths = [ROOT / f"benchmarks/results/{name}.json" for name in ("bench_learn_fast",
+                                                                   "bench_learn")]
+    results = [json.loads(p.read_text()) for p in paths if p.exists()]
+    if not results:
         return None
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bench_learn import markdown
 
-    return markdown(json.loads(path.read_text()))
+    return markdown({**results[0], "runs": [r for res in results for r in res["runs"]]})
 
 
 def demo() -> str | None:
