@@ -37,6 +37,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_snn.py --out benchmarks/results/bench_snn.json
 	$(PY) benchmarks/bench_train.py --out benchmarks/results/bench_train.json
 	$(PY) benchmarks/bench_train.py --update --out benchmarks/results/bench_update.json
+	$(PY) benchmarks/bench_train.py --floor --out benchmarks/results/bench_floor.json
 	$(PY) benchmarks/bench_baselines.py --out benchmarks/results/bench_baselines.json
 	$(PY) benchmarks/bench_train.py --contention --out benchmarks/results/bench_contention.json
 	$(PY) benchmarks/bench_versions.py --against 7cacb70 --rounds 7 \

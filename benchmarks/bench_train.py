@@ -1,10 +1,12 @@
 """End-to-end PPO training speed on ``circle_crossing`` for every algorithm.
 
-Each algorithm trains with its paper hyperparameters (n_steps, batch 256, 4 epochs, 16 envs)
-through :func:`sinrl.train.runner.learn` (checkpoints, curve CSV and TensorBoard included);
-SB3's plain ``PPO("MlpPolicy", net_arch=[128, 128, 128, 128])`` (an ANN of the SAN's widths)
-runs with the SD hyperparameters on the same batched env in the same process, one torch
-thread. Every model is built and warmed up (one rollout and update) outside the timer.
+Each algorithm trains with its default settings (its preset: Spiking-PPO-SD ``fast``, the
+others ``paper``; ``--config`` over them) through :func:`sinrl.train.runner.learn`
+(checkpoints, curve CSV and TensorBoard included); SB3's plain ``PPO("MlpPolicy",
+net_arch=[128, 128, 128, 128])`` (an ANN of the SAN's widths) runs with each distinct PPO
+section among them on the same batched env in the same process, one torch thread, and each
+training is compared with the MLP of its own settings. Every model is built and warmed up
+(one rollout and update) outside the timer.
 
 This machine's speed drifts by 15-30 % over a minute, so the contenders take turns: each of
 ``--rounds`` rounds trains every model ``--steps`` more steps, and the table gives each
@@ -19,6 +21,11 @@ rollout, from the same weights and optimizer state each time) of Spiking-PPO-SD 
 ``--config``'s settings, at each ``ppo.update_precision`` and 1 and 2 threads, the cases
 taking turns over ``--rounds``; the table gives each case's median seconds per update and its
 speed-up over float32 on one thread measured in the same round.
+
+``--floor`` asks how far Spiking-PPO-SD's update can get from outside its arithmetic: per
+minibatch, its whole PPO update, the dense matrix products of its spiking path alone (at its
+real minibatches' rows) and the update of the MLP with the same settings, and per rollout
+step each policy's inference, the cases taking turns over ``--rounds``.
 
 ``--contention`` measures how trainings share the machine instead: Spiking-PPO-SD trains
 ``--steps`` steps in a subprocess alone, then two identical trainings at once, then one
@@ -50,7 +57,7 @@ from stable_baselines3.common.vec_env import VecMonitor
 
 import sinrl
 from sinrl.train import ALGORITHMS, resolve_config
-from sinrl.train.algorithms import with_overrides
+from sinrl.train.algorithms import PPOConfig
 from sinrl.train.runner import build_model, learn
 
 
@@ -79,10 +86,15 @@ def sinrl_trainer(algo: str, root: Path, overrides: dict | None = None,
     return train
 
 
-def mlp_trainer(ppo_overrides: dict | None = None) -> Callable[[int], int]:
-    """SB3's ``PPO("MlpPolicy")`` on the same env with the SD hyperparameters (and the
-    ``ppo`` section of ``--config``), warmed up."""
-    ppo = with_overrides(ALGORITHMS["spiking-ppo-sd"].ppo, ppo_overrides or {})
+def resolved(algo: str, overrides: dict | None = None) -> dict:
+    """The config of a training of ``algo`` here (its preset under ``overrides``)."""
+    return resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca", overrides or {})
+
+
+def mlp_trainer(ppo_section: dict) -> Callable[[int], int]:
+    """SB3's ``PPO("MlpPolicy")`` on the same env with a resolved ``ppo`` section (a sinrl
+    training's), warmed up."""
+    ppo = PPOConfig(**ppo_section)
     torch.set_num_threads(1)
     env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
     model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
@@ -180,6 +192,73 @@ def update_times(overrides: dict, rounds: int) -> dict[str, list[float]]:
     return times
 
 
+def floor_times(overrides: dict, rounds: int) -> dict[str, list[float]]:
+    """Milliseconds per minibatch (``--floor``), one thread: Spiking-PPO-SD's whole PPO update,
+    the dense products of its spiking path alone (the forward's synapses and the backward's
+    two products per layer, at the rows of its real minibatches: the humans present x the
+    batch), and the update of SB3's MlpPolicy with the same settings; per rollout step, the
+    policy inference of each."""
+    from sinrl.envs.observation import split_observation
+    from sinrl.snn.inference import SDInference
+
+    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 10**9, None, "orca",
+                            {**overrides, "imitation": {"episodes": 0}}, 1)
+    ppo = PPOConfig(**config["ppo"])
+    with tempfile.TemporaryDirectory() as tmp:
+        sd, _ = build_model(config, Path(tmp))
+    env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
+    mlp = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
+              device="cpu", seed=0, **ppo.sb3_kwargs())
+    for model in (sd, mlp):
+        model.set_logger(silent_logger())
+        model.learn(model.n_steps * model.n_envs)  # a rollout to update on
+    torch.set_num_threads(1)
+    policy = sd.policy
+    obs_config = policy.features_extractor.obs_config
+    steps = [int(split_observation(b.observations.float(), obs_config)[2].sum(1).max())
+             for b in sd.rollout_buffer.get(ppo.batch_size)]
+    plan = SDInference.from_blocks(list(policy.features_extractor.sfe.blocks),
+                                   list(policy.mlp_extractor.san.blocks))
+    rows = max(statistics.median(steps), 1) * ppo.batch_size
+    events = [torch.rand(int(rows), w.shape[0]) for w in plan.weights]
+    grads = [torch.rand(int(rows), w.shape[1]) for w in plan.weights]
+
+    def products() -> None:
+        for k, (x, g, w) in enumerate(zip(events, grads, plan.weights, strict=True)):
+            x @ w, g.t() @ x
+            if k:
+                g @ w.t()
+
+    obs = torch.as_tensor(sd.rollout_buffer.observations[:ppo.n_envs])
+    minibatches = ppo.n_epochs * ppo.n_steps * ppo.n_envs / ppo.batch_size
+    cases: dict[str, Callable[[], object]] = {
+        "SD update": sd.train, "SD products alone": products, "MLP update": mlp.train,
+        "SD rollout inference": lambda: sd.policy.predict(obs),
+        "MLP rollout inference": lambda: mlp.policy.predict(obs)}
+    per = {"SD update": minibatches, "MLP update": minibatches}
+    times: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(rounds):
+        for name, case in cases.items():
+            repeat = 1 if name in per else 50
+            begin = time.perf_counter()
+            for _ in range(repeat):
+                case()
+            times[name].append(1e3 * (time.perf_counter() - begin) / repeat / per.get(name, 1))
+    return times
+
+
+def floor_markdown(times: dict[str, list[float]]) -> str:
+    """``--floor``'s table: each case's median milliseconds and its median per-round ratio to
+    the MLP's counterpart (the update's or the inference's)."""
+    rows = ["| per minibatch / per rollout step (one thread) | ms | vs the MLP's |",
+            "|---|---:|---:|"]
+    for name, t in times.items():
+        base = times["MLP rollout inference" if "inference" in name else "MLP update"]
+        ratio = statistics.median(x / b for x, b in zip(t, base, strict=True))
+        rows.append(f"| {name} | {statistics.median(t):.2f} | {ratio:.2f}x |")
+    return "\n".join(rows)
+
+
 def update_markdown(times: dict[str, list[float]]) -> str:
     """``--update``'s table: each case's median seconds and its median per-round speed-up
     over float32 on one thread."""
@@ -198,6 +277,9 @@ def main(argv: list[str] | None = None) -> dict:
     cli.add_argument("--rounds", type=int, default=5)
     cli.add_argument("--update", action="store_true",
                      help="the PPO update alone: float32/bfloat16 x 1/2 threads")
+    cli.add_argument("--floor", action="store_true",
+                     help="SD's update, its dense products alone and the MLP's update, per "
+                          "minibatch; each policy's rollout inference")
     cli.add_argument("--contention", action="store_true",
                      help="alone / two at once / beside a busy loop (Spiking-PPO-SD)")
     cli.add_argument("--threads", type=int,
@@ -218,6 +300,11 @@ def main(argv: list[str] | None = None) -> dict:
         times = update_times(overrides, args.rounds)
         print(update_markdown(times))
         return emit({"update_s": times, "config": overrides, "rounds": args.rounds}, args)
+    if args.floor:
+        overrides = json.loads(args.config.read_text()) if args.config else {}
+        times = floor_times(overrides, args.rounds)
+        print(floor_markdown(times))
+        return emit({"floor_ms": times, "config": overrides, "rounds": args.rounds}, args)
     if args.contention:
         result = contention(args.steps, args.threads)
         print("| case | training | threads | env-steps/s | fraction of alone |")
@@ -228,27 +315,50 @@ def main(argv: list[str] | None = None) -> dict:
                       f"{100 * r['fraction_of_alone']:.0f} % |")
         return emit({"contention": result, "steps": args.steps, "threads": args.threads},
                     args)
+    overrides = json.loads(args.config.read_text()) if args.config else {}
+    configs = {algo: resolved(algo, overrides) for algo in args.algos}
+    presets = {algo: c["preset"] for algo, c in configs.items()}
+    # one MLP per distinct PPO settings, named by the preset of the first that trains them
+    mlp_of, sections = {}, {}
+    for algo, c in configs.items():
+        key = json.dumps(c["ppo"], sort_keys=True)
+        sections.setdefault(key, (f"sb3-mlp ({c['preset']})", c["ppo"]))
+        mlp_of[algo] = sections[key][0]
     with tempfile.TemporaryDirectory() as tmp:
-        # the MLP first in every round, right before the spiking SD run it is compared with
-        overrides = json.loads(args.config.read_text()) if args.config else {}
-        trainers = {"sb3-mlp": mlp_trainer(overrides.get("ppo"))}
+        # every round: each MLP, then the sinrl trainings compared with them
+        trainers = {name: mlp_trainer(ppo) for name, ppo in sections.values()}
         trainers.update({algo: sinrl_trainer(algo, Path(tmp), overrides, args.threads)
                          for algo in args.algos})
         rounds = [{name: rate(train, args.steps) for name, train in trainers.items()}
                   for _ in range(args.rounds)]
-    names = [*args.algos, "sb3-mlp"]
-    rates = {name: statistics.median(r[name] for r in rounds) for name in names}
-    ratios = {name: statistics.median(r[name] / r["sb3-mlp"] for r in rounds) for name in names}
-    print("| algorithm | env-steps/s | vs sb3-mlp |")
-    print("|---|---:|---:|")
-    for name, v in rates.items():
-        print(f"| {name} | {v:,.0f} | {ratios[name]:.2f}x |")
+    rates = {name: statistics.median(r[name] for r in rounds) for name in trainers}
+    ratios = {algo: statistics.median(r[algo] / r[mlp_of[algo]] for r in rounds)
+              for algo in args.algos}
     result = {"env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
               "vs_sb3_mlp": {k: round(v, 3) for k, v in ratios.items()},
+              "presets": presets, "mlp_of": mlp_of,
               "steps": args.steps, "rounds": args.rounds, "threads": args.threads,
               "config": overrides,
               "per_round": [{k: round(v, 1) for k, v in r.items()} for r in rounds]}
+    print(train_markdown(result))
     return emit(result, args)
+
+
+def train_markdown(result: dict) -> str:
+    """The training-speed table: each sinrl training beside the MLP with its PPO settings
+    (a result from before presets: every training had the paper's, as the one MLP)."""
+    rates, ratios = result["env_steps_per_s"], result["vs_sb3_mlp"]
+    presets = result.get("presets", {})
+    mlp_of = result.get("mlp_of", {})
+    rows = ["| algorithm | preset | training env-steps/s | vs SB3 MlpPolicy (same settings) |",
+            "|---|---|---:|---:|"]
+    for name in presets or [n for n in rates if not n.startswith("sb3-mlp")]:
+        rows.append(f"| {name} | {presets.get(name, 'paper')} | {rates[name]:,.0f} | "
+                    f"{ratios[name]:.2f}x |")
+    for name in dict.fromkeys(mlp_of.values()) or ["sb3-mlp"]:
+        rows.append(f"| {name.split(' ')[0]} | {name.partition('(')[2].rstrip(')') or 'paper'}"
+                    f" | {rates[name]:,.0f} | 1.00x |")
+    return "\n".join(rows)
 
 
 if __name__ == "__main__":

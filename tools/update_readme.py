@@ -6,7 +6,8 @@ made here from a result file, never typed in:
 
 * ``bench_sim``: the table of ``benchmarks/results/bench_sim.json`` (``make bench``).
 * ``bench_snn``: the table of ``benchmarks/results/bench_snn.json`` (``make bench``).
-* ``bench_train``: ``benchmarks/results/bench_train.json`` (``make bench``).
+* ``bench_train``, ``bench_update``, ``bench_floor``: ``benchmarks/results/bench_train.json``,
+  ``bench_update.json`` and ``bench_floor.json`` (``make bench``).
 * ``bench_baselines``: ``benchmarks/results/bench_baselines.json`` (``make bench``).
 * ``report_results``: ``runs/grid_report`` (``bash tools/readme_runs.sh``: the grid under
   ``runs/grid`` and ``sinrl report``) next to the paper's numbers; each approach's best seed
@@ -165,13 +166,10 @@ def bench_train() -> str | None:
     path = ROOT / "benchmarks/results/bench_train.json"
     if not path.exists():
         return None
-    result = json.loads(path.read_text())
-    r = result["env_steps_per_s"]
-    ratios = result.get("vs_sb3_mlp") or {k: v / r["sb3-mlp"] for k, v in r.items()}
-    rows = ["| algorithm | training env-steps/s | vs SB3 MlpPolicy |", "|---|---:|---:|"]
-    for name, v in r.items():
-        rows.append(f"| {name} | {v:,.0f} | {ratios[name]:.2f}x |")
-    return "\n".join(rows)
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_train import train_markdown
+
+    return train_markdown(json.loads(path.read_text()))
 
 
 def bench_update() -> str | None:
@@ -183,6 +181,17 @@ def bench_update() -> str | None:
     from bench_train import update_markdown
 
     return update_markdown(json.loads(path.read_text())["update_s"])
+
+
+def bench_floor() -> str | None:
+    """``bench_train.py --floor``: SD's update beside its products alone and the MLP's."""
+    path = ROOT / "benchmarks/results/bench_floor.json"
+    if not path.exists():
+        return None
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_train import floor_markdown
+
+    return floor_markdown(json.loads(path.read_text())["floor_ms"])
 
 
 def bench_versions() -> str | None:
@@ -474,6 +483,7 @@ TARGETS = {
     "docs/results.md": {"grid": grid, "report_results": lambda: in_docs(report_results())},
     "docs/benchmarks.md": {"bench_sim": bench_sim, "bench_snn": bench_snn,
                            "bench_train": bench_train, "bench_update": bench_update,
+                           "bench_floor": bench_floor,
                            "bench_baselines": bench_baselines,
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},

@@ -18,6 +18,6 @@ def _bench(monkeypatch):
 def test_the_timed_trainers_write_no_logger_folder(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where SB3's default would go
     bench = _bench(monkeypatch)
-    assert bench.rate(bench.mlp_trainer(), 64) > 0
+    assert bench.rate(bench.mlp_trainer(bench.resolved("spiking-ppo-sd")["ppo"]), 64) > 0
     assert bench.rate(bench.sinrl_trainer("spiking-ppo-sd", tmp_path / "runs"), 64) > 0
     assert not [p.name for p in tmp_path.iterdir() if p.name.startswith("SB3-")]
