@@ -172,26 +172,24 @@ def bench_train() -> str | None:
     return train_markdown(json.loads(path.read_text()))
 
 
-def bench_update() -> str | None:
-    """``bench_train.py --update``: the SD update at each precision and thread count."""
-    path = ROOT / "benchmarks/results/bench_update.json"
-    if not path.exists():
-        return None
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from bench_train import update_markdown
+def bench_train_mode(name: str, key: str, table: str) -> Callable[[], str | None]:
+    """A section of one ``bench_train.py`` mode: ``benchmarks/results/<name>.json``'s ``key``
+    rendered by the script's function ``table``."""
+    def section() -> str | None:
+        path = ROOT / f"benchmarks/results/{name}.json"
+        if not path.exists():
+            return None
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+        import bench_train
 
-    return update_markdown(json.loads(path.read_text())["update_s"])
+        return getattr(bench_train, table)(json.loads(path.read_text())[key])
+    return section
 
 
-def bench_floor() -> str | None:
-    """``bench_train.py --floor``: SD's update beside its products alone and the MLP's."""
-    path = ROOT / "benchmarks/results/bench_floor.json"
-    if not path.exists():
-        return None
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from bench_train import floor_markdown
-
-    return floor_markdown(json.loads(path.read_text())["floor_ms"])
+#: ``--update``: the SD update at each precision and thread count
+bench_update = bench_train_mode("bench_update", "update_s", "update_markdown")
+#: ``--floor``: SD's update beside its products alone and the MLP's
+bench_floor = bench_train_mode("bench_floor", "floor_ms", "floor_markdown")
 
 
 def bench_versions() -> str | None:
