@@ -36,6 +36,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_sim.py --out benchmarks/results/bench_sim.json
 	$(PY) benchmarks/bench_snn.py --out benchmarks/results/bench_snn.json
 	$(PY) benchmarks/bench_train.py --out benchmarks/results/bench_train.json
+	$(PY) benchmarks/bench_train.py --threads 2 --out benchmarks/results/bench_train_2threads.json
 	$(PY) benchmarks/bench_train.py --update --out benchmarks/results/bench_update.json
 	$(PY) benchmarks/bench_train.py --floor --out benchmarks/results/bench_floor.json
 	$(PY) benchmarks/bench_baselines.py --out benchmarks/results/bench_baselines.json

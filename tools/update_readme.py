@@ -6,8 +6,9 @@ made here from a result file, never typed in:
 
 * ``bench_sim``: the table of ``benchmarks/results/bench_sim.json`` (``make bench``).
 * ``bench_snn``: the table of ``benchmarks/results/bench_snn.json`` (``make bench``).
-* ``bench_train``, ``bench_update``, ``bench_floor``: ``benchmarks/results/bench_train.json``,
-  ``bench_update.json`` and ``bench_floor.json`` (``make bench``).
+* ``bench_train``, ``bench_train_2threads``, ``bench_update``, ``bench_floor``:
+  ``benchmarks/results/bench_train.json``, ``bench_train_2threads.json``, ``bench_update.json``
+  and ``bench_floor.json`` (``make bench``).
 * ``bench_baselines``: ``benchmarks/results/bench_baselines.json`` (``make bench``).
 * ``report_results``: ``runs/grid_report`` (``bash tools/readme_runs.sh``: the grid under
   ``runs/grid`` and ``sinrl report``) next to the paper's numbers; each approach's best seed
@@ -162,19 +163,10 @@ def write_reference(model: Path, episodes: int = 8, seed: int = 0) -> None:
 REFERENCE_KEYS = ("goal_rate", "collision_rate", "timeout_rate", "pv", "dr_mean")
 
 
-def bench_train() -> str | None:
-    path = ROOT / "benchmarks/results/bench_train.json"
-    if not path.exists():
-        return None
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from bench_train import train_markdown
 
-    return train_markdown(json.loads(path.read_text()))
-
-
-def bench_train_mode(name: str, key: str, table: str) -> Callable[[], str | None]:
-    """A section of one ``bench_train.py`` mode: ``benchmarks/results/<name>.json``'s ``key``
-    rendered by the script's function ``table``."""
+def bench_train_mode(name: str, key: str | None, table: str) -> Callable[[], str | None]:
+    """A section of one ``bench_train.py`` run: ``benchmarks/results/<name>.json`` (its
+    ``key``, or all of it) rendered by the script's function ``table``."""
     def section() -> str | None:
         path = ROOT / f"benchmarks/results/{name}.json"
         if not path.exists():
@@ -182,8 +174,14 @@ def bench_train_mode(name: str, key: str, table: str) -> Callable[[], str | None
         sys.path.insert(0, str(ROOT / "benchmarks"))
         import bench_train
 
-        return getattr(bench_train, table)(json.loads(path.read_text())[key])
+        result = json.loads(path.read_text())
+        return getattr(bench_train, table)(result if key is None else result[key])
     return section
+
+
+#: the training speeds, on one thread and on two
+bench_train = bench_train_mode("bench_train", None, "train_markdown")
+bench_train_2threads = bench_train_mode("bench_train_2threads", None, "train_markdown")
 
 
 #: ``--update``: the SD update at each precision and thread count
@@ -480,13 +478,15 @@ TARGETS = {
     "README.md": {"demo": demo, "headline": headline, "navigation": navigation_headline},
     "docs/results.md": {"grid": grid, "report_results": lambda: in_docs(report_results())},
     "docs/benchmarks.md": {"bench_sim": bench_sim, "bench_snn": bench_snn,
-                           "bench_train": bench_train, "bench_update": bench_update,
+                           "bench_train": bench_train, "bench_train_2threads": bench_train_2threads,
+                           "bench_update": bench_update,
                            "bench_floor": bench_floor,
                            "bench_baselines": bench_baselines,
                            "bench_learn": bench_learn},
     "docs/generalization.md": {"grid": grid},
     "docs/training.md": {"navigation": navigation, "fast_confirm": fast_confirm("trial_20"),
                          "fast_confirm_seeds2": fast_confirm("seeds2_trial_7"),
+                         "fast_confirm_default": fast_confirm("default"),
                          "fast_variants": fast_variants},
     "docs/deploy.md": {"consumers": consumers},
     "docs/awareness.md": {"calibration": calibration},
