@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 
 from sinrl.envs import make_vec_env
 from sinrl.eval import collect_episodes
@@ -36,7 +35,6 @@ from sinrl.sim import SimConfig
 from sinrl.train import get_approach, load_policy, resolve_config, train_run
 from sinrl.train.callbacks import read_curve
 from sinrl.train.runs import machine
-from sinrl.train.threads import set_threads
 from sinrl.viz import plot_episode
 from sinrl.viz.energy import plot_energy
 from sinrl.viz.tables import human_settings, markdown
@@ -84,10 +82,7 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
 
 def _show_shipped(out: Path, ready: str, sim: dict[str, Any], seed: int, episodes: int
                   ) -> tuple[dict[str, Any], float]:
-    """:func:`show_policy` of a shipped run (in a worker process, on one thread: the other
-    core is the training's); its metrics and seconds."""
-    set_threads(1)
-    torch.set_num_threads(1)  # torch's default is every core
+    """:func:`show_policy` of a shipped run (in a worker process); its metrics and seconds."""
     begin = time.monotonic()
     metrics = show_policy(out, load_policy(ready), SimConfig.from_dict(sim), seed, episodes,
                           f"shipped policy {Path(ready).as_posix()}")
