@@ -53,8 +53,7 @@ def test_demo_trains_evaluates_renders_and_estimates_energy(tmp_path):
     assert "awareness `mixed`" in text and "| goal-seeker |" in text
     assert "PPO phase:" in text and "env-steps/s on this machine" in text  # the time it took
     spent = re.search(r"Demo: ([\d.]+) min in all \(from `make demo`'s start, installation "
-                      r"included\) on .+, \d+ cores: imitation [\d.]+ min, PPO [\d.]+ min, "
-                      r"evaluation [\d.]+ min, and beside them the shipped policy's", text)
+                      r"included\) on .+, \d+ cores: shipped policy [\d.]+ min, imitation", text)
     assert spent and 2.0 <= float(spent.group(1)) <= (time.time() - started) / 60 + 0.05
     config = json.loads((tmp_path / "model/config.json").read_text())
     assert config["preset"] == "fast"  # Spiking-PPO-SD's default settings

@@ -6,18 +6,13 @@ draw a trajectory and estimate its energy per inference, all under one folder.
     OUT/results.md     the results table (with the humans' settings), the energy table
     OUT/trajectory.png, OUT/energy.png, OUT/energy.json
     OUT/ready/         with ``ready``: the same evaluation, table and figures of a shipped
-                       trained policy, made at once in a second process, on the core the
-                       training leaves idle (ready within a minute)
+                       trained policy, made first (in seconds, before the training starts)
 """
 
 from __future__ import annotations
 
 import time
-from concurrent.futures import Future, ProcessPoolExecutor
-from contextlib import nullcontext
-from functools import partial
 from itertools import pairwise
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
@@ -51,59 +46,18 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
          ready: str | Path | None = None, started: float | None = None) -> dict[str, Any]:
     """The whole demo under ``out`` (see the module docstring); returns the SD policy's
     metrics, its energy report and the seconds each phase took. ``ready``: a shipped run
-    folder evaluated at once, in a second process beside the training; ``started``: when
-    the whole command began (``time.time()``; ``make demo``: before the installation), so
-    that the results say the time in all."""
+    folder evaluated first; ``started``: when the whole command began (``time.time()``;
+    ``make demo``: before the installation), so that the results say the time in all."""
     begun = time.time()
     clock = [("start", time.monotonic())]
     out = output_folder(out, "demo", None)
-    shipped = None
-    pool = ProcessPoolExecutor(1, mp_context=get_context("spawn")) if ready else nullcontext()
-    with pool:
-        if ready is not None:  # on the core the training leaves idle
-            print(f"[0/4] a shipped Spiking-PPO-SD ({ready}) on {episodes} {sim.scenario} "
-                  "episodes, beside the training")
-            shipped = pool.submit(_show_shipped, out / "ready", str(ready), sim.to_dict(),
-                                  seed, episodes)
-            shipped.add_done_callback(partial(_report_shipped, out / "ready" / "results.md"))
-        metrics, reference, energy, curve, title = _train_and_evaluate(
-            out, sim, seed, steps, episodes, overrides, threads, progress, clock)
-    phases = {name: end - begin for (_, begin), (name, end) in pairwise(clock)}
-    if shipped is not None:
-        phases["shipped policy"] = shipped.result()[1]
-    phases["in all"] = clock[-1][1] - clock[0][1] + begun - (started or begun)
-    print("[3/4] the results table")
-    write_text(out / "results.md", results_markdown(
-        metrics, reference, energy, sim, seed, title, curve,
-        timing_line(phases, curve, started is not None)))
-    print(f"[4/4] done in {phases['in all'] / 60:.1f} min")
-    return {"metrics": metrics, "energy": energy, "seconds": phases}
-
-
-def _show_shipped(out: Path, ready: str, sim: dict[str, Any], seed: int, episodes: int
-                  ) -> tuple[dict[str, Any], float]:
-    """:func:`show_policy` of a shipped run (in a worker process); its metrics and seconds."""
-    begin = time.monotonic()
-    metrics = show_policy(out, load_policy(ready), SimConfig.from_dict(sim), seed, episodes,
-                          f"shipped policy {Path(ready).as_posix()}")
-    return metrics, time.monotonic() - begin
-
-
-def _report_shipped(results: Path, future: Future) -> None:
-    if future.exception() is None:
-        metrics = future.result()[0]
-        print(f"\n      the shipped policy: goal {metrics['goal_rate']:.1f} %, collisions "
-              f"{metrics['collision_rate']:.1f} %; wrote {results}", flush=True)
-
-
-def _train_and_evaluate(out: Path, sim: SimConfig, seed: int, steps: int, episodes: int,
-                        overrides: dict[str, Any] | None, threads: int | None,
-                        progress: bool, clock: list[tuple[str, float]]
-                        ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any],
-                                   dict[str, np.ndarray], str]:
-    """Train the demo's policy under ``out/model``, evaluate and draw it, evaluate the
-    goal-seeker; its metrics, the goal-seeker's, its energy, training curve and title.
-    ``clock`` gets the end of each phase."""
+    if ready is not None:
+        print(f"[0/4] a shipped Spiking-PPO-SD ({ready}) on {episodes} {sim.scenario} episodes")
+        shipped = show_policy(out / "ready", load_policy(ready), sim, seed, episodes,
+                              f"shipped policy {Path(ready).as_posix()}", progress)
+        print(f"      goal {shipped['goal_rate']:.1f} %, collisions "
+              f"{shipped['collision_rate']:.1f} %; wrote {out / 'ready' / 'results.md'}; "
+              "now training one")
     overrides = overrides or {}
     # trained on the approach's training distribution, evaluated on the plain scenario
     variation = overrides.get("sim", {}).get(
@@ -112,6 +66,7 @@ def _train_and_evaluate(out: Path, sim: SimConfig, seed: int, steps: int, episod
                             sim.human_model,
                             {**overrides, "sim": {**sim.to_dict(), "variation": variation}},
                             threads)
+    clock.append(("shipped policy", time.monotonic()))
     print(f"[1/4] training spiking-ppo-sd on {sim.scenario} for {steps:,} steps "
           f"(preset {config['preset']})")
     run = train_run(config, out / "model", progress=progress, force=True)
@@ -123,22 +78,27 @@ def _train_and_evaluate(out: Path, sim: SimConfig, seed: int, steps: int, episod
                                          {"command": "demo", "train": config})
     reference, _ = evaluate(load_policy("goal-seeker"), sim, episodes, seed)
     clock.append(("evaluation", time.monotonic()))
-    return (metrics, reference, energy, read_curve(run / "training_curve.csv"),
-            f"{steps:,} training steps, seed {seed}")
+    print("[3/4] the results table")
+    title = f"{steps:,} training steps, seed {seed}"
+    phases = {name: end - begin for (_, begin), (name, end) in pairwise(clock)}
+    phases["in all"] = clock[-1][1] - clock[0][1] + begun - (started or begun)
+    curve = read_curve(run / "training_curve.csv")
+    write_text(out / "results.md", results_markdown(
+        metrics, reference, energy, sim, seed, title, curve,
+        timing_line(phases, curve, started is not None)))
+    print(f"[4/4] done in {phases['in all'] / 60:.1f} min")
+    return {"metrics": metrics, "energy": energy, "seconds": phases}
 
 
 def timing_line(phases: dict[str, float], curve: dict[str, np.ndarray],
                 installation: bool) -> str:
-    """How long the demo took, phase by phase (seconds in ``phases``: ``training``,
-    ``evaluation``, ``in all`` and, when there was one, ``shipped policy``, which ran beside
-    them), on which machine; the training split into the imitation and the PPO phase (its
-    ``curve``)."""
+    """How long the demo took, phase by phase (seconds in ``phases``: ``shipped policy``,
+    ``training``, ``evaluation``, ``in all``), on which machine; the training split into
+    the imitation and the PPO phase (its ``curve``)."""
     ppo = float(curve["spent_s"][-1]) if len(curve["timesteps"]) else 0.0
-    parts = [f"imitation {max(phases['training'] - ppo, 0.0) / 60:.1f} min",
+    parts = [f"shipped policy {phases['shipped policy'] / 60:.1f} min",
+             f"imitation {max(phases['training'] - ppo, 0.0) / 60:.1f} min",
              f"PPO {ppo / 60:.1f} min", f"evaluation {phases['evaluation'] / 60:.1f} min"]
-    if "shipped policy" in phases:
-        parts.append(f"and beside them the shipped policy's evaluation "
-                     f"{phases['shipped policy'] / 60:.1f} min")
     since = "from `make demo`'s start, installation included" if installation else \
         "the `sinrl demo` command"
     return (f"Demo: {phases['in all'] / 60:.1f} min in all ({since}) on {machine()}: "
