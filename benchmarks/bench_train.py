@@ -66,17 +66,45 @@ def silent_logger() -> Logger:
     return Logger(folder=None, output_formats=[])
 
 
+def resolved(algo: str, overrides: dict | None = None, threads: int | None = None) -> dict:
+    """The config of a timed training of ``algo``: its preset under ``overrides``, no
+    imitation (only PPO is timed)."""
+    return resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca",
+                          {**(overrides or {}), "imitation": {"episodes": 0}}, threads)
+
+
+def warmed_up(model: PPO) -> PPO:
+    """``model`` with a logger that writes nothing (SB3's default makes an SB3-<date> folder
+    in /tmp) after one rollout and update: kernels compiled, buffers allocated, a rollout
+    in its buffer."""
+    model.set_logger(silent_logger())
+    model.learn(model.n_steps * model.n_envs)
+    return model
+
+
+def sinrl_model(config: dict, out: Path) -> PPO:
+    """The warmed-up sinrl model of a resolved ``config``."""
+    return warmed_up(build_model(config, out)[0])
+
+
+def mlp_model(ppo_section: dict) -> PPO:
+    """SB3's ``PPO("MlpPolicy")`` (the SAN's widths) on the same batched env with a resolved
+    ``ppo`` section, warmed up."""
+    ppo = PPOConfig(**ppo_section)
+    torch.set_num_threads(1)
+    env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
+    return warmed_up(PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
+                         device="cpu", seed=0, **ppo.sb3_kwargs()))
+
+
 def sinrl_trainer(algo: str, root: Path, overrides: dict | None = None,
                   threads: int | None = None) -> Callable[[int], int]:
     """A warmed-up ``sinrl`` run of ``algo`` (its config sections replaced by
     ``overrides``, ``threads`` its budget); calling it trains ``steps`` more (whole rollouts)
     and returns the steps it took."""
-    config = resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca",
-                            {**(overrides or {}), "imitation": {"episodes": 0}}, threads)
+    config = resolved(algo, overrides, threads)
     out = root / algo
-    model, _ = build_model(config, out)
-    model.set_logger(silent_logger())  # SB3's default makes an SB3-<date> folder in /tmp
-    model.learn(model.n_steps * model.n_envs)  # warm-up: compiled kernels, allocations
+    model = sinrl_model(config, out)
     model._custom_logger = False  # the timed training logs as sinrl's runs do (TensorBoard)
 
     def train(steps: int) -> int:
@@ -86,21 +114,9 @@ def sinrl_trainer(algo: str, root: Path, overrides: dict | None = None,
     return train
 
 
-def resolved(algo: str, overrides: dict | None = None) -> dict:
-    """The config of a training of ``algo`` here (its preset under ``overrides``)."""
-    return resolve_config(algo, "circle_crossing", 0, 10**9, None, "orca", overrides or {})
-
-
 def mlp_trainer(ppo_section: dict) -> Callable[[int], int]:
-    """SB3's ``PPO("MlpPolicy")`` on the same env with a resolved ``ppo`` section (a sinrl
-    training's), warmed up."""
-    ppo = PPOConfig(**ppo_section)
-    torch.set_num_threads(1)
-    env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
-    model = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
-                device="cpu", seed=0, **ppo.sb3_kwargs())
-    model.set_logger(silent_logger())
-    model.learn(model.n_steps * model.n_envs)  # the same warm-up
+    """:func:`mlp_model`; calling it trains ``steps`` more and returns the steps it took."""
+    model = mlp_model(ppo_section)
 
     def train(steps: int) -> int:
         before = model.num_timesteps
@@ -169,12 +185,8 @@ def update_times(overrides: dict, rounds: int) -> dict[str, list[float]]:
     from sinrl.snn.sd_path import PRECISIONS
     from sinrl.train.threads import set_threads
 
-    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 10**9, None, "orca",
-                            {**overrides, "imitation": {"episodes": 0}}, 1)
     with tempfile.TemporaryDirectory() as tmp:
-        model, _ = build_model(config, Path(tmp))
-    model.set_logger(silent_logger())
-    model.learn(model.n_steps * model.n_envs)  # a rollout to update on, kernels compiled
+        model = sinrl_model(resolved("spiking-ppo-sd", overrides, 1), Path(tmp))
     start = copy.deepcopy(model.policy.state_dict())
     optimizer = copy.deepcopy(model.policy.optimizer.state_dict())
     cases = {f"{p}, {t} thread{'s' * (t > 1)}": (p, t) for p in PRECISIONS for t in (1, 2)}
@@ -201,18 +213,11 @@ def floor_times(overrides: dict, rounds: int) -> dict[str, list[float]]:
     from sinrl.envs.observation import split_observation
     from sinrl.snn.inference import SDInference
 
-    config = resolve_config("spiking-ppo-sd", "circle_crossing", 0, 10**9, None, "orca",
-                            {**overrides, "imitation": {"episodes": 0}}, 1)
+    config = resolved("spiking-ppo-sd", overrides, 1)
     ppo = PPOConfig(**config["ppo"])
     with tempfile.TemporaryDirectory() as tmp:
-        sd, _ = build_model(config, Path(tmp))
-    env = VecMonitor(sinrl.make_vec_env("circle_crossing", ppo.n_envs, seed=0))
-    mlp = PPO("MlpPolicy", env, policy_kwargs={"net_arch": [128, 128, 128, 128]},
-              device="cpu", seed=0, **ppo.sb3_kwargs())
-    for model in (sd, mlp):
-        model.set_logger(silent_logger())
-        model.learn(model.n_steps * model.n_envs)  # a rollout to update on
-    torch.set_num_threads(1)
+        sd = sinrl_model(config, Path(tmp))
+    mlp = mlp_model(config["ppo"])
     policy = sd.policy
     obs_config = policy.features_extractor.obs_config
     steps = [int(split_observation(b.observations.float(), obs_config)[2].sum(1).max())
@@ -295,13 +300,12 @@ def main(argv: list[str] | None = None) -> dict:
     if args.single:
         single(args.steps, args.threads, args.barrier)
         return {}
+    overrides = json.loads(args.config.read_text()) if args.config else {}
     if args.update:
-        overrides = json.loads(args.config.read_text()) if args.config else {}
         times = update_times(overrides, args.rounds)
         print(update_markdown(times))
         return emit({"update_s": times, "config": overrides, "rounds": args.rounds}, args)
     if args.floor:
-        overrides = json.loads(args.config.read_text()) if args.config else {}
         times = floor_times(overrides, args.rounds)
         print(floor_markdown(times))
         return emit({"floor_ms": times, "config": overrides, "rounds": args.rounds}, args)
@@ -315,7 +319,6 @@ def main(argv: list[str] | None = None) -> dict:
                       f"{100 * r['fraction_of_alone']:.0f} % |")
         return emit({"contention": result, "steps": args.steps, "threads": args.threads},
                     args)
-    overrides = json.loads(args.config.read_text()) if args.config else {}
     configs = {algo: resolved(algo, overrides) for algo in args.algos}
     presets = {algo: c["preset"] for algo, c in configs.items()}
     # one MLP per distinct PPO settings, named by the preset of the first that trains them
@@ -324,6 +327,8 @@ def main(argv: list[str] | None = None) -> dict:
         key = json.dumps(c["ppo"], sort_keys=True)
         sections.setdefault(key, (f"sb3-mlp ({c['preset']})", c["ppo"]))
         mlp_of[algo] = sections[key][0]
+    presets.update({name: presets[next(a for a, m in mlp_of.items() if m == name)]
+                    for name, _ in sections.values()})
     with tempfile.TemporaryDirectory() as tmp:
         # every round: each MLP, then the sinrl trainings compared with them
         trainers = {name: mlp_trainer(ppo) for name, ppo in sections.values()}
@@ -332,8 +337,8 @@ def main(argv: list[str] | None = None) -> dict:
         rounds = [{name: rate(train, args.steps) for name, train in trainers.items()}
                   for _ in range(args.rounds)]
     rates = {name: statistics.median(r[name] for r in rounds) for name in trainers}
-    ratios = {algo: statistics.median(r[algo] / r[mlp_of[algo]] for r in rounds)
-              for algo in args.algos}
+    ratios = {name: statistics.median(r[name] / r[mlp_of.get(name, name)] for r in rounds)
+              for name in trainers}
     result = {"env_steps_per_s": {k: round(v, 1) for k, v in rates.items()},
               "vs_sb3_mlp": {k: round(v, 3) for k, v in ratios.items()},
               "presets": presets, "mlp_of": mlp_of,
@@ -345,19 +350,14 @@ def main(argv: list[str] | None = None) -> dict:
 
 
 def train_markdown(result: dict) -> str:
-    """The training-speed table: each sinrl training beside the MLP with its PPO settings
-    (a result from before presets: every training had the paper's, as the one MLP)."""
-    rates, ratios = result["env_steps_per_s"], result["vs_sb3_mlp"]
-    presets = result.get("presets", {})
-    mlp_of = result.get("mlp_of", {})
+    """The training-speed table: every model (the MLPs as ``sb3-mlp``), its preset, its
+    rate and its ratio to the MLP with its PPO settings."""
     rows = ["| algorithm | preset | training env-steps/s | vs SB3 MlpPolicy (same settings) |",
             "|---|---|---:|---:|"]
-    for name in presets or [n for n in rates if not n.startswith("sb3-mlp")]:
-        rows.append(f"| {name} | {presets.get(name, 'paper')} | {rates[name]:,.0f} | "
-                    f"{ratios[name]:.2f}x |")
-    for name in dict.fromkeys(mlp_of.values()) or ["sb3-mlp"]:
-        rows.append(f"| {name.split(' ')[0]} | {name.partition('(')[2].rstrip(')') or 'paper'}"
-                    f" | {rates[name]:,.0f} | 1.00x |")
+    for name, preset in result["presets"].items():
+        label = "sb3-mlp" if name in result["mlp_of"].values() else name
+        rows.append(f"| {label} | {preset} | {result['env_steps_per_s'][name]:,.0f} | "
+                    f"{result['vs_sb3_mlp'][name]:.2f}x |")
     return "\n".join(rows)
 
 

@@ -115,8 +115,8 @@ def read_config(path: str | None, preset: str | None = None) -> dict:
 
 
 def _add_preset_arg(parser: argparse.ArgumentParser) -> None:
-    own = "; ".join(f"{n}: {', '.join(p for p in a.presets if p != 'paper')} (default "
-                    f"{a.default_preset})" for n, a in APPROACHES.items() if len(a.presets) > 1)
+    own = "; ".join(f"{n}: {', '.join(p for p in a.presets if p != 'paper')}, default "
+                    f"{a.default_preset}" for n, a in APPROACHES.items() if len(a.presets) > 1)
     parser.add_argument("--preset", help="named training settings under --config: paper (the "
                                          f"paper's) or an approach's own ({own})")
 

@@ -85,19 +85,20 @@ def demo(out: str | Path, sim: SimConfig, seed: int = 0, steps: int = DEMO_STEPS
     curve = read_curve(run / "training_curve.csv")
     write_text(out / "results.md", results_markdown(
         metrics, reference, energy, sim, seed, title, curve,
-        timing_line(phases, curve, started is not None)))
+        timing_line(phases, curve, started is not None, ready is not None)))
     print(f"[4/4] done in {phases['in all'] / 60:.1f} min")
     return {"metrics": metrics, "energy": energy, "seconds": phases}
 
 
 def timing_line(phases: dict[str, float], curve: dict[str, np.ndarray],
-                installation: bool) -> str:
+                installation: bool, ready: bool = True) -> str:
     """How long the demo took, phase by phase (seconds in ``phases``: ``shipped policy``,
     ``training``, ``evaluation``, ``in all``), on which machine; the training split into
-    the imitation and the PPO phase (its ``curve``)."""
+    the imitation and the PPO phase (its ``curve``); ``ready``: whether a shipped policy was
+    shown first."""
     ppo = float(curve["spent_s"][-1]) if len(curve["timesteps"]) else 0.0
-    parts = [f"shipped policy {phases['shipped policy'] / 60:.1f} min",
-             f"imitation {max(phases['training'] - ppo, 0.0) / 60:.1f} min",
+    parts = [f"shipped policy {phases['shipped policy'] / 60:.1f} min"] if ready else []
+    parts += [f"imitation {max(phases['training'] - ppo, 0.0) / 60:.1f} min",
              f"PPO {ppo / 60:.1f} min", f"evaluation {phases['evaluation'] / 60:.1f} min"]
     since = "from `make demo`'s start, installation included" if installation else \
         "the `sinrl demo` command"
